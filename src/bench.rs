@@ -1,0 +1,125 @@
+//! `ballista bench`: throughput of the hydro-only 2D ideal-gas problem of the standard
+//! Lagrange-remap mini-app benchmark (a 10 × 10 box, a dense energetic corner region in a
+//! light ambient gas, 960² cells, 87 steps) on each backend.
+
+use crate::deck;
+use crate::run::BackendChoice;
+use crate::scene::Scene;
+use crate::schedule::{Pass, Schedule};
+use crate::solver::{Backend, CpuBackend};
+
+/// The bench deck (SI-free unit problem, γ = 1.4): ambient ρ = 0.2, e = 1; corner region
+/// x < 5, y < 2 with ρ = 1, e = 2.5.
+pub fn bench_deck(size: usize, steps: u64) -> String {
+    format!(
+        r#"title = "bench: 2D ideal-gas Lagrange-remap, {size}x{size}"
+[grid]
+cells = [{size}, {size}]
+lower = [0.0, 0.0]
+upper = [10.0, 10.0]
+[time]
+t_end = 1.0e3
+cfl = 0.7
+growth = 1.5
+dt_initial = 0.04
+max_steps = {steps}
+[hydro]
+q_quadratic = 1.5
+q_linear = 0.06
+[[material]]
+name = "gas"
+rho0 = 1.0
+eos = {{ kind = "ideal_gas", gamma = 1.4 }}
+[[region]]
+material = "gas"
+shape = "all"
+density = 0.2
+energy = 1.0
+[[region]]
+material = "gas"
+shape = "box"
+lower = [0.0, 0.0]
+upper = [5.0, 2.0]
+density = 1.0
+energy = 2.5
+"#
+    )
+}
+
+/// f32 words each pass reads plus writes per cell (nm = materials): the minimum traffic if
+/// every array a pass touches moves once. Halo passes touch only the ghost frame.
+pub fn words_per_cell(p: &Pass, nm: usize) -> usize {
+    match p {
+        Pass::Eos => 3 * nm + nm + 2,
+        Pass::Viscosity => 2 * nm + 3 + 1,
+        Pass::DtReduce => 3 * nm + 4,
+        Pass::PdvPredict => 4 * nm + 3 + nm + 1,
+        Pass::Accelerate => 2 * nm + 4 + 2,
+        Pass::FluxCalc => 4 + 2,
+        Pass::PdvCorrect => 5 * nm + 4 + 3 * nm,
+        Pass::AdvectCell { .. } => 3 * nm + 2 + 3 * nm + 2,
+        Pass::AdvectMomMass { .. } => 4,
+        Pass::AdvectMom { .. } => 5 + 3,
+        Pass::KeFix => 3 + 2 * nm + nm,
+        Pass::CopyState => 6 * nm,
+        _ => 0,
+    }
+}
+
+pub fn bytes_per_cell_step(scene: &Scene) -> f64 {
+    let s = Schedule::build(scene);
+    let w: usize = s.steps[0].iter().map(|p| words_per_cell(p, scene.layout.nmat)).sum();
+    (w * 4) as f64
+}
+
+fn measure(b: &mut dyn Backend, scene: &Scene, steps: u64) -> (f64, u64) {
+    // One step to warm up (pipelines, caches), then the timed steps.
+    b.advance_to(scene.deck.time.t_end_s, 1);
+    let start = std::time::Instant::now();
+    let c = b.advance_to(scene.deck.time.t_end_s, steps);
+    (start.elapsed().as_secs_f64(), c.step - 1)
+}
+
+pub fn bench(size: usize, steps: u64, which: &[BackendChoice]) -> Result<(), String> {
+    let text = bench_deck(size, steps + 1);
+    let (d, src) = deck::parse("bench", text, None).map_err(|e| e.to_string())?;
+    let scene = Scene::build(d, &src).map_err(|e| e.to_string())?;
+    let cells = scene.layout.cells() as f64;
+    let bpc = bytes_per_cell_step(&scene);
+    println!("bench: hydro-only 2D ideal gas, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule)");
+    let all = which.is_empty();
+    if all || which.contains(&BackendChoice::Cpu) || which.contains(&BackendChoice::Auto) {
+        let mut b = CpuBackend::<f32>::new(&scene);
+        let (wall, n) = measure(&mut b, &scene, steps);
+        let rate = cells * n as f64 / wall;
+        println!(
+            "  cpu   {:40} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective",
+            b.adapter(),
+            wall,
+            rate,
+            rate * bpc / 1e9
+        );
+    }
+    if all || which.contains(&BackendChoice::Gpu) {
+        for name in crate::gpu::adapters() {
+            match crate::gpu::GpuBackend::new(&scene, Some(&name)) {
+                Ok(mut b) => {
+                    let copy = b.copy_bandwidth().unwrap_or(0.0);
+                    let (wall, n) = measure(&mut b, &scene, steps);
+                    let rate = cells * n as f64 / wall;
+                    println!(
+                        "  gpu   {:40} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %)",
+                        b.adapter(),
+                        wall,
+                        rate,
+                        rate * bpc / 1e9,
+                        copy / 1e9,
+                        if copy > 0.0 { 100.0 * rate * bpc / copy } else { 0.0 }
+                    );
+                }
+                Err(e) => println!("  gpu   {name}: {e}"),
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,151 @@
+//! `dt` passes (shaders/dt.wgsl): the CFL reduction, its finalisation into the control
+//! block, and the end-of-step time advance. Algorithms.md 5 / 4.4:
+//! dt_c = CFL · min_d Δx_d / (c_e + max|u_d|), c_e = sqrt(c² + 2q/ρ) (viscous limit),
+//! dt_div = DT_DIV_SAFE/|tr D| in compression, then growth, dt_max and t_stop limits.
+
+use super::common::divergence;
+use super::{CpuControl, Fields};
+use crate::real::Real;
+use crate::state::{Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, GHOST};
+use rayon::prelude::*;
+
+/// Largest f32, the "no limit" value of the reduction.
+pub const DT_NONE: f32 = f32::MAX;
+
+/// Candidate dt of one interior cell; Err(()) if its state is not finite.
+#[inline(always)]
+pub fn dt_cell<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, i: usize, j: usize) -> Result<R, ()> {
+    let c = l.idx(i, j);
+    let (ux, uy) = (&f.ux[0], &f.uy[0]);
+    let mut rho_c = R::ZERO;
+    let mut ok = true;
+    for m in 0..l.nmat {
+        let k = m * l.n + c;
+        rho_c += f.vf[0][k] * f.rho[0][k];
+        ok &= f.e[0][k].is_finite() && f.rho[0][k].is_finite();
+    }
+    let n00 = c;
+    let n10 = c + 1;
+    let n01 = c + l.w;
+    let n11 = n01 + 1;
+    let umx = ux[n00].abs().max(ux[n10].abs()).max(ux[n01].abs().max(ux[n11].abs()));
+    let umy = uy[n00].abs().max(uy[n10].abs()).max(uy[n01].abs().max(uy[n11].abs()));
+    ok &= rho_c.is_finite() && f.cs[c].is_finite() && f.q[c].is_finite() && umx.is_finite() && umy.is_finite();
+    if !ok {
+        return Err(());
+    }
+    let mut dt = R::of(DT_NONE as f64);
+    if rho_c > R::ZERO {
+        let ce = (f.cs[c] * f.cs[c] + R::of(2.0) * f.q[c] / rho_c).sqrt();
+        let cfl = R::of(prm.cfl as f64);
+        if ce + umx > R::ZERO {
+            dt = dt.min(cfl * R::of(l.dx as f64) / (ce + umx));
+        }
+        if l.dim > 1 && ce + umy > R::ZERO {
+            dt = dt.min(cfl * R::of(l.dy as f64) / (ce + umy));
+        }
+        let div = divergence(l, ux, uy, i, j);
+        if div < R::ZERO {
+            dt = dt.min(R::of(DT_DIV_SAFE as f64) / (-div));
+        }
+    }
+    Ok(dt)
+}
+
+/// Reduce the interior to (dt_min, controlling cell); an error (NaN) cell wins.
+pub fn dt_reduce<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) -> (R, u32, bool) {
+    let ff: &Fields<R> = f;
+    let best = (GHOST..GHOST + l.ny)
+        .into_par_iter()
+        .map(|j| {
+            let mut best = (R::of(DT_NONE as f64), u32::MAX, false);
+            for i in GHOST..GHOST + l.nx {
+                let c = l.idx(i, j) as u32;
+                match dt_cell(l, prm, ff, i, j) {
+                    Err(()) => {
+                        if !best.2 || c < best.1 {
+                            best = (R::ZERO, c, true);
+                        }
+                    }
+                    Ok(dt) => {
+                        if !best.2 && (dt < best.0 || (dt == best.0 && c < best.1)) {
+                            best = (dt, c, false);
+                        }
+                    }
+                }
+            }
+            best
+        })
+        .reduce(
+            || (R::of(DT_NONE as f64), u32::MAX, false),
+            |a, b| {
+                if a.2 != b.2 {
+                    return if a.2 { a } else { b };
+                }
+                if a.2 {
+                    return if a.1 <= b.1 { a } else { b };
+                }
+                if b.0 < a.0 || (b.0 == a.0 && b.1 < a.1) {
+                    b
+                } else {
+                    a
+                }
+            },
+        );
+    best
+}
+
+/// Turn the reduced CFL step into this step's dt (control-block logic of dt_finalize).
+pub fn dt_finalize<R: Real>(prm: &Params, ctrl: &mut CpuControl<R>, dt_cfl: R, cell: u32, nan: bool) {
+    if ctrl.active == 0 {
+        return;
+    }
+    if nan {
+        ctrl.error = ERR_NAN;
+        ctrl.error_cell = cell;
+        ctrl.active = 0;
+        ctrl.dt = R::ZERO;
+        return;
+    }
+    ctrl.dt_cell = cell;
+    let mut dt;
+    if ctrl.step == 0 {
+        let first = R::of(prm.dt_initial as f64);
+        dt = if first > R::ZERO {
+            first.min(dt_cfl)
+        } else {
+            R::of(DT_FIRST_FRACTION as f64) * dt_cfl
+        };
+    } else {
+        dt = dt_cfl.min(R::of(prm.growth as f64) * ctrl.dt_prev);
+    }
+    dt = dt.min(R::of(prm.dt_max as f64));
+    let remaining = ctrl.t_stop - ctrl.t;
+    // Within a millionth of a step of the stop time: arrived.
+    if remaining <= R::of(1e-6) * dt {
+        ctrl.active = 0;
+        ctrl.dt = R::ZERO;
+        return;
+    }
+    if dt < R::of(prm.dt_min as f64) {
+        ctrl.error = ERR_DT_MIN;
+        ctrl.error_cell = cell;
+        ctrl.active = 0;
+        ctrl.dt = R::ZERO;
+        return;
+    }
+    ctrl.dt = dt.min(remaining);
+}
+
+/// End of step: t += dt (Kahan-compensated, so long runs in f32 keep their clock), step += 1.
+pub fn advance<R: Real>(ctrl: &mut CpuControl<R>) {
+    if ctrl.active == 0 {
+        return;
+    }
+    let y = ctrl.dt - ctrl.t_comp;
+    let t = ctrl.t + y;
+    ctrl.t_comp = (t - ctrl.t) - y;
+    ctrl.t = t;
+    ctrl.dt_prev = ctrl.dt;
+    ctrl.step += 1;
+}

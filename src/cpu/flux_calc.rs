@@ -1,0 +1,28 @@
+//! `flux_calc` pass (shaders/flux_calc.wgsl): face volume fluxes of this step,
+//! F = dt A_f ū_f with ū the face average of (uⁿ + uⁿ⁺¹)/2 (algorithms.md 2.1, 3.5). The
+//! same numbers give the corrector's ΔV, so PdV work and remap agree.
+
+use super::{par_rows, Fields};
+use crate::real::Real;
+use crate::state::{Layout, GHOST};
+
+pub fn flux_calc<R: Real>(l: &Layout, f: &mut Fields<R>) {
+    let ff: &Fields<R> = f;
+    let (fx, fy) = (ff.vflux_x.writer(), ff.vflux_y.writer());
+    let dt = ff.ctrl.dt;
+    let quarter = R::of(0.25);
+    let (u0, u1, v0, v1) = (&ff.ux[0], &ff.ux[1], &ff.uy[0], &ff.uy[1]);
+    par_rows(GHOST, GHOST + l.ny + 1, |j| {
+        for i in GHOST..GHOST + l.nx + 1 {
+            let n = l.idx(i, j);
+            if j < GHOST + l.ny {
+                let s = u0[n] + u1[n] + u0[n + l.w] + u1[n + l.w];
+                fx.set(n, dt * R::of(l.area_x(i) as f64) * quarter * s);
+            }
+            if l.dim > 1 && i < GHOST + l.nx {
+                let s = v0[n] + v1[n] + v0[n + 1] + v1[n + 1];
+                fy.set(n, dt * R::of(l.area_y(i) as f64) * quarter * s);
+            }
+        }
+    });
+}

@@ -1,0 +1,112 @@
+//! `halo` passes (shaders/halo.wgsl): fill the ghost layers from the interior by the
+//! boundary rule (algorithms.md 11.6). Walls, the axis and velocity boundaries mirror
+//! (normal velocity and normal fluxes odd, about the prescribed boundary velocity);
+//! transmitting sides copy the nearest interior value.
+
+use super::{par_rows, Buf, Fields, Out};
+use crate::real::Real;
+use crate::state::{Layout, Params, BC_TRANSMIT, GHOST};
+
+/// Source of ghost entry (i, j) for a field staggered like cells (false) or nodes (true) on
+/// each axis, and whether it is mirrored in x / y. None for non-ghost entries.
+#[inline(always)]
+pub fn ghost_source(l: &Layout, prm: &Params, node_x: bool, node_y: bool, i: usize, j: usize) -> Option<(usize, usize, bool, bool)> {
+    let g = GHOST as i64;
+    let (ii, jj) = (i as i64, j as i64);
+    let axis = |v: i64, n: i64, node: bool, lo: usize, hi: usize, ny1: bool| -> (i64, bool, bool) {
+        // returns (source, mirrored, is_ghost)
+        let hi_edge = if node { g + n } else { g + n - 1 };
+        if v < g {
+            if !ny1 && prm.bc_kind[lo] == BC_TRANSMIT {
+                (g, false, true)
+            } else if node {
+                (2 * g - v, true, true)
+            } else {
+                (2 * g - 1 - v, true, true)
+            }
+        } else if v > hi_edge {
+            if !ny1 && prm.bc_kind[hi] == BC_TRANSMIT {
+                (hi_edge, false, true)
+            } else if node {
+                (2 * (g + n) - v, true, true)
+            } else {
+                (2 * (g + n) - 1 - v, true, true)
+            }
+        } else {
+            (v, false, false)
+        }
+    };
+    let (si, mx, gx) = axis(ii, l.nx as i64, node_x, 0, 1, false);
+    let (sj, my, gy) = axis(jj, l.ny as i64, node_y, 2, 3, l.dim == 1);
+    if !(gx || gy) {
+        return None;
+    }
+    let clampi = |v: i64, max: usize| v.clamp(0, max as i64 - 1) as usize;
+    Some((clampi(si, l.w), clampi(sj, l.h), mx, my))
+}
+
+/// Mirror/copy every array in `bufs` (cell-staggered, even) into the ghosts.
+pub fn halo_cells<R: Real>(l: &Layout, prm: &Params, bufs: &[(&Buf<R>, usize)]) {
+    let outs: Vec<(Out<R>, usize)> = bufs.iter().map(|(b, count)| (b.writer(), *count)).collect();
+    par_rows(0, l.h, |j| {
+        for i in 0..l.w {
+            if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
+                let (c, s) = (l.idx(i, j), l.idx(si, sj));
+                for (o, count) in &outs {
+                    for m in 0..*count {
+                        o.set(m * l.n + c, o.get(m * l.n + s));
+                    }
+                }
+            }
+        }
+    });
+}
+
+/// Node velocities: the normal component is odd about the boundary's prescribed velocity.
+pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, ux: &Buf<R>, uy: &Buf<R>, t: f32) {
+    let (ox, oy) = (ux.writer(), uy.writer());
+    let two = R::of(2.0);
+    par_rows(0, l.h, |j| {
+        for i in 0..l.w {
+            if let Some((si, sj, mx, my)) = ghost_source(l, prm, true, true, i, j) {
+                let (n, s) = (l.idx(i, j), l.idx(si, sj));
+                let mut vx = ox.get(s);
+                let mut vy = oy.get(s);
+                if mx {
+                    let side = if i < GHOST { 0 } else { 1 };
+                    vx = two * R::of(prm.bc_normal_velocity(side, t) as f64) - vx;
+                }
+                if my {
+                    let side = if j < GHOST { 2 } else { 3 };
+                    let vb = if l.dim == 1 { 0.0 } else { prm.bc_normal_velocity(side, t) };
+                    vy = two * R::of(vb as f64) - vy;
+                }
+                ox.set(n, vx);
+                oy.set(n, vy);
+            }
+        }
+    });
+}
+
+/// After a cell sweep in direction `dir`: the face mass fluxes (node-staggered and odd
+/// along `dir`) and the post-sweep cell masses (even) into the ghosts.
+pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usize) {
+    let (mf, mp) = (f.mflux.writer(), f.mpost.writer());
+    par_rows(0, l.h, |j| {
+        for i in 0..l.w {
+            if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
+                mp.set(l.idx(i, j), mp.get(l.idx(si, sj)));
+            }
+            if let Some((si, sj, mx, my)) = ghost_source(l, prm, dir == 0, dir == 1, i, j) {
+                let odd = if dir == 0 { mx } else { my };
+                let v = mf.get(l.idx(si, sj));
+                mf.set(l.idx(i, j), if odd { -v } else { v });
+            }
+        }
+    });
+}
+
+/// Ghosts of the cell state copy k.
+pub fn halo_state<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, k: usize) {
+    halo_cells(l, prm, &[(&f.vf[k], l.nmat), (&f.rho[k], l.nmat), (&f.e[k], l.nmat)]);
+}

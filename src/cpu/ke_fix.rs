@@ -1,0 +1,35 @@
+//! `ke_fix` pass (shaders/ke_fix.wgsl): DeBar's correction (algorithms.md 1.6). The kinetic
+//! energy that the momentum remap removed at each node goes back into the internal energy
+//! of the node's cells, by mass: cell c receives Σ_corners δKE_n (M_c/4)/m_n, so the
+//! shares of a node sum to its defect and a void cell receives nothing.
+
+use super::{par_rows, Fields};
+use crate::real::Real;
+use crate::state::{Layout, Params, GHOST};
+
+pub fn ke_fix<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
+    let ff: &Fields<R> = f;
+    let e_o = ff.e[0].writer();
+    let m_min = R::of(prm.node_mass_min as f64);
+    let quarter = R::of(0.25);
+    par_rows(GHOST, GHOST + l.ny, |j| {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            if ff.mpost[c] <= R::ZERO {
+                continue;
+            }
+            let mut de = R::ZERO;
+            for n in [c, c + 1, c + l.w, c + l.w + 1] {
+                if ff.nm_post[n] > m_min {
+                    de += quarter * ff.dke[n] / ff.nm_post[n];
+                }
+            }
+            for m in 0..l.nmat {
+                let k = m * l.n + c;
+                if ff.vf[0][k] > R::ZERO {
+                    e_o.set(k, ff.e[0][k] + de);
+                }
+            }
+        }
+    });
+}

@@ -1,0 +1,179 @@
+//! The CPU path: each pass is a Rust function named like its WGSL kernel
+//! (`cpu::eos::eos` ↔ `shaders/eos.wgsl`), doing the same arithmetic in the same order.
+//! Multi-threaded over grid rows with rayon; generic over f32/f64.
+
+pub mod accelerate;
+pub mod advect_cell;
+pub mod advect_mom;
+pub mod common;
+pub mod dt;
+pub mod eos;
+pub mod flux_calc;
+pub mod halo;
+pub mod ke_fix;
+pub mod pdv;
+pub mod reduce;
+pub mod viscosity;
+
+use std::ops::{Deref, DerefMut};
+
+use rayon::prelude::*;
+
+use crate::real::Real;
+use crate::state::Layout;
+
+/// A field array whose start is offset by a field-specific multiple of 64 bytes: equal-size
+/// page-aligned arrays alias in L1 and ran 2.6–6× slower in multi-array stencils (DESIGN.md 8).
+pub struct Buf<R> {
+    data: Vec<R>,
+    off: usize,
+    len: usize,
+}
+
+impl<R: Real> Buf<R> {
+    pub fn new(len: usize, slot: usize) -> Self {
+        let per_line = 64 / std::mem::size_of::<R>();
+        let off = (slot % 16) * per_line;
+        Buf {
+            data: vec![R::ZERO; len + off],
+            off,
+            len,
+        }
+    }
+    pub fn from_f32(v: &[f32], slot: usize) -> Self {
+        let mut b = Self::new(v.len(), slot);
+        for (d, s) in b.iter_mut().zip(v) {
+            *d = R::of(*s as f64);
+        }
+        b
+    }
+    /// Raw shared writer for disjoint parallel writes (each index is read, if at all, and
+    /// then written by the one thread that owns it).
+    pub fn writer(&self) -> Out<R> {
+        Out(self.data[self.off..].as_ptr() as *mut R, self.len)
+    }
+}
+
+impl<R> Deref for Buf<R> {
+    type Target = [R];
+    fn deref(&self) -> &[R] {
+        &self.data[self.off..self.off + self.len]
+    }
+}
+impl<R> DerefMut for Buf<R> {
+    fn deref_mut(&mut self) -> &mut [R] {
+        let (o, l) = (self.off, self.len);
+        &mut self.data[o..o + l]
+    }
+}
+
+/// A write handle that many threads share. Every pass writes each index from exactly one
+/// thread (the cell or node it owns), which is what makes the `set` below sound.
+#[derive(Clone, Copy)]
+pub struct Out<R>(*mut R, usize);
+unsafe impl<R> Send for Out<R> {}
+unsafe impl<R> Sync for Out<R> {}
+impl<R: Copy> Out<R> {
+    #[inline(always)]
+    pub fn set(&self, i: usize, v: R) {
+        assert!(i < self.1);
+        // SAFETY: in bounds (checked); distinct threads write distinct indices (see above).
+        unsafe { *self.0.add(i) = v }
+    }
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> R {
+        assert!(i < self.1);
+        // SAFETY: in bounds; only the owning thread reads back what it wrote.
+        unsafe { *self.0.add(i) }
+    }
+}
+
+/// Run `f(j)` for rows j in [j0, j1) on the rayon pool.
+#[inline]
+pub fn par_rows(j0: usize, j1: usize, f: impl Fn(usize) + Sync + Send) {
+    (j0..j1).into_par_iter().for_each(f);
+}
+
+/// Control block of the CPU path (the `Control` struct of the GPU, in R).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CpuControl<R> {
+    pub t: R,
+    pub t_comp: R,
+    pub dt: R,
+    pub dt_prev: R,
+    pub step: u32,
+    pub active: u32,
+    pub t_stop: R,
+    pub error: u32,
+    pub error_cell: u32,
+    pub dt_cell: u32,
+    pub mass_in: R,
+    pub mass_in_comp: R,
+}
+
+/// All fields of a run on the CPU path.
+pub struct Fields<R> {
+    /// Per material (index m·N + c), two copies for the remap ping-pong.
+    pub vf: [Buf<R>; 2],
+    pub rho: [Buf<R>; 2],
+    pub e: [Buf<R>; 2],
+    /// Material pressures at tⁿ and at the half step.
+    pub pm: Buf<R>,
+    pub ph: Buf<R>,
+    /// Cell pressure, sound speed, viscosity, half-step cell pressure.
+    pub p: Buf<R>,
+    pub cs: Buf<R>,
+    pub q: Buf<R>,
+    pub p_half: Buf<R>,
+    /// Node velocities: [uⁿ, u_Lagrangian, scratch] for x and y.
+    pub ux: [Buf<R>; 3],
+    pub uy: [Buf<R>; 3],
+    /// Face volume fluxes (this step), mass flux (this sweep), post-sweep cell mass.
+    pub vflux_x: Buf<R>,
+    pub vflux_y: Buf<R>,
+    pub mflux: Buf<R>,
+    pub mpost: Buf<R>,
+    /// Node masses before/after a momentum sweep, and the KE defect of the remap.
+    pub nm_pre: Buf<R>,
+    pub nm_post: Buf<R>,
+    pub dke: Buf<R>,
+    pub ctrl: CpuControl<R>,
+}
+
+impl<R: Real> Fields<R> {
+    /// Writers for (vf, ρ, e) of state copy k.
+    pub fn state_writers(&self, k: usize) -> (Out<R>, Out<R>, Out<R>) {
+        (self.vf[k].writer(), self.rho[k].writer(), self.e[k].writer())
+    }
+
+    pub fn new(l: &Layout) -> Self {
+        let n = l.n;
+        let nm = l.n * l.nmat;
+        let mut slot = 0;
+        let mut b = |len: usize| {
+            slot += 1;
+            Buf::new(len, slot)
+        };
+        Fields {
+            vf: [b(nm), b(nm)],
+            rho: [b(nm), b(nm)],
+            e: [b(nm), b(nm)],
+            pm: b(nm),
+            ph: b(nm),
+            p: b(n),
+            cs: b(n),
+            q: b(n),
+            p_half: b(n),
+            ux: [b(n), b(n), b(n)],
+            uy: [b(n), b(n), b(n)],
+            vflux_x: b(n),
+            vflux_y: b(n),
+            mflux: b(n),
+            mpost: b(n),
+            nm_pre: b(n),
+            nm_post: b(n),
+            dke: b(n),
+            ctrl: CpuControl::default(),
+        }
+    }
+}

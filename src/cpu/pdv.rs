@@ -1,0 +1,134 @@
+//! `pdv` passes (shaders/pdv.wgsl): the Lagrangian volume change and PdV work.
+//! - `pdv_predict`: half-step state from uⁿ; the energy update is seed eq 4.7 (implicit in
+//!   the new pressure, trapezoid rule, seed eqs 4.5–4.6) for any EOS linear in e; gives
+//!   p^{n+1/2} for the forces. Every cell including ghosts.
+//! - `pdv_correct`: full step from the face volume fluxes (ū = (uⁿ+uⁿ⁺¹)/2) with the same
+//!   p^{n+1/2} + q the forces used, so the Lagrangian step conserves total energy to
+//!   round-off (algorithms.md 1.5–1.6). Interior cells.
+
+use super::common::{divergence, volume_split};
+use super::{par_rows, Fields};
+use crate::deck::MAX_MATERIALS;
+use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
+use crate::materials::MaterialParams;
+use crate::real::Real;
+use crate::state::{Layout, Params, ERR_VOLUME, GHOST};
+
+/// Bulk moduli K_m = ρ_m c_m² of the materials of cell c (only needed where void is mixed in).
+#[inline(always)]
+fn bulk_moduli<R: Real>(l: &Layout, mats: &[MaterialParams], f: &Fields<R>, c: usize, km: &mut [R; MAX_MATERIALS]) {
+    for (m, mat) in mats.iter().enumerate() {
+        let k = m * l.n + c;
+        km[m] = if f.vf[0][k] > R::ZERO {
+            f.rho[0][k] * eos_sound_speed2(mat, f.rho[0][k], f.e[0][k], f.pm[k])
+        } else {
+            R::ZERO
+        };
+    }
+}
+
+#[inline(always)]
+fn gather<R: Real>(l: &Layout, buf: &[R], c: usize, out: &mut [R; MAX_MATERIALS]) {
+    for m in 0..l.nmat {
+        out[m] = buf[m * l.n + c];
+    }
+}
+
+pub fn pdv_predict<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>, has_void: bool) {
+    let ff: &Fields<R> = f;
+    let ph = ff.ph.writer();
+    let p_half = ff.p_half.writer();
+    let dt = ff.ctrl.dt;
+    let vf_min = R::of(prm.vf_min as f64);
+    par_rows(0, l.h - 1, |j| {
+        let (mut vf, mut pm, mut km, mut r) = ([R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS]);
+        for i in 0..l.w - 1 {
+            let c = l.idx(i, j);
+            let dvr = R::of(0.5) * dt * divergence(l, &ff.ux[0], &ff.uy[0], i, j);
+            gather(l, &ff.vf[0], c, &mut vf);
+            gather(l, &ff.pm, c, &mut pm);
+            if has_void {
+                bulk_moduli(l, mats, ff, c, &mut km);
+            }
+            volume_split(l.nmat, &vf, &pm, &km, dvr, vf_min, &mut r);
+            let mut p_cell = R::ZERO;
+            for (m, mat) in mats.iter().enumerate() {
+                let k = m * l.n + c;
+                let mut phm = R::ZERO;
+                if vf[m] > vf_min {
+                    let rho = ff.rho[0][k];
+                    let rho1 = rho / (R::ONE + r[m]);
+                    let dv = r[m] / rho;
+                    let e1 = eos_energy_update(mat, rho1, ff.e[0][k], pm[m], ff.q[c], dv, R::ZERO);
+                    phm = eos_pressure(mat, rho1, e1);
+                    let vf1 = vf[m] * (R::ONE + r[m]) / (R::ONE + dvr);
+                    p_cell += vf1 * phm;
+                }
+                ph.set(k, phm);
+            }
+            p_half.set(c, p_cell);
+        }
+    });
+}
+
+/// Returns the first cell whose volume would turn non-positive (the step is too large).
+pub fn pdv_correct<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>, has_void: bool) -> Option<u32> {
+    let ff: &Fields<R> = f;
+    let (vf_o, rho_o, e_o) = ff.state_writers(0);
+    let vf_min = R::of(prm.vf_min as f64);
+    let bad = std::sync::atomic::AtomicU32::new(u32::MAX);
+    par_rows(GHOST, GHOST + l.ny, |j| {
+        let (mut vf, mut pm, mut km, mut r) = ([R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS]);
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            let mut dvol = ff.vflux_x[c + 1] - ff.vflux_x[c];
+            if l.dim > 1 {
+                dvol += ff.vflux_y[c + l.w] - ff.vflux_y[c];
+            }
+            let dvr = dvol / R::of(l.volume(i) as f64);
+            gather(l, &ff.vf[0], c, &mut vf);
+            gather(l, &ff.pm, c, &mut pm);
+            if has_void {
+                bulk_moduli(l, mats, ff, c, &mut km);
+            }
+            let void_cell = volume_split(l.nmat, &vf, &pm, &km, dvr, vf_min, &mut r);
+            let mut rho_c = R::ZERO;
+            for m in 0..l.nmat {
+                rho_c += vf[m] * ff.rho[0][m * l.n + c];
+            }
+            let pq = ff.p_half[c] + ff.q[c];
+            let mut ok = R::ONE + dvr > R::ZERO;
+            for m in 0..l.nmat {
+                let k = m * l.n + c;
+                if vf[m] > R::ZERO {
+                    let rho = ff.rho[0][k];
+                    ok &= R::ONE + r[m] > R::ZERO;
+                    if vf[m] > vf_min {
+                        // Closure A: each material works with its own p^{n+1/2}; a cell with
+                        // void shares the cell work by mass (exact total energy either way).
+                        let de = if void_cell {
+                            -pq * dvr / rho_c
+                        } else {
+                            -(ff.ph[k] + ff.q[c]) * r[m] / rho
+                        };
+                        e_o.set(k, ff.e[0][k] + de);
+                    }
+                    rho_o.set(k, rho / (R::ONE + r[m]));
+                    vf_o.set(k, vf[m] * (R::ONE + r[m]) / (R::ONE + dvr));
+                }
+            }
+            if !ok {
+                bad.fetch_min(c as u32, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+    });
+    let b = bad.into_inner();
+    if b != u32::MAX {
+        f.ctrl.error = ERR_VOLUME;
+        f.ctrl.error_cell = b;
+        f.ctrl.active = 0;
+        Some(b)
+    } else {
+        None
+    }
+}

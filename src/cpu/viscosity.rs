@@ -1,0 +1,34 @@
+//! `viscosity` pass (shaders/viscosity.wgsl): artificial viscosity from uⁿ, seed eqs 4.12
+//! (quadratic, von Neumann–Richtmyer) and 4.13 (linear, Landshoff):
+//! q = ρ [c_Q² (ℓ ε̇_v)² + c_L c ℓ |ε̇_v|] in compression (ε̇_v = tr D < 0), else 0.
+//! Every cell including ghosts (their q loads boundary nodes).
+
+use super::common::divergence;
+use super::{par_rows, Fields};
+use crate::real::Real;
+use crate::state::{Layout, Params};
+
+pub fn viscosity<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
+    let (vf, rho, cs) = (&f.vf[0], &f.rho[0], &f.cs);
+    let (ux, uy) = (&f.ux[0], &f.uy[0]);
+    let q = f.q.writer();
+    let cq = R::of(prm.q_quad as f64);
+    let cl = R::of(prm.q_lin as f64);
+    let len = R::of(l.q_length() as f64);
+    par_rows(0, l.h - 1, |j| {
+        for i in 0..l.w - 1 {
+            let c = l.idx(i, j);
+            let div = divergence(l, ux, uy, i, j);
+            let mut rho_c = R::ZERO;
+            for m in 0..l.nmat {
+                rho_c += vf[m * l.n + c] * rho[m * l.n + c];
+            }
+            let mut qc = R::ZERO;
+            if div < R::ZERO {
+                let ld = len * div;
+                qc = rho_c * (cq * cq * ld * ld + cl * cs[c] * len * div.abs());
+            }
+            q.set(c, qc);
+        }
+    });
+}

@@ -1,0 +1,231 @@
+//! Input decks: TOML in SI units. Parsing (serde, unknown keys rejected), `--set` overrides,
+//! and validation that names the file, line and key of every problem. Every key is
+//! documented in `docs/decks.md`.
+
+pub mod schema;
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+pub use schema::*;
+
+/// A problem in a deck: where it is and what was expected.
+#[derive(Debug, Clone)]
+pub struct DeckError {
+    pub file: String,
+    pub line: Option<usize>,
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for DeckError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.line {
+            Some(l) => write!(f, "{}:{}: ", self.file, l)?,
+            None => write!(f, "{}: ", self.file)?,
+        }
+        if self.key.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "key `{}`: {}", self.key, self.message)
+        }
+    }
+}
+
+impl std::error::Error for DeckError {}
+
+/// A deck's text together with its name, for locating keys.
+pub struct Source {
+    pub file: String,
+    pub text: String,
+    doc: Option<toml_edit::ImDocument<String>>,
+}
+
+impl Source {
+    pub fn new(file: &str, text: String) -> Self {
+        let doc = toml_edit::ImDocument::parse(text.clone()).ok();
+        Source {
+            file: file.to_string(),
+            text,
+            doc,
+        }
+    }
+
+    fn line_of(&self, byte: usize) -> usize {
+        self.text[..byte.min(self.text.len())].matches('\n').count() + 1
+    }
+
+    /// Line of a dotted key path (`region.2.velocity`); falls back to the deepest parent found.
+    pub fn line_of_key(&self, path: &str) -> Option<usize> {
+        let doc = self.doc.as_ref()?;
+        let mut cur: Option<&dyn toml_edit::TableLike> = Some(doc.as_table());
+        let mut cur_item: Option<&toml_edit::Item> = None;
+        let mut best = None;
+        for part in path.split('.') {
+            if let Ok(idx) = part.parse::<usize>() {
+                match cur_item {
+                    Some(toml_edit::Item::ArrayOfTables(a)) => {
+                        let Some(t) = a.get(idx) else { break };
+                        if let Some(s) = t.span() {
+                            best = Some(self.line_of(s.start));
+                        }
+                        cur = Some(t);
+                        cur_item = None;
+                    }
+                    Some(toml_edit::Item::Value(toml_edit::Value::Array(arr))) => {
+                        if let Some(s) = arr.get(idx).and_then(|v| v.span()) {
+                            best = Some(self.line_of(s.start));
+                        }
+                        break;
+                    }
+                    _ => break,
+                }
+            } else {
+                let Some(t) = cur else { break };
+                if let Some(s) = t.key(part).and_then(|k| k.span()) {
+                    best = Some(self.line_of(s.start));
+                }
+                let Some(it) = t.get(part) else { break };
+                cur_item = Some(it);
+                cur = it.as_table_like();
+            }
+        }
+        best
+    }
+
+    pub fn error(&self, key: &str, message: impl Into<String>) -> DeckError {
+        DeckError {
+            file: self.file.clone(),
+            line: self.line_of_key(key),
+            key: key.to_string(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Apply `key.path=value` overrides to the deck text. Values are TOML (`0.05`, `[400]`,
+/// `"wall"`); a bare word that is not valid TOML is taken as a string.
+pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String, DeckError> {
+    if sets.is_empty() {
+        return Ok(text.to_string());
+    }
+    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| DeckError {
+        file: file.to_string(),
+        line: e.span().map(|s| text[..s.start].matches('\n').count() + 1),
+        key: String::new(),
+        message: e.message().to_string(),
+    })?;
+    for set in sets {
+        let err = |m: String| DeckError {
+            file: "--set".into(),
+            line: None,
+            key: set.clone(),
+            message: m,
+        };
+        let (path, value) = set
+            .split_once('=')
+            .ok_or_else(|| err("expected key.path=value".into()))?;
+        let value: toml_edit::Value = value
+            .trim()
+            .parse()
+            .unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
+        let parts: Vec<&str> = path.trim().split('.').collect();
+        let mut item: &mut toml_edit::Item = doc.as_item_mut();
+        for (n, part) in parts.iter().enumerate() {
+            let last = n + 1 == parts.len();
+            if let Ok(idx) = part.parse::<usize>() {
+                match item {
+                    toml_edit::Item::ArrayOfTables(a) => {
+                        let len = a.len();
+                        match a.get_mut(idx) {
+                            Some(t) => {
+                                // Continue inside the element table.
+                                let rest: Vec<&str> = parts[n + 1..].to_vec();
+                                set_in_table(t, &rest, value.clone()).map_err(err)?;
+                                break;
+                            }
+                            None => return Err(err(format!("index {idx} out of range (there are {len})"))),
+                        }
+                    }
+                    toml_edit::Item::Value(toml_edit::Value::Array(arr)) if last => {
+                        let len = arr.len();
+                        match arr.get_mut(idx) {
+                            Some(v) => {
+                                *v = value.clone();
+                                break;
+                            }
+                            None => return Err(err(format!("index {idx} out of range (there are {len})"))),
+                        }
+                    }
+                    _ => return Err(err(format!("`{part}` indexes something that is not a list"))),
+                }
+            } else if last {
+                match item.as_table_like_mut() {
+                    Some(t) => {
+                        t.insert(part, toml_edit::Item::Value(value.clone()));
+                    }
+                    None => return Err(err(format!("`{part}`'s parent is not a table"))),
+                }
+            } else {
+                let t = item
+                    .as_table_like_mut()
+                    .ok_or_else(|| err(format!("`{part}`'s parent is not a table")))?;
+                if t.get(part).is_none() {
+                    t.insert(part, toml_edit::Item::Table(toml_edit::Table::new()));
+                }
+                item = t.get_mut(part).unwrap();
+            }
+        }
+    }
+    Ok(doc.to_string())
+}
+
+fn set_in_table(t: &mut toml_edit::Table, rest: &[&str], value: toml_edit::Value) -> Result<(), String> {
+    if rest.is_empty() {
+        return Err("a whole table cannot be replaced".into());
+    }
+    let mut tl: &mut dyn toml_edit::TableLike = t;
+    for (n, part) in rest.iter().enumerate() {
+        if n + 1 == rest.len() {
+            tl.insert(part, toml_edit::Item::Value(value));
+            return Ok(());
+        }
+        if tl.get(part).is_none() {
+            tl.insert(part, toml_edit::Item::Table(toml_edit::Table::new()));
+        }
+        tl = tl
+            .get_mut(part)
+            .and_then(|i| i.as_table_like_mut())
+            .ok_or_else(|| format!("`{part}` is not a table"))?;
+    }
+    Ok(())
+}
+
+/// Read, override, parse and validate a deck file.
+pub fn load(path: &Path, sets: &[String]) -> Result<(Deck, Source), DeckError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| DeckError {
+        file: file.clone(),
+        line: None,
+        key: String::new(),
+        message: format!("cannot read deck: {e}"),
+    })?;
+    let text = apply_overrides(&file, &text, sets)?;
+    parse(&file, text, path.parent().map(Path::to_path_buf))
+}
+
+/// Parse and validate deck text (`dir` is where `materials.toml` is looked up from).
+pub fn parse(file: &str, text: String, dir: Option<PathBuf>) -> Result<(Deck, Source), DeckError> {
+    let src = Source::new(file, text);
+    let raw: DeckFile = toml::from_str(&src.text).map_err(|e| {
+        let line = e.span().map(|s| src.line_of(s.start));
+        DeckError {
+            file: file.to_string(),
+            line,
+            key: String::new(),
+            message: e.message().trim().to_string(),
+        }
+    })?;
+    let deck = schema::validate(raw, &src, dir.as_deref())?;
+    Ok((deck, src))
+}

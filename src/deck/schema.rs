@@ -1,0 +1,910 @@
+//! Deck schema: the raw serde structures (unknown keys are errors) and their validated,
+//! typed form. Keys and defaults are documented in `docs/decks.md`.
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::{DeckError, Source};
+use crate::materials::{library, Eos, Material};
+
+// ------------------------------------------------------------------------------------------
+// Raw form (what the TOML says)
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub struct DeckFile {
+    pub title: Option<String>,
+    pub grid: GridRaw,
+    pub time: TimeRaw,
+    #[serde(default)]
+    pub hydro: HydroRaw,
+    #[serde(rename = "material", default)]
+    pub materials: Vec<MaterialRaw>,
+    #[serde(rename = "region", default)]
+    pub regions: Vec<RegionRaw>,
+    #[serde(default)]
+    pub boundary: BoundaryRaw,
+    #[serde(default)]
+    pub output: OutputRaw,
+    #[serde(default)]
+    pub diagnostics: DiagnosticsRaw,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub struct GridRaw {
+    #[serde(default = "default_geometry")]
+    pub geometry: String,
+    pub cells: Vec<i64>,
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+}
+fn default_geometry() -> String {
+    "planar".into()
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub struct TimeRaw {
+    pub t_end: f64,
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    pub dt_initial: Option<f64>,
+    pub dt_max: Option<f64>,
+    #[serde(default = "default_growth")]
+    pub growth: f64,
+    #[serde(default = "default_dt_min")]
+    pub dt_min: f64,
+    #[serde(default = "default_max_steps")]
+    pub max_steps: i64,
+    /// Steps between host read-backs of t/step (GPU); 0 = automatic.
+    #[serde(default)]
+    pub sync_interval: i64,
+}
+fn default_cfl() -> f64 {
+    0.5
+}
+fn default_growth() -> f64 {
+    1.1
+}
+fn default_dt_min() -> f64 {
+    1e-15
+}
+fn default_max_steps() -> i64 {
+    10_000_000
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+pub struct HydroRaw {
+    #[serde(default = "default_cq")]
+    pub q_quadratic: f64,
+    #[serde(default = "default_cl")]
+    pub q_linear: f64,
+    #[serde(default = "default_true")]
+    pub kinetic_energy_fix: bool,
+    #[serde(default = "default_fmin")]
+    pub volume_fraction_min: f64,
+}
+impl Default for HydroRaw {
+    fn default() -> Self {
+        HydroRaw {
+            q_quadratic: default_cq(),
+            q_linear: default_cl(),
+            kinetic_energy_fix: true,
+            volume_fraction_min: default_fmin(),
+        }
+    }
+}
+/// LS-DYNA's default bulk-viscosity coefficients (Q1 = 1.5 quadratic, Q2 = 0.06 linear),
+/// LS-DYNA Keyword Manual *CONTROL_BULK_VISCOSITY.
+fn default_cq() -> f64 {
+    1.5
+}
+fn default_cl() -> f64 {
+    0.06
+}
+fn default_true() -> bool {
+    true
+}
+fn default_fmin() -> f64 {
+    1e-6
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialRaw {
+    pub name: String,
+    /// Take the material from `decks/materials.toml` under this name; keys given here override.
+    pub library: Option<String>,
+    pub rho0: Option<f64>,
+    pub eos: Option<EosRaw>,
+    pub p_cut: Option<f64>,
+    pub source: Option<String>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum EosRaw {
+    IdealGas {
+        gamma: f64,
+    },
+    Polynomial {
+        #[serde(default)]
+        c0: f64,
+        #[serde(default)]
+        c1: f64,
+        #[serde(default)]
+        c2: f64,
+        #[serde(default)]
+        c3: f64,
+        #[serde(default)]
+        c4: f64,
+        #[serde(default)]
+        c5: f64,
+        #[serde(default)]
+        c6: f64,
+    },
+    MieGruneisen {
+        c0: f64,
+        s: f64,
+        gamma0: f64,
+    },
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RegionRaw {
+    pub material: String,
+    /// "all", "box", "cylinder" or "polyline".
+    pub shape: String,
+    pub lower: Option<Vec<f64>>,
+    pub upper: Option<Vec<f64>>,
+    pub radius: Option<f64>,
+    pub center: Option<Vec<f64>>,
+    pub z_range: Option<Vec<f64>>,
+    pub points: Option<Vec<Vec<f64>>>,
+    pub velocity: Option<Vec<f64>>,
+    pub density: Option<f64>,
+    pub energy: Option<f64>,
+    pub pressure: Option<f64>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(untagged)]
+pub enum BcRaw {
+    Name(String),
+    Velocity(VelocityBcRaw),
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityBcRaw {
+    pub velocity: f64,
+    #[serde(default)]
+    pub t_start: f64,
+    pub t_stop: Option<f64>,
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryRaw {
+    pub x_low: Option<BcRaw>,
+    pub x_high: Option<BcRaw>,
+    pub y_low: Option<BcRaw>,
+    pub y_high: Option<BcRaw>,
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub struct OutputRaw {
+    pub png_times: Option<Vec<f64>>,
+    pub fields: Option<Vec<String>>,
+    #[serde(default)]
+    pub history_interval: Option<i64>,
+    #[serde(default)]
+    pub lineouts: Vec<LineoutRaw>,
+    pub png_width: Option<i64>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct LineoutRaw {
+    /// "x" (along x at fixed y) or "y".
+    pub along: String,
+    /// Position of the line on the other axis [m]; default: the grid's middle.
+    pub at: Option<f64>,
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+pub struct DiagnosticsRaw {
+    pub hugoniot: Option<HugoniotRaw>,
+    pub riemann: Option<RiemannRaw>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct HugoniotRaw {
+    pub material: String,
+    /// Particle-velocity jump across the shock [m/s].
+    pub particle_velocity: f64,
+    /// Velocity of the unshocked material [m/s] (0 for a piston into material at rest).
+    #[serde(default)]
+    pub upstream_velocity: f64,
+    /// Where the shock starts [m] and when [s].
+    pub origin: f64,
+    #[serde(default)]
+    pub t_origin: f64,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RiemannRaw {
+    pub gamma: f64,
+    /// [density, velocity, pressure] left and right of the diaphragm.
+    pub left: Vec<f64>,
+    pub right: Vec<f64>,
+    pub diaphragm: f64,
+}
+
+// ------------------------------------------------------------------------------------------
+// Validated form
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Geometry {
+    Planar,
+    Axisymmetric,
+}
+
+#[derive(Clone, Debug)]
+pub struct GridSpec {
+    pub geometry: Geometry,
+    /// Number of space dimensions (1 or 2; 3 is reserved in the layout).
+    pub dim: usize,
+    /// Cells per axis (1 for unused axes).
+    pub cells: [usize; 3],
+    pub lower_m: [f64; 3],
+    pub upper_m: [f64; 3],
+}
+
+#[derive(Clone, Debug)]
+pub struct TimeSpec {
+    pub t_end_s: f64,
+    pub cfl: f64,
+    pub dt_initial_s: Option<f64>,
+    pub dt_max_s: f64,
+    pub growth: f64,
+    pub dt_min_s: f64,
+    pub max_steps: u64,
+    pub sync_interval: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct HydroSpec {
+    pub q_quadratic: f64,
+    pub q_linear: f64,
+    pub kinetic_energy_fix: bool,
+    pub volume_fraction_min: f64,
+}
+
+#[derive(Clone, Debug)]
+pub enum Shape {
+    All,
+    /// Axis-aligned box in grid coordinates ((x,y) or (r,z)).
+    Box { lower: [f64; 2], upper: [f64; 2] },
+    /// Planar: disk of `radius` about `center`. Axisymmetric: r ≤ radius, z in `z_range`.
+    Cylinder { radius: f64, center: [f64; 2], z_range: [f64; 2] },
+    /// Closed polygon, points in grid coordinates ((x,y); axisymmetric: given as (z,r)).
+    Polygon { points: Vec<[f64; 2]> },
+}
+
+#[derive(Clone, Debug)]
+pub struct Region {
+    /// Index into `Deck::materials`, or None for void.
+    pub material: Option<usize>,
+    pub shape: Shape,
+    pub velocity_m_s: [f64; 2],
+    pub density_kg_m3: Option<f64>,
+    pub energy_j_kg: Option<f64>,
+    pub pressure_pa: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bc {
+    /// Reflecting wall / symmetry plane.
+    Wall,
+    /// The r = 0 axis of an axisymmetric grid (reflecting for all fields).
+    Axis,
+    /// Zero-gradient outflow.
+    Transmit,
+    /// Prescribed normal velocity between t_start and t_stop (a wall outside that window).
+    Velocity { velocity_m_s: f64, t_start_s: f64, t_stop_s: f64 },
+}
+
+#[derive(Clone, Debug)]
+pub struct Lineout {
+    /// 0: along x, 1: along y.
+    pub along: usize,
+    pub at_m: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct OutputSpec {
+    pub png_times_s: Vec<f64>,
+    pub fields: Vec<String>,
+    pub history_interval: u32,
+    pub lineouts: Vec<Lineout>,
+    pub png_width: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct HugoniotSpec {
+    pub material: usize,
+    pub particle_velocity_m_s: f64,
+    pub upstream_velocity_m_s: f64,
+    pub origin_m: f64,
+    pub t_origin_s: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct RiemannSpec {
+    pub gamma: f64,
+    pub left: [f64; 3],
+    pub right: [f64; 3],
+    pub diaphragm_m: f64,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct DiagnosticsSpec {
+    pub hugoniot: Option<HugoniotSpec>,
+    pub riemann: Option<RiemannSpec>,
+}
+
+/// A validated deck.
+#[derive(Clone, Debug)]
+pub struct Deck {
+    pub title: String,
+    pub file: String,
+    pub grid: GridSpec,
+    pub time: TimeSpec,
+    pub hydro: HydroSpec,
+    pub materials: Vec<Material>,
+    pub regions: Vec<Region>,
+    /// x_low, x_high, y_low, y_high.
+    pub boundaries: [Bc; 4],
+    pub output: OutputSpec,
+    pub diagnostics: DiagnosticsSpec,
+}
+
+/// "No cutoff": a tension far beyond any solid's strength that stays finite in f32.
+pub const NO_TENSION_CUTOFF_PA: f64 = -1.0e30;
+
+/// Field names that PNG slices and lineouts may show.
+pub const FIELD_NAMES: &[&str] = &["density", "pressure", "velocity", "energy", "volume_fraction"];
+
+/// Most materials per cell (the per-material arrays are sized by the scene's count).
+pub const MAX_MATERIALS: usize = 4;
+
+// ------------------------------------------------------------------------------------------
+
+fn positive(src: &Source, key: &str, v: f64) -> Result<f64, DeckError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(src.error(key, format!("expected a positive finite number, got {v}")))
+    }
+}
+
+fn finite(src: &Source, key: &str, v: f64) -> Result<f64, DeckError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(src.error(key, format!("expected a finite number, got {v}")))
+    }
+}
+
+fn vec2(src: &Source, key: &str, v: &[f64], dim: usize) -> Result<[f64; 2], DeckError> {
+    if v.len() != dim {
+        return Err(src.error(key, format!("expected {dim} coordinate(s), got {}", v.len())));
+    }
+    for x in v {
+        finite(src, key, *x)?;
+    }
+    Ok([v[0], if dim > 1 { v[1] } else { 0.0 }])
+}
+
+pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck, DeckError> {
+    // grid
+    let geometry = match raw.grid.geometry.as_str() {
+        "planar" => Geometry::Planar,
+        "axisymmetric" => Geometry::Axisymmetric,
+        g => {
+            return Err(src.error(
+                "grid.geometry",
+                format!("expected \"planar\" or \"axisymmetric\", got \"{g}\""),
+            ))
+        }
+    };
+    let dim = raw.grid.cells.len();
+    if dim == 0 {
+        return Err(src.error("grid.cells", "expected 1 or 2 cell counts, got an empty list (empty grid)"));
+    }
+    if dim == 3 {
+        return Err(src.error(
+            "grid.cells",
+            "3D grids are laid out but their kernels are not built yet; expected 1 or 2 cell counts",
+        ));
+    }
+    if dim > 3 {
+        return Err(src.error("grid.cells", format!("expected 1 or 2 cell counts, got {dim}")));
+    }
+    if geometry == Geometry::Axisymmetric && dim != 2 {
+        return Err(src.error("grid.cells", "axisymmetric grids need 2 cell counts [nr, nz]"));
+    }
+    let mut cells = [1usize; 3];
+    for (i, c) in raw.grid.cells.iter().enumerate() {
+        if *c < 1 {
+            return Err(src.error("grid.cells", format!("expected cell counts ≥ 1, got {c} (empty grid)")));
+        }
+        cells[i] = *c as usize;
+    }
+    let total: usize = cells.iter().product();
+    if total > 200_000_000 {
+        return Err(src.error("grid.cells", format!("{total} cells is more than this build supports (2e8)")));
+    }
+    if raw.grid.lower.len() != dim || raw.grid.upper.len() != dim {
+        return Err(src.error("grid.lower", format!("expected {dim} coordinates in grid.lower and grid.upper")));
+    }
+    let mut lower_m = [0.0; 3];
+    let mut upper_m = [0.0; 3];
+    for d in 0..dim {
+        lower_m[d] = finite(src, "grid.lower", raw.grid.lower[d])?;
+        upper_m[d] = finite(src, "grid.upper", raw.grid.upper[d])?;
+        if upper_m[d] <= lower_m[d] {
+            return Err(src.error("grid.upper", format!("expected upper > lower on axis {d}")));
+        }
+    }
+    for d in dim..3 {
+        upper_m[d] = 1.0;
+    }
+    if geometry == Geometry::Axisymmetric && lower_m[0] < 0.0 {
+        return Err(src.error("grid.lower", "axisymmetric grids need r ≥ 0 (lower[0] ≥ 0)"));
+    }
+    let grid = GridSpec {
+        geometry,
+        dim,
+        cells,
+        lower_m,
+        upper_m,
+    };
+
+    // time
+    let t = &raw.time;
+    let t_end_s = positive(src, "time.t_end", t.t_end)?;
+    if !(t.cfl > 0.0 && t.cfl < 1.0) {
+        return Err(src.error("time.cfl", format!("expected 0 < cfl < 1, got {}", t.cfl)));
+    }
+    if !(t.growth >= 1.0 && t.growth.is_finite()) {
+        return Err(src.error("time.growth", format!("expected growth ≥ 1, got {}", t.growth)));
+    }
+    let dt_initial_s = match t.dt_initial {
+        Some(v) => Some(positive(src, "time.dt_initial", v)?),
+        None => None,
+    };
+    let dt_max_s = match t.dt_max {
+        Some(v) => positive(src, "time.dt_max", v)?,
+        None => t_end_s,
+    };
+    let dt_min_s = positive(src, "time.dt_min", t.dt_min)?;
+    if t.max_steps < 1 {
+        return Err(src.error("time.max_steps", "expected max_steps ≥ 1"));
+    }
+    if t.sync_interval < 0 {
+        return Err(src.error("time.sync_interval", "expected sync_interval ≥ 0 (0 = automatic)"));
+    }
+    let time = TimeSpec {
+        t_end_s,
+        cfl: t.cfl,
+        dt_initial_s,
+        dt_max_s,
+        growth: t.growth,
+        dt_min_s,
+        max_steps: t.max_steps as u64,
+        sync_interval: t.sync_interval as u32,
+    };
+
+    // hydro
+    let h = &raw.hydro;
+    if !(h.q_quadratic >= 0.0 && h.q_quadratic.is_finite()) {
+        return Err(src.error("hydro.q_quadratic", "expected q_quadratic ≥ 0"));
+    }
+    if !(h.q_linear >= 0.0 && h.q_linear.is_finite()) {
+        return Err(src.error("hydro.q_linear", "expected q_linear ≥ 0"));
+    }
+    if !(h.volume_fraction_min > 0.0 && h.volume_fraction_min < 0.1) {
+        return Err(src.error("hydro.volume_fraction_min", "expected 0 < volume_fraction_min < 0.1"));
+    }
+    let hydro = HydroSpec {
+        q_quadratic: h.q_quadratic,
+        q_linear: h.q_linear,
+        kinetic_energy_fix: h.kinetic_energy_fix,
+        volume_fraction_min: h.volume_fraction_min,
+    };
+
+    // materials
+    if raw.materials.is_empty() {
+        return Err(src.error("material", "expected at least one [[material]]"));
+    }
+    if raw.materials.len() > MAX_MATERIALS {
+        return Err(src.error("material", format!("expected at most {MAX_MATERIALS} materials")));
+    }
+    let mut materials = Vec::new();
+    for (i, m) in raw.materials.iter().enumerate() {
+        let key = format!("material.{i}");
+        if m.name == "void" {
+            return Err(src.error(&format!("{key}.name"), "\"void\" is reserved for empty space"));
+        }
+        if materials.iter().any(|x: &Material| x.name == m.name) {
+            return Err(src.error(&format!("{key}.name"), format!("material \"{}\" is defined twice", m.name)));
+        }
+        let base = match &m.library {
+            Some(lib) => Some(library::lookup(lib, dir).map_err(|e| src.error(&format!("{key}.library"), e))?),
+            None => None,
+        };
+        let merged = library::merge(base, m.clone());
+        let mat = material_from_raw(src, &key, &merged)?;
+        materials.push(mat);
+    }
+    let find_mat = |key: &str, name: &str| -> Result<Option<usize>, DeckError> {
+        if name == "void" {
+            return Ok(None);
+        }
+        materials.iter().position(|m| m.name == name).map(Some).ok_or_else(|| {
+            let names: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+            src.error(key, format!("unknown material \"{name}\"; expected \"void\" or one of {names:?}"))
+        })
+    };
+
+    // regions
+    if raw.regions.is_empty() {
+        return Err(src.error("region", "expected at least one [[region]]"));
+    }
+    let sdim = dim.min(2);
+    let mut regions = Vec::new();
+    for (i, r) in raw.regions.iter().enumerate() {
+        let key = format!("region.{i}");
+        let material = find_mat(&format!("{key}.material"), &r.material)?;
+        let allowed: &[&str] = match r.shape.as_str() {
+            "all" => &[],
+            "box" => &["lower", "upper"],
+            "cylinder" => &["radius", "center", "z_range"],
+            "polyline" => &["points"],
+            other => {
+                return Err(src.error(
+                    &format!("{key}.shape"),
+                    format!("expected \"all\", \"box\", \"cylinder\" or \"polyline\", got \"{other}\""),
+                ))
+            }
+        };
+        let given = [
+            ("lower", r.lower.is_some()),
+            ("upper", r.upper.is_some()),
+            ("radius", r.radius.is_some()),
+            ("center", r.center.is_some()),
+            ("z_range", r.z_range.is_some()),
+            ("points", r.points.is_some()),
+        ];
+        for (name, present) in given {
+            if present && !allowed.contains(&name) {
+                return Err(src.error(
+                    &format!("{key}.{name}"),
+                    format!("`{name}` does not belong to shape \"{}\" (expected only {allowed:?})", r.shape),
+                ));
+            }
+        }
+        let need = |name: &str| src.error(&format!("{key}.{name}"), format!("shape \"{}\" needs `{name}`", r.shape));
+        let shape = match r.shape.as_str() {
+            "all" => Shape::All,
+            "box" => {
+                let lo = vec2(src, &format!("{key}.lower"), r.lower.as_ref().ok_or_else(|| need("lower"))?, sdim)?;
+                let hi = vec2(src, &format!("{key}.upper"), r.upper.as_ref().ok_or_else(|| need("upper"))?, sdim)?;
+                if (0..sdim).any(|d| hi[d] <= lo[d]) {
+                    return Err(src.error(&format!("{key}.upper"), "expected upper > lower"));
+                }
+                Shape::Box { lower: lo, upper: hi }
+            }
+            "cylinder" => {
+                if dim != 2 {
+                    return Err(src.error(&format!("{key}.shape"), "a cylinder needs a 2D grid"));
+                }
+                let radius = positive(src, &format!("{key}.radius"), r.radius.ok_or_else(|| need("radius"))?)?;
+                match geometry {
+                    Geometry::Planar => Shape::Cylinder {
+                        radius,
+                        center: vec2(src, &format!("{key}.center"), r.center.as_ref().ok_or_else(|| need("center"))?, 2)?,
+                        z_range: [0.0, 0.0],
+                    },
+                    Geometry::Axisymmetric => {
+                        let z = vec2(src, &format!("{key}.z_range"), r.z_range.as_ref().ok_or_else(|| need("z_range"))?, 2)?;
+                        if z[1] <= z[0] {
+                            return Err(src.error(&format!("{key}.z_range"), "expected z_high > z_low"));
+                        }
+                        Shape::Cylinder {
+                            radius,
+                            center: [0.0, 0.0],
+                            z_range: z,
+                        }
+                    }
+                }
+            }
+            _ => {
+                let points = r.points.as_ref().ok_or_else(|| need("points"))?;
+                if dim != 2 {
+                    return Err(src.error(&format!("{key}.points"), "a polyline needs a 2D grid"));
+                }
+                if points.len() < 3 {
+                    return Err(src.error(&format!("{key}.points"), "expected at least 3 points"));
+                }
+                let mut pts = Vec::new();
+                for p in points {
+                    let v = vec2(src, &format!("{key}.points"), p, 2)?;
+                    // Axisymmetric polylines are written (z, r); store as grid (r, z).
+                    pts.push(match geometry {
+                        Geometry::Axisymmetric => [v[1], v[0]],
+                        Geometry::Planar => v,
+                    });
+                }
+                Shape::Polygon { points: pts }
+            }
+        };
+        let velocity_m_s = match &r.velocity {
+            Some(v) => vec2(src, &format!("{key}.velocity"), v, sdim)?,
+            None => [0.0, 0.0],
+        };
+        if let Some(d) = r.density {
+            positive(src, &format!("{key}.density"), d)?;
+        }
+        if let Some(e) = r.energy {
+            if !(e.is_finite() && e >= 0.0) {
+                return Err(src.error(&format!("{key}.energy"), format!("expected energy ≥ 0 [J/kg], got {e}")));
+            }
+        }
+        if let Some(p) = r.pressure {
+            finite(src, &format!("{key}.pressure"), p)?;
+            if r.energy.is_some() {
+                return Err(src.error(&format!("{key}.pressure"), "give energy or pressure, not both"));
+            }
+        }
+        if material.is_none() && (r.density.is_some() || r.energy.is_some() || r.pressure.is_some()) {
+            return Err(src.error(&format!("{key}.material"), "void carries no density, energy or pressure"));
+        }
+        regions.push(Region {
+            material,
+            shape,
+            velocity_m_s,
+            density_kg_m3: r.density,
+            energy_j_kg: r.energy,
+            pressure_pa: r.pressure,
+        });
+    }
+
+    // boundaries
+    let bc_of = |key: &str, raw: &Option<BcRaw>, axis: usize, low: bool| -> Result<Bc, DeckError> {
+        let default = if geometry == Geometry::Axisymmetric && axis == 0 && low && lower_m[0] == 0.0 {
+            Bc::Axis
+        } else {
+            Bc::Wall
+        };
+        let bc = match raw {
+            None => default,
+            Some(BcRaw::Name(n)) => match n.as_str() {
+                "wall" | "symmetry" => Bc::Wall,
+                "axis" => Bc::Axis,
+                "transmit" => Bc::Transmit,
+                _ => {
+                    return Err(src.error(
+                        key,
+                        format!("expected \"wall\", \"symmetry\", \"axis\", \"transmit\" or {{ velocity = … }}, got \"{n}\""),
+                    ))
+                }
+            },
+            Some(BcRaw::Velocity(v)) => {
+                let t_stop = v.t_stop.unwrap_or(f64::INFINITY);
+                if !v.velocity.is_finite() || !v.t_start.is_finite() || t_stop < v.t_start {
+                    return Err(src.error(key, "expected finite velocity and t_stop ≥ t_start"));
+                }
+                Bc::Velocity {
+                    velocity_m_s: v.velocity,
+                    t_start_s: v.t_start,
+                    t_stop_s: t_stop,
+                }
+            }
+        };
+        if bc == Bc::Axis && !(geometry == Geometry::Axisymmetric && axis == 0 && low && lower_m[0] == 0.0) {
+            return Err(src.error(key, "\"axis\" is only the r = 0 side (x_low) of an axisymmetric grid"));
+        }
+        if geometry == Geometry::Axisymmetric && axis == 0 && low && lower_m[0] == 0.0 && bc != Bc::Axis {
+            return Err(src.error(key, "an axisymmetric grid starting at r = 0 needs x_low = \"axis\""));
+        }
+        if axis >= dim && raw.is_some() {
+            return Err(src.error(key, "this boundary does not exist on a 1D grid"));
+        }
+        Ok(bc)
+    };
+    let b = &raw.boundary;
+    let boundaries = [
+        bc_of("boundary.x_low", &b.x_low, 0, true)?,
+        bc_of("boundary.x_high", &b.x_high, 0, false)?,
+        bc_of("boundary.y_low", &b.y_low, 1, true)?,
+        bc_of("boundary.y_high", &b.y_high, 1, false)?,
+    ];
+
+    // output
+    let o = &raw.output;
+    let png_times_s = match &o.png_times {
+        Some(v) => {
+            for t in v {
+                if !(t.is_finite() && *t >= 0.0 && *t <= t_end_s) {
+                    return Err(src.error("output.png_times", format!("expected times in [0, t_end], got {t}")));
+                }
+            }
+            let mut v = v.clone();
+            v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            v
+        }
+        None => vec![t_end_s],
+    };
+    let fields = match &o.fields {
+        Some(f) => {
+            for n in f {
+                if !FIELD_NAMES.contains(&n.as_str()) {
+                    return Err(src.error("output.fields", format!("unknown field \"{n}\"; expected one of {FIELD_NAMES:?}")));
+                }
+            }
+            f.clone()
+        }
+        None => FIELD_NAMES.iter().map(|s| s.to_string()).collect(),
+    };
+    let history_interval = match o.history_interval {
+        Some(n) if n >= 1 => n as u32,
+        Some(n) => return Err(src.error("output.history_interval", format!("expected ≥ 1, got {n}"))),
+        None => 10,
+    };
+    let mut lineouts = Vec::new();
+    for (i, l) in o.lineouts.iter().enumerate() {
+        let key = format!("output.lineouts.{i}");
+        let along = match l.along.as_str() {
+            "x" | "r" => 0,
+            "y" | "z" => 1,
+            a => return Err(src.error(&format!("{key}.along"), format!("expected \"x\" or \"y\", got \"{a}\""))),
+        };
+        if along >= dim {
+            return Err(src.error(&format!("{key}.along"), "that axis does not exist on this grid"));
+        }
+        let other = 1 - along;
+        let at_m = l.at.unwrap_or(0.5 * (lower_m[other] + upper_m[other]));
+        if dim > 1 && !(at_m >= lower_m[other] && at_m <= upper_m[other]) {
+            return Err(src.error(&format!("{key}.at"), "expected a position inside the grid"));
+        }
+        lineouts.push(Lineout { along, at_m });
+    }
+    if dim == 1 && lineouts.is_empty() {
+        lineouts.push(Lineout { along: 0, at_m: 0.5 });
+    }
+    let png_width = match o.png_width {
+        Some(w) if (64..=8192).contains(&w) => w as u32,
+        Some(w) => return Err(src.error("output.png_width", format!("expected 64..8192 pixels, got {w}"))),
+        None => 900,
+    };
+    let output = OutputSpec {
+        png_times_s,
+        fields,
+        history_interval,
+        lineouts,
+        png_width,
+    };
+
+    // diagnostics
+    let mut diagnostics = DiagnosticsSpec::default();
+    if let Some(h) = &raw.diagnostics.hugoniot {
+        let material = find_mat("diagnostics.hugoniot.material", &h.material)?
+            .ok_or_else(|| src.error("diagnostics.hugoniot.material", "void has no Hugoniot"))?;
+        diagnostics.hugoniot = Some(HugoniotSpec {
+            material,
+            particle_velocity_m_s: positive(src, "diagnostics.hugoniot.particle_velocity", h.particle_velocity)?,
+            upstream_velocity_m_s: finite(src, "diagnostics.hugoniot.upstream_velocity", h.upstream_velocity)?,
+            origin_m: finite(src, "diagnostics.hugoniot.origin", h.origin)?,
+            t_origin_s: finite(src, "diagnostics.hugoniot.t_origin", h.t_origin)?,
+        });
+    }
+    if let Some(r) = &raw.diagnostics.riemann {
+        let state = |key: &str, v: &[f64]| -> Result<[f64; 3], DeckError> {
+            if v.len() != 3 || v[0] <= 0.0 || v[2] < 0.0 || v.iter().any(|x| !x.is_finite()) {
+                return Err(src.error(key, "expected [density > 0, velocity, pressure ≥ 0]"));
+            }
+            Ok([v[0], v[1], v[2]])
+        };
+        if !(r.gamma > 1.0) {
+            return Err(src.error("diagnostics.riemann.gamma", "expected gamma > 1"));
+        }
+        diagnostics.riemann = Some(RiemannSpec {
+            gamma: r.gamma,
+            left: state("diagnostics.riemann.left", &r.left)?,
+            right: state("diagnostics.riemann.right", &r.right)?,
+            diaphragm_m: finite(src, "diagnostics.riemann.diaphragm", r.diaphragm)?,
+        });
+    }
+
+    Ok(Deck {
+        title: raw.title.unwrap_or_else(|| src.file.clone()),
+        file: src.file.clone(),
+        grid,
+        time,
+        hydro,
+        materials,
+        regions,
+        boundaries,
+        output,
+        diagnostics,
+    })
+}
+
+fn material_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Material, DeckError> {
+    let rho0 = m
+        .rho0
+        .ok_or_else(|| src.error(&format!("{key}.rho0"), "expected rho0 [kg/m³] (or a library entry)"))?;
+    let rho0 = positive(src, &format!("{key}.rho0"), rho0)?;
+    let eos_key = format!("{key}.eos");
+    let eos = match m.eos.as_ref() {
+        None => return Err(src.error(&eos_key, "expected an [material.eos] table (or a library entry)")),
+        Some(EosRaw::IdealGas { gamma }) => {
+            if !(*gamma > 1.0 && gamma.is_finite()) {
+                return Err(src.error(&format!("{eos_key}.gamma"), format!("expected gamma > 1, got {gamma}")));
+            }
+            Eos::IdealGas { gamma: *gamma }
+        }
+        Some(EosRaw::Polynomial { c0, c1, c2, c3, c4, c5, c6 }) => {
+            let c = [*c0, *c1, *c2, *c3, *c4, *c5, *c6];
+            if c.iter().any(|x| !x.is_finite()) {
+                return Err(src.error(&eos_key, "expected finite polynomial coefficients"));
+            }
+            if *c1 <= 0.0 {
+                return Err(src.error(&format!("{eos_key}.c1"), format!("expected a bulk modulus c1 > 0 [Pa], got {c1}")));
+            }
+            Eos::Polynomial { c }
+        }
+        Some(EosRaw::MieGruneisen { c0, s, gamma0 }) => {
+            positive(src, &format!("{eos_key}.c0"), *c0)?;
+            if !(s.is_finite() && *s >= 0.0) {
+                return Err(src.error(&format!("{eos_key}.s"), format!("expected s ≥ 0, got {s}")));
+            }
+            if !(gamma0.is_finite() && *gamma0 >= 0.0) {
+                return Err(src.error(&format!("{eos_key}.gamma0"), format!("expected gamma0 ≥ 0, got {gamma0}")));
+            }
+            Eos::MieGruneisen {
+                c0: *c0,
+                s: *s,
+                gamma0: *gamma0,
+            }
+        }
+    };
+    let p_cut_pa = match (&eos, m.p_cut) {
+        (Eos::IdealGas { .. }, Some(p)) if p != 0.0 => {
+            return Err(src.error(&format!("{key}.p_cut"), "an ideal gas carries no tension (p_cut must be 0)"))
+        }
+        (Eos::IdealGas { .. }, _) => 0.0,
+        (_, Some(p)) if p.is_finite() && p <= 0.0 => p,
+        (_, Some(p)) => return Err(src.error(&format!("{key}.p_cut"), format!("expected p_cut ≤ 0 [Pa], got {p}"))),
+        // No cutoff given: tension is unlimited (as LS-DYNA's default PC = 0 → no cutoff for EOS).
+        (_, None) => NO_TENSION_CUTOFF_PA,
+    };
+    Ok(Material {
+        name: m.name.clone(),
+        rho0_kg_m3: rho0,
+        eos,
+        p_cut_pa,
+        source: m.source.clone().unwrap_or_else(|| "given in the deck".into()),
+    })
+}

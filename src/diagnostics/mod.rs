@@ -1,0 +1,81 @@
+//! Diagnostics: exact answers (Rankine-Hugoniot jump, exact Riemann solution) and the
+//! measurements a deck asks for, reported in `summary.json` under `results`.
+
+pub mod hugoniot;
+pub mod riemann;
+
+use crate::materials::eos::eos_pressure;
+use crate::scene::Scene;
+use crate::solver::HostFields;
+use crate::state::GHOST;
+
+/// A 1D profile along x at the grid's first interior row: cell centres and cell values.
+#[derive(Clone, Debug, Default)]
+pub struct Profile {
+    pub x_m: Vec<f64>,
+    pub rho: Vec<f64>,
+    pub p: Vec<f64>,
+    pub u: Vec<f64>,
+    pub e: Vec<f64>,
+}
+
+/// Cell pressure p = Σ f_m p_m(ρ_m, e_m) from host fields (f64 evaluation of the same EOS).
+pub fn cell_pressure(scene: &Scene, f: &HostFields, c: usize) -> f64 {
+    let l = &scene.layout;
+    let mut p = 0.0;
+    for (m, mat) in scene.mats.iter().enumerate() {
+        let k = m * l.n + c;
+        if f.vf[k] > scene.params.vf_min {
+            p += f.vf[k] as f64 * eos_pressure::<f64>(mat, f.rho[k] as f64, f.e[k] as f64);
+        }
+    }
+    p
+}
+
+/// Cell-average density Σ f_m ρ_m and mass-weighted specific energy.
+pub fn cell_density_energy(scene: &Scene, f: &HostFields, c: usize) -> (f64, f64) {
+    let l = &scene.layout;
+    let (mut rho, mut me) = (0.0, 0.0);
+    for m in 0..l.nmat {
+        let k = m * l.n + c;
+        let r = f.vf[k] as f64 * f.rho[k] as f64;
+        rho += r;
+        me += r * f.e[k] as f64;
+    }
+    (rho, if rho > 0.0 { me / rho } else { 0.0 })
+}
+
+/// Profile along x at row `row` (interior index).
+pub fn profile_x(scene: &Scene, f: &HostFields, row: usize) -> Profile {
+    let l = &scene.layout;
+    let j = GHOST + row;
+    let mut pr = Profile::default();
+    for i in GHOST..GHOST + l.nx {
+        let c = l.idx(i, j);
+        let (rho, e) = cell_density_energy(scene, f, c);
+        pr.x_m.push(l.x_cell(i) as f64);
+        pr.rho.push(rho);
+        pr.e.push(e);
+        pr.p.push(cell_pressure(scene, f, c));
+        let ux = 0.25 * (f.ux[c] + f.ux[c + 1] + f.ux[c + l.w] + f.ux[c + l.w + 1]) as f64;
+        pr.u.push(ux);
+    }
+    pr
+}
+
+/// Results of the deck's diagnostics at time t.
+pub fn results(scene: &Scene, f: &HostFields, t_s: f64) -> serde_json::Map<String, serde_json::Value> {
+    let mut out = serde_json::Map::new();
+    let d = &scene.deck.diagnostics;
+    if let Some(h) = &d.hugoniot {
+        let pr = profile_x(scene, f, 0);
+        let r = hugoniot::measure(scene, h, &pr, t_s);
+        out.insert("hugoniot".into(), serde_json::to_value(r).unwrap());
+    }
+    if let Some(r) = &d.riemann {
+        let pr = profile_x(scene, f, 0);
+        let m = riemann::measure(r, &pr, scene.layout.dx as f64, t_s);
+        out.insert("riemann".into(), serde_json::to_value(m).unwrap());
+    }
+    out
+}

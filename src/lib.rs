@@ -1,0 +1,17 @@
+//! Ballista: an explicit Eulerian (Lagrange + remap) hydrocode whose every pass runs as a
+//! WGSL compute kernel with a CPU twin of the same name.
+
+pub mod bench;
+pub mod check;
+pub mod cpu;
+pub mod deck;
+pub mod diagnostics;
+pub mod gpu;
+pub mod materials;
+pub mod output;
+pub mod real;
+pub mod run;
+pub mod scene;
+pub mod schedule;
+pub mod solver;
+pub mod state;

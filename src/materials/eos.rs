@@ -1,0 +1,100 @@
+//! Equations of state: p(ρ, e) = A(ρ) + B(ρ) e and the sound speed. Twin of the EOS
+//! functions in `shaders/common.wgsl`.
+
+use super::{MaterialParams, EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN};
+use crate::real::Real;
+
+/// The EOS written as p = A(ρ) + B(ρ)·e (algorithms.md 6.2), which every supported EOS is.
+/// Returns (A [Pa], B [Pa·kg/J]).
+///
+/// - Ideal gas: A = 0, B = (γ−1) ρ.
+/// - Polynomial: A = C0 + C1μ + C2μ² + C3μ³, B = (C4 + C5μ + C6μ²) ρ0 (C2 = C6 = 0 for μ < 0).
+/// - Mie-Grüneisen (seed eq 3.16): A = ξ(η) = ρ0c0²η(1 − Γ0η/2)/(1 − sη)², B = Γ0ρ0,
+///   η = 1 − ρ0/ρ, with the linear branch ξ = ρ0c0²η in expansion and ρ capped per seed 4.2.1.
+#[inline(always)]
+pub fn eos_ab<R: Real>(m: &MaterialParams, rho: R) -> (R, R) {
+    let rho0 = R::of(m.rho0 as f64);
+    if m.eos_kind == EOS_IDEAL_GAS {
+        let gamma = R::of(m.k[0] as f64);
+        (R::ZERO, (gamma - R::ONE) * rho)
+    } else if m.eos_kind == EOS_MIE_GRUNEISEN {
+        let s = R::of(m.k[1] as f64);
+        let g0 = R::of(m.k[2] as f64);
+        let k0 = R::of(m.k[3] as f64);
+        let rho_c = rho.min(R::of(m.rho_max as f64));
+        let eta = R::ONE - rho0 / rho_c;
+        let xi = if eta > R::ZERO {
+            let den = R::ONE - s * eta;
+            k0 * eta * (R::ONE - R::of(0.5) * g0 * eta) / (den * den)
+        } else {
+            k0 * eta
+        };
+        (xi, g0 * rho0)
+    } else {
+        let c = |i: usize| R::of(m.k[i] as f64);
+        let mu = rho / rho0 - R::ONE;
+        let (c2, c6) = if mu < R::ZERO {
+            (R::ZERO, R::ZERO)
+        } else {
+            (c(2), c(6))
+        };
+        let a = c(0) + mu * (c(1) + mu * (c2 + mu * c(3)));
+        let b = (c(4) + mu * (c(5) + mu * c6)) * rho0;
+        (a, b)
+    }
+}
+
+/// Pressure with the tension cutoff p ≥ p_cut (algorithms.md 6.5 "cutoff" mode; ideal gas
+/// has p_cut = 0, the 6.4 floor).
+#[inline(always)]
+pub fn eos_pressure<R: Real>(m: &MaterialParams, rho: R, e: R) -> R {
+    let (a, b) = eos_ab(m, rho);
+    (a + b * e).max(R::of(m.p_cut as f64))
+}
+
+/// Square of the bulk sound speed, c² = (∂p/∂ρ)_e + (p/ρ²)(∂p/∂e)_ρ, floored at c2_min.
+/// For Mie-Grüneisen this is seed eq 4.8 plus the energy term: c² = (ρ0/ρ²)(dξ/dη + Γ0 p),
+/// dξ/dη = ρ0c0²[1 + (s − Γ0)η]/(1 − sη)³ (algorithms.md 6.1).
+#[inline(always)]
+pub fn eos_sound_speed2<R: Real>(m: &MaterialParams, rho: R, e: R, p: R) -> R {
+    let rho0 = R::of(m.rho0 as f64);
+    let c2 = if m.eos_kind == EOS_IDEAL_GAS {
+        let gamma = R::of(m.k[0] as f64);
+        gamma * p / rho
+    } else if m.eos_kind == EOS_MIE_GRUNEISEN {
+        let s = R::of(m.k[1] as f64);
+        let g0 = R::of(m.k[2] as f64);
+        let k0 = R::of(m.k[3] as f64);
+        let rho_c = rho.min(R::of(m.rho_max as f64));
+        let eta = R::ONE - rho0 / rho_c;
+        let dxi = if eta > R::ZERO {
+            let den = R::ONE - s * eta;
+            k0 * (R::ONE + (s - g0) * eta) / (den * den * den)
+        } else {
+            k0
+        };
+        rho0 / (rho_c * rho_c) * (dxi + g0 * p)
+    } else {
+        let c = |i: usize| R::of(m.k[i] as f64);
+        let mu = rho / rho0 - R::ONE;
+        let (c2, c6) = if mu < R::ZERO {
+            (R::ZERO, R::ZERO)
+        } else {
+            (c(2), c(6))
+        };
+        let big_e = rho0 * e;
+        let dp_dmu = c(1) + mu * (R::of(2.0) * c2 + R::of(3.0) * mu * c(3)) + (c(5) + R::of(2.0) * c6 * mu) * big_e;
+        let b = (c(4) + mu * (c(5) + mu * c6)) * rho0;
+        dp_dmu / rho0 + p / (rho * rho) * b
+    };
+    c2.max(R::of(m.c2_min as f64))
+}
+
+/// Seed eq 4.7 generalised to any EOS linear in e (algorithms.md 6.2): the new specific
+/// internal energy from a trapezoid-rule PdV update that is implicit in the new pressure,
+/// e¹ = [e⁰ − Δv(½(A(ρ¹) + p⁰) + q) + Δw] / (1 + ½ B(ρ¹) Δv),   Δv = 1/ρ¹ − 1/ρ⁰.
+#[inline(always)]
+pub fn eos_energy_update<R: Real>(m: &MaterialParams, rho1: R, e0: R, p0: R, q: R, dv: R, dw: R) -> R {
+    let (a, b) = eos_ab(m, rho1);
+    (e0 - dv * (R::of(0.5) * (a + p0) + q) + dw) / (R::ONE + R::of(0.5) * b * dv)
+}

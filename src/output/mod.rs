@@ -1,0 +1,182 @@
+//! Outputs people read: PNG slices / line plots, lineout CSVs, history.csv, summary.json.
+
+pub mod png;
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use crate::deck::Geometry;
+use crate::diagnostics::{cell_density_energy, cell_pressure};
+use crate::scene::Scene;
+use crate::solver::HostFields;
+use crate::state::GHOST;
+
+/// Field name, label, unit.
+pub fn field_label(name: &str) -> (&'static str, &'static str) {
+    match name {
+        "density" => ("density", "kg/m³"),
+        "pressure" => ("pressure", "Pa"),
+        "velocity" => ("velocity", "m/s"),
+        "energy" => ("specific internal energy", "J/kg"),
+        _ => ("volume fraction", "-"),
+    }
+}
+
+/// Interior cell values of a named field (row-major nx × ny). `material` selects the
+/// material of a volume-fraction map.
+pub fn field_values(scene: &Scene, f: &HostFields, name: &str, material: usize) -> Vec<f64> {
+    let l = &scene.layout;
+    let mut v = Vec::with_capacity(l.cells());
+    for j in GHOST..GHOST + l.ny {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            let x = match name {
+                "density" => cell_density_energy(scene, f, c).0,
+                "energy" => cell_density_energy(scene, f, c).1,
+                "pressure" => cell_pressure(scene, f, c),
+                "velocity" => {
+                    let ux = 0.25 * (f.ux[c] + f.ux[c + 1] + f.ux[c + l.w] + f.ux[c + l.w + 1]) as f64;
+                    let uy = 0.25 * (f.uy[c] + f.uy[c + 1] + f.uy[c + l.w] + f.uy[c + l.w + 1]) as f64;
+                    if l.dim == 1 {
+                        ux
+                    } else {
+                        (ux * ux + uy * uy).sqrt()
+                    }
+                }
+                _ => f.vf[material * l.n + c] as f64,
+            };
+            v.push(x);
+        }
+    }
+    v
+}
+
+fn time_tag(t: f64) -> String {
+    format!("{:.4e}", t).replace('+', "")
+}
+
+/// PNG slices (or 1D line plots) of the deck's fields at time t; returns the files written.
+pub fn write_pngs(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let l = &scene.layout;
+    let g = &scene.deck.grid;
+    let mut files = Vec::new();
+    let axes = match g.geometry {
+        Geometry::Axisymmetric => ("r [m]", "z [m]"),
+        Geometry::Planar => ("x [m]", "y [m]"),
+    };
+    for name in &scene.deck.output.fields {
+        let mats: Vec<usize> = if name == "volume_fraction" { (0..l.nmat).collect() } else { vec![0] };
+        for m in mats {
+            let vals = field_values(scene, f, name, m);
+            let (label, unit) = field_label(name);
+            let suffix = if name == "volume_fraction" {
+                format!("{}_{}", name, scene.deck.materials[m].name)
+            } else {
+                name.clone()
+            };
+            let label = if name == "volume_fraction" {
+                format!("{label} of {}", scene.deck.materials[m].name)
+            } else if name == "velocity" && l.dim > 1 {
+                "speed |u|".to_string()
+            } else {
+                label.to_string()
+            };
+            let path = dir.join(format!("{suffix}_t{}.png", time_tag(t)));
+            let title = format!("{label} at t = {t:.4e} s");
+            if l.dim == 1 {
+                let x: Vec<f64> = (GHOST..GHOST + l.nx).map(|i| l.x_cell(i) as f64).collect();
+                png::line_plot(&path, &title, axes.0, &format!("{label} [{unit}]"), &x, &vals, None)?;
+            } else {
+                png::slice_plot(
+                    &path,
+                    &title,
+                    unit,
+                    axes,
+                    [g.lower_m[0], g.upper_m[0], g.lower_m[1], g.upper_m[1]],
+                    l.nx,
+                    l.ny,
+                    &vals,
+                    scene.deck.output.png_width,
+                )?;
+            }
+            files.push(path);
+        }
+    }
+    Ok(files)
+}
+
+/// Lineout CSVs (position and every field along a grid line) at time t.
+pub fn write_lineouts(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    let l = &scene.layout;
+    let mut files = Vec::new();
+    for (k, lo) in scene.deck.output.lineouts.iter().enumerate() {
+        let path = dir.join(format!("lineout{k}_t{}.csv", time_tag(t)));
+        let mut s = String::from("position_m,density_kg_m3,pressure_pa,velocity_x_m_s,velocity_y_m_s,energy_j_kg");
+        for m in &scene.deck.materials {
+            s += &format!(",vf_{}", m.name);
+        }
+        s.push('\n');
+        let (n_along, other) = if lo.along == 0 { (l.nx, l.ny) } else { (l.ny, l.nx) };
+        let d_other = if lo.along == 0 { l.dy } else { l.dx } as f64;
+        let o0 = if lo.along == 0 { l.y0 } else { l.x0 } as f64;
+        let idx_other = if l.dim == 1 {
+            0
+        } else {
+            (((lo.at_m - o0) / d_other) as usize).min(other - 1)
+        };
+        for a in 0..n_along {
+            let (i, j) = if lo.along == 0 { (GHOST + a, GHOST + idx_other) } else { (GHOST + idx_other, GHOST + a) };
+            let c = l.idx(i, j);
+            let (rho, e) = cell_density_energy(scene, f, c);
+            let p = cell_pressure(scene, f, c);
+            let ux = 0.25 * (f.ux[c] + f.ux[c + 1] + f.ux[c + l.w] + f.ux[c + l.w + 1]) as f64;
+            let uy = 0.25 * (f.uy[c] + f.uy[c + 1] + f.uy[c + l.w] + f.uy[c + l.w + 1]) as f64;
+            let pos = if lo.along == 0 { l.x_cell(i) } else { l.y_cell(j) } as f64;
+            s += &format!("{pos:.9e},{rho:.9e},{p:.9e},{ux:.9e},{uy:.9e},{e:.9e}");
+            for m in 0..l.nmat {
+                s += &format!(",{:.6e}", f.vf[m * l.n + c]);
+            }
+            s.push('\n');
+        }
+        fs::write(&path, s).map_err(|e| format!("{}: {e}", path.display()))?;
+        files.push(path);
+    }
+    Ok(files)
+}
+
+/// history.csv: one row per host synchronisation.
+pub struct History {
+    file: fs::File,
+}
+
+impl History {
+    pub fn create(dir: &Path) -> Result<History, String> {
+        let path = dir.join("history.csv");
+        let mut file = fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        writeln!(
+            file,
+            "step,t_s,dt_s,mass_kg,internal_energy_j,kinetic_energy_j,total_energy_j,momentum_x_kg_m_s,momentum_y_kg_m_s"
+        )
+        .map_err(|e| e.to_string())?;
+        Ok(History { file })
+    }
+    pub fn row(&mut self, step: u64, t: f64, dt: f64, s: &[f64; 5]) -> Result<(), String> {
+        writeln!(
+            self.file,
+            "{step},{t:.9e},{dt:.6e},{:.12e},{:.12e},{:.12e},{:.12e},{:.9e},{:.9e}",
+            s[0],
+            s[1],
+            s[2],
+            s[1] + s[2],
+            s[3],
+            s[4]
+        )
+        .map_err(|e| e.to_string())
+    }
+}
+
+pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), String> {
+    let s = serde_json::to_string_pretty(v).map_err(|e| e.to_string())?;
+    fs::write(path, s + "\n").map_err(|e| format!("{}: {e}", path.display()))
+}

@@ -1,0 +1,214 @@
+//! One run: deck → scene → backend → time loop with outputs → summary.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde_json::json;
+
+use crate::deck::{self, DeckError};
+use crate::output;
+use crate::scene::Scene;
+use crate::solver::{instability, Backend, CpuBackend};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendChoice {
+    /// A hardware GPU if one is present, else the CPU path.
+    Auto,
+    /// The multi-threaded CPU path (f32, the GPU's arithmetic).
+    Cpu,
+    /// The CPU path in f64 (to measure f32 round-off).
+    Cpu64,
+    /// wgpu on whatever adapter exists, software ones included.
+    Gpu,
+}
+
+#[derive(Debug)]
+pub enum RunError {
+    Deck(DeckError),
+    Backend(String),
+    Unstable(crate::solver::Instability),
+    Output(String),
+    Limit(String),
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Deck(e) => write!(f, "{e}"),
+            RunError::Backend(e) => write!(f, "backend: {e}"),
+            RunError::Unstable(e) => write!(f, "{e}"),
+            RunError::Output(e) => write!(f, "output: {e}"),
+            RunError::Limit(e) => write!(f, "{e}"),
+        }
+    }
+}
+impl std::error::Error for RunError {}
+
+impl From<DeckError> for RunError {
+    fn from(e: DeckError) -> Self {
+        RunError::Deck(e)
+    }
+}
+
+/// Load a deck and build its scene.
+pub fn load_scene(path: &Path, sets: &[String]) -> Result<Scene, RunError> {
+    let (deck, src) = deck::load(path, sets)?;
+    Ok(Scene::build(deck, &src)?)
+}
+
+/// Create the requested backend for a scene.
+pub fn make_backend(scene: &Scene, choice: BackendChoice) -> Result<Box<dyn Backend>, RunError> {
+    match choice {
+        BackendChoice::Cpu => Ok(Box::new(CpuBackend::<f32>::new(scene))),
+        BackendChoice::Cpu64 => Ok(Box::new(CpuBackend::<f64>::new(scene))),
+        BackendChoice::Gpu => crate::gpu::GpuBackend::new(scene, None)
+            .map(|b| Box::new(b) as Box<dyn Backend>)
+            .map_err(RunError::Backend),
+        BackendChoice::Auto => {
+            if crate::gpu::hardware_adapter_present() {
+                if let Ok(b) = crate::gpu::GpuBackend::new(scene, None) {
+                    return Ok(Box::new(b));
+                }
+            }
+            Ok(Box::new(CpuBackend::<f32>::new(scene)))
+        }
+    }
+}
+
+pub struct RunOptions {
+    pub out_dir: Option<PathBuf>,
+    pub progress: bool,
+    /// Write PNG slices (lineouts and CSV are always written when out_dir is set).
+    pub png: bool,
+}
+
+/// What a finished run reports (also written as summary.json).
+pub struct RunReport {
+    pub summary: serde_json::Value,
+    pub fields: crate::solver::HostFields,
+    pub t_s: f64,
+    pub steps: u64,
+    pub wall_s: f64,
+}
+
+/// Run a scene on a backend to t_end.
+pub fn run(scene: &Scene, backend: &mut dyn Backend, opts: &RunOptions) -> Result<RunReport, RunError> {
+    let deck = &scene.deck;
+    if let Some(d) = &opts.out_dir {
+        std::fs::create_dir_all(d).map_err(|e| RunError::Output(format!("{}: {e}", d.display())))?;
+    }
+    let mut history = match &opts.out_dir {
+        Some(d) => Some(output::History::create(d).map_err(RunError::Output)?),
+        None => None,
+    };
+    let t_end = deck.time.t_end_s;
+    let mut stops: Vec<(f64, bool)> = deck.output.png_times_s.iter().map(|t| (*t, true)).collect();
+    if !stops.iter().any(|(t, _)| *t >= t_end) {
+        stops.push((t_end, false));
+    }
+    let interval = deck.output.history_interval as u64;
+    let s0 = backend.sums();
+    let ctrl0 = backend.control();
+    if let Some(h) = history.as_mut() {
+        h.row(ctrl0.step, ctrl0.t, 0.0, &s0).map_err(RunError::Output)?;
+    }
+    let bar = if opts.progress {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {percent}% t={msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let mut wall = 0.0;
+    let mut outputs = Vec::new();
+    let mut ctrl = ctrl0;
+    for (t_stop, png_here) in stops {
+        loop {
+            let start = Instant::now();
+            ctrl = backend.advance_to(t_stop, interval);
+            wall += start.elapsed().as_secs_f64();
+            if ctrl.error != 0 {
+                let f = backend.fields();
+                let inst = instability(&scene.layout, &ctrl, &f, deck.time.dt_min_s).expect("error set");
+                if let Some(b) = &bar {
+                    b.abandon();
+                }
+                if let Some(d) = &opts.out_dir {
+                    let _ = output::write_json(
+                        &d.join("summary.json"),
+                        &json!({"deck": deck.file, "error": inst.to_string(), "step": inst.step, "t": inst.t_s}),
+                    );
+                }
+                return Err(RunError::Unstable(inst));
+            }
+            let s = backend.sums();
+            if let Some(h) = history.as_mut() {
+                h.row(ctrl.step, ctrl.t, ctrl.dt, &s).map_err(RunError::Output)?;
+            }
+            if let Some(b) = &bar {
+                b.set_position((1000.0 * ctrl.t / t_end) as u64);
+                b.set_message(format!("{:.4e} s step {}", ctrl.t, ctrl.step));
+            }
+            if ctrl.step >= deck.time.max_steps {
+                return Err(RunError::Limit(format!(
+                    "{}: max_steps = {} reached at t = {:.6e} s (t_end = {t_end:e} s)",
+                    deck.file, deck.time.max_steps, ctrl.t
+                )));
+            }
+            if !ctrl.active {
+                break;
+            }
+        }
+        if let Some(d) = &opts.out_dir {
+            let f = backend.fields();
+            if png_here && opts.png {
+                outputs.extend(output::write_pngs(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
+            }
+            outputs.extend(output::write_lineouts(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
+        }
+    }
+    if let Some(b) = &bar {
+        b.finish();
+    }
+    let s1 = backend.sums();
+    let fields = backend.fields();
+    let results = crate::diagnostics::results(scene, &fields, ctrl.t);
+    let e0 = s0[1] + s0[2];
+    let e1 = s1[1] + s1[2];
+    let closed = !crate::state::has_open_boundary(&scene.params, scene.layout.dim);
+    let cells = scene.layout.cells() as u64;
+    let summary = json!({
+        "deck": deck.file,
+        "title": deck.title,
+        "backend": backend.kind(),
+        "adapter": backend.adapter(),
+        "dims": [scene.layout.nx, if scene.layout.dim > 1 { scene.layout.ny } else { 1 }],
+        "geometry": format!("{:?}", deck.grid.geometry).to_lowercase(),
+        "cells": cells,
+        "steps": ctrl.step,
+        "t_end": ctrl.t,
+        "wall_s": wall,
+        "cell_steps_per_s": if wall > 0.0 { (cells * ctrl.step) as f64 / wall } else { 0.0 },
+        "closed_domain": closed,
+        "mass_error": (s1[0] - s0[0]) / s0[0],
+        "energy_error": if e0.abs().max(e1.abs()) > 0.0 { (e1 - e0) / e0.abs().max(e1.abs()) } else { 0.0 },
+        "mass_kg": s1[0],
+        "internal_energy_j": s1[1],
+        "kinetic_energy_j": s1[2],
+        "results": results,
+        "files": outputs.iter().map(|p| p.file_name().unwrap().to_string_lossy().to_string()).collect::<Vec<_>>(),
+    });
+    if let Some(d) = &opts.out_dir {
+        output::write_json(&d.join("summary.json"), &summary).map_err(RunError::Output)?;
+    }
+    Ok(RunReport {
+        summary,
+        fields,
+        t_s: ctrl.t,
+        steps: ctrl.step,
+        wall_s: wall,
+    })
+}

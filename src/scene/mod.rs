@@ -1,0 +1,210 @@
+//! Scene: the grid, materials and initial state built from a validated deck. Regions are
+//! applied in order (later override earlier); a cut cell gets its volume fractions by
+//! sub-cell sampling (true-volume weighted in axisymmetry).
+
+use crate::deck::{Deck, DeckError, Region, Shape, Source};
+use crate::materials::eos::eos_ab;
+use crate::materials::MaterialParams;
+use crate::state::{Layout, Params, GHOST};
+
+/// Sub-cell samples per axis for volume fractions.
+pub const SAMPLES_PER_AXIS: usize = 8;
+
+pub struct Scene {
+    pub deck: Deck,
+    pub layout: Layout,
+    pub params: Params,
+    pub mats: Vec<MaterialParams>,
+    /// Initial per-material fields (index m·N + c) and node velocities.
+    pub vf: Vec<f32>,
+    pub rho: Vec<f32>,
+    pub e: Vec<f32>,
+    pub ux: Vec<f32>,
+    pub uy: Vec<f32>,
+    /// Some cell holds void at the start (ghosts always carry material, so no boundary
+    /// brings void in).
+    pub has_void: bool,
+}
+
+fn inside(shape: &Shape, x: f64, y: f64, dim: usize) -> bool {
+    match shape {
+        Shape::All => true,
+        Shape::Box { lower, upper } => {
+            x >= lower[0] && x <= upper[0] && (dim < 2 || (y >= lower[1] && y <= upper[1]))
+        }
+        Shape::Cylinder { radius, center, z_range } => {
+            if z_range[1] > z_range[0] {
+                x.abs() <= *radius && y >= z_range[0] && y <= z_range[1]
+            } else {
+                let (dx, dy) = (x - center[0], y - center[1]);
+                dx * dx + dy * dy <= radius * radius
+            }
+        }
+        Shape::Polygon { points } => {
+            // Even-odd rule.
+            let mut c = false;
+            let n = points.len();
+            for k in 0..n {
+                let (a, b) = (points[k], points[(k + 1) % n]);
+                if (a[1] > y) != (b[1] > y) {
+                    let xi = a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+                    if x < xi {
+                        c = !c;
+                    }
+                }
+            }
+            c
+        }
+    }
+}
+
+/// Specific internal energy of a region's material from its energy or pressure key.
+fn region_energy(src: &Source, k: usize, r: &Region, mat: &MaterialParams, rho: f64) -> Result<f64, DeckError> {
+    if let Some(e) = r.energy_j_kg {
+        return Ok(e);
+    }
+    if let Some(p) = r.pressure_pa {
+        let (a, b) = eos_ab::<f64>(mat, rho);
+        if b.abs() < 1e-30 {
+            return Err(src.error(
+                &format!("region.{k}.pressure"),
+                "this EOS has no energy term (B = 0), so pressure cannot set the state; give density instead",
+            ));
+        }
+        let e = (p - a) / b;
+        if e < 0.0 {
+            return Err(src.error(
+                &format!("region.{k}.pressure"),
+                format!("pressure {p} Pa at density {rho} kg/m³ needs a negative energy ({e:.4e} J/kg); expected a state on or above the cold curve"),
+            ));
+        }
+        return Ok(e);
+    }
+    Ok(0.0)
+}
+
+impl Scene {
+    pub fn build(deck: Deck, src: &Source) -> Result<Scene, DeckError> {
+        let layout = Layout::new(&deck);
+        let params = Params::new(&deck, &layout);
+        let mats: Vec<MaterialParams> = deck.materials.iter().map(|m| m.params()).collect();
+        let l = &layout;
+        let nm = l.nmat;
+        let mut vf = vec![0f32; nm * l.n];
+        let mut rho = vec![0f32; nm * l.n];
+        let mut e = vec![0f32; nm * l.n];
+        let mut cell_mass = vec![0f64; l.n];
+        let mut cell_mom = vec![[0f64; 2]; l.n];
+        // Per-region state.
+        let mut reg_rho = Vec::new();
+        let mut reg_e = Vec::new();
+        for (k, r) in deck.regions.iter().enumerate() {
+            match r.material {
+                Some(m) => {
+                    let d = r.density_kg_m3.unwrap_or(deck.materials[m].rho0_kg_m3);
+                    reg_rho.push(d);
+                    reg_e.push(region_energy(src, k, r, &mats[m], d)?);
+                }
+                None => {
+                    reg_rho.push(0.0);
+                    reg_e.push(0.0);
+                }
+            }
+        }
+        let s_y = if l.dim > 1 { SAMPLES_PER_AXIS } else { 1 };
+        let s_x = SAMPLES_PER_AXIS;
+        let nreg = deck.regions.len();
+        let mut w = vec![0f64; nreg];
+        for j in GHOST..GHOST + l.ny {
+            for i in GHOST..GHOST + l.nx {
+                w.iter_mut().for_each(|x| *x = 0.0);
+                let mut wsum = 0.0;
+                for sy in 0..s_y {
+                    for sx in 0..s_x {
+                        let x = l.x_node(i) as f64 + (sx as f64 + 0.5) / s_x as f64 * l.dx as f64;
+                        let y = if l.dim > 1 {
+                            l.y0 as f64 + ((j - GHOST) as f64 + (sy as f64 + 0.5) / s_y as f64) * l.dy as f64
+                        } else {
+                            0.0
+                        };
+                        let weight = if l.axisymmetric { x.abs() } else { 1.0 };
+                        wsum += weight;
+                        if let Some(k) = (0..nreg).rev().find(|&k| inside(&deck.regions[k].shape, x, y, l.dim)) {
+                            w[k] += weight;
+                        }
+                    }
+                }
+                let c = l.idx(i, j);
+                let vol = l.volume(i).abs() as f64;
+                let mut mmass = vec![0f64; nm];
+                let mut menergy = vec![0f64; nm];
+                for (k, r) in deck.regions.iter().enumerate() {
+                    if w[k] == 0.0 {
+                        continue;
+                    }
+                    let frac = w[k] / wsum;
+                    if let Some(m) = r.material {
+                        vf[m * l.n + c] += frac as f32;
+                        let mass = frac * vol * reg_rho[k];
+                        mmass[m] += mass;
+                        menergy[m] += mass * reg_e[k];
+                        cell_mass[c] += mass;
+                        cell_mom[c][0] += mass * r.velocity_m_s[0];
+                        cell_mom[c][1] += mass * r.velocity_m_s[1];
+                    }
+                }
+                for m in 0..nm {
+                    let k = m * l.n + c;
+                    if vf[k] > 0.0 && mmass[m] > 0.0 {
+                        rho[k] = (mmass[m] / (vf[k] as f64 * vol)) as f32;
+                        e[k] = (menergy[m] / mmass[m]) as f32;
+                    } else {
+                        vf[k] = 0.0;
+                    }
+                }
+            }
+        }
+        let mut ux = vec![0f32; l.n];
+        let mut uy = vec![0f32; l.n];
+        for j in GHOST..=GHOST + l.ny {
+            for i in GHOST..=GHOST + l.nx {
+                let (mut m, mut px, mut py) = (0.0, 0.0, 0.0);
+                for (ci, cj) in [(i - 1, j - 1), (i, j - 1), (i - 1, j), (i, j)] {
+                    if l.interior_cell(ci, cj) {
+                        let c = l.idx(ci, cj);
+                        m += cell_mass[c];
+                        px += cell_mom[c][0];
+                        py += cell_mom[c][1];
+                    }
+                }
+                if m > 0.0 {
+                    ux[l.idx(i, j)] = (px / m) as f32;
+                    uy[l.idx(i, j)] = (py / m) as f32;
+                }
+            }
+        }
+        let vf_min = deck.hydro.volume_fraction_min as f32;
+        let mut has_void = false;
+        for j in GHOST..GHOST + l.ny {
+            for i in GHOST..GHOST + l.nx {
+                let c = l.idx(i, j);
+                let s: f32 = (0..nm).map(|m| vf[m * l.n + c]).sum();
+                if s < 1.0 - vf_min {
+                    has_void = true;
+                }
+            }
+        }
+        Ok(Scene {
+            deck,
+            layout,
+            params,
+            mats,
+            vf,
+            rho,
+            e,
+            ux,
+            uy,
+            has_void,
+        })
+    }
+}

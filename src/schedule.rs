@@ -1,0 +1,113 @@
+//! The schedule: which passes one step of this scene dispatches, in order. Both backends
+//! execute the same list. A pass the scene does not need is not in it: no viscosity pass
+//! when c_L = c_Q = 0, no y sweeps in 1D, no KE fix when switched off (and, with the
+//! strength and damage issues, no plasticity or damage pass without strength or failure).
+
+use crate::scene::Scene;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    Eos,
+    Viscosity,
+    DtReduce,
+    DtFinalize,
+    PdvPredict,
+    Accelerate,
+    /// Ghost nodes of velocity copy k (0: uⁿ, 1: Lagrangian, 2: scratch).
+    HaloNodes(usize),
+    FluxCalc,
+    PdvCorrect,
+    /// Ghost cells of state copy k.
+    HaloState(usize),
+    AdvectCell { dir: usize, first: bool, src: usize },
+    HaloSweep { dir: usize },
+    AdvectMomMass { dir: usize },
+    AdvectMom { dir: usize, src: usize, dst: usize, first: bool },
+    /// Copy state 1 → 0 (a 1D step has one sweep, which ends in copy 1).
+    CopyState,
+    KeFix,
+    Advance,
+}
+
+impl Pass {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Pass::Eos => "eos",
+            Pass::Viscosity => "viscosity",
+            Pass::DtReduce => "dt_reduce",
+            Pass::DtFinalize => "dt_finalize",
+            Pass::PdvPredict => "pdv_predict",
+            Pass::Accelerate => "accelerate",
+            Pass::HaloNodes(_) => "halo_nodes",
+            Pass::FluxCalc => "flux_calc",
+            Pass::PdvCorrect => "pdv_correct",
+            Pass::HaloState(_) => "halo_cells",
+            Pass::AdvectCell { .. } => "advect_cell",
+            Pass::HaloSweep { .. } => "halo_sweep",
+            Pass::AdvectMomMass { .. } => "advect_mom_mass",
+            Pass::AdvectMom { .. } => "advect_mom",
+            Pass::CopyState => "copy_state",
+            Pass::KeFix => "ke_fix",
+            Pass::Advance => "advance",
+        }
+    }
+}
+
+pub struct Schedule {
+    /// Passes of an even and of an odd step (the sweep order alternates: x,y then y,x).
+    pub steps: [Vec<Pass>; 2],
+}
+
+impl Schedule {
+    pub fn build(scene: &Scene) -> Schedule {
+        let deck = &scene.deck;
+        let dim = scene.layout.dim;
+        let with_q = deck.hydro.q_quadratic > 0.0 || deck.hydro.q_linear > 0.0;
+        let ke = deck.hydro.kinetic_energy_fix;
+        let make = |parity: usize| {
+            let mut p = vec![Pass::Eos];
+            if with_q {
+                p.push(Pass::Viscosity);
+            }
+            p.extend([
+                Pass::DtReduce,
+                Pass::DtFinalize,
+                Pass::PdvPredict,
+                Pass::Accelerate,
+                Pass::HaloNodes(1),
+                Pass::FluxCalc,
+                Pass::PdvCorrect,
+            ]);
+            let dirs: Vec<usize> = if dim == 1 {
+                vec![0]
+            } else if parity == 0 {
+                vec![0, 1]
+            } else {
+                vec![1, 0]
+            };
+            let nsweep = dirs.len();
+            for (k, &dir) in dirs.iter().enumerate() {
+                let src = k % 2;
+                let first = k == 0;
+                // Velocity copies: Lagrangian (1) → scratch (2) → uⁿ (0); a 1D sweep goes 1 → 0.
+                let (usrc, udst) = if nsweep == 1 { (1, 0) } else if k == 0 { (1, 2) } else { (2, 0) };
+                p.push(Pass::HaloState(src));
+                p.push(Pass::AdvectCell { dir, first, src });
+                p.push(Pass::HaloSweep { dir });
+                p.push(Pass::AdvectMomMass { dir });
+                p.push(Pass::AdvectMom { dir, src: usrc, dst: udst, first });
+                p.push(Pass::HaloNodes(udst));
+            }
+            if nsweep == 1 {
+                p.push(Pass::CopyState);
+            }
+            if ke {
+                p.push(Pass::KeFix);
+            }
+            p.push(Pass::HaloState(0));
+            p.push(Pass::Advance);
+            p
+        };
+        Schedule { steps: [make(0), make(1)] }
+    }
+}

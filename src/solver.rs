@@ -1,0 +1,256 @@
+//! Backends and the time loop. A backend executes the scene's schedule; the driver stops it
+//! at output times, samples history, and turns a broken state into a clear report.
+
+use std::fmt;
+
+use crate::cpu::{self, Fields};
+use crate::materials::MaterialParams;
+use crate::real::Real;
+use crate::scene::Scene;
+use crate::schedule::{Pass, Schedule};
+use crate::state::{Layout, Params, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST};
+
+/// The control block as the host sees it.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ControlHost {
+    pub t: f64,
+    pub dt: f64,
+    pub step: u64,
+    pub active: bool,
+    pub error: u32,
+    pub error_cell: u32,
+    pub dt_cell: u32,
+}
+
+/// Fields copied to the host (f32, the layout of `state.rs`).
+#[derive(Clone, Debug)]
+pub struct HostFields {
+    pub vf: Vec<f32>,
+    pub rho: Vec<f32>,
+    pub e: Vec<f32>,
+    pub ux: Vec<f32>,
+    pub uy: Vec<f32>,
+}
+
+pub trait Backend {
+    /// "cpu" or "gpu".
+    fn kind(&self) -> &'static str;
+    /// Adapter (GPU) or thread count and precision (CPU).
+    fn adapter(&self) -> String;
+    /// Step until t reaches `t_stop` or `max_steps` more steps are done.
+    fn advance_to(&mut self, t_stop: f64, max_steps: u64) -> ControlHost;
+    fn control(&mut self) -> ControlHost;
+    /// [mass, internal energy, kinetic energy, x-momentum, y-momentum] over the interior.
+    fn sums(&mut self) -> [f64; 5];
+    fn fields(&mut self) -> HostFields;
+}
+
+/// The CPU path in precision R.
+pub struct CpuBackend<R: Real> {
+    pub layout: Layout,
+    pub params: Params,
+    pub mats: Vec<MaterialParams>,
+    pub has_void: bool,
+    pub ke_fix: bool,
+    pub schedule: Schedule,
+    pub f: Fields<R>,
+    /// dt_reduce's result handed to dt_finalize (the GPU keeps it in a buffer).
+    pending_dt: Option<(R, u32, bool)>,
+}
+
+impl<R: Real> CpuBackend<R> {
+    pub fn new(scene: &Scene) -> Self {
+        let l = scene.layout.clone();
+        let mut f = Fields::<R>::new(&l);
+        for k in 0..2 {
+            f.vf[k].copy_from_slice(&scene.vf.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
+            f.rho[k].copy_from_slice(&scene.rho.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
+            f.e[k].copy_from_slice(&scene.e.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
+        }
+        for k in 0..3 {
+            f.ux[k].copy_from_slice(&scene.ux.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
+            f.uy[k].copy_from_slice(&scene.uy.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
+        }
+        cpu::halo::halo_state(&l, &scene.params, &f, 0);
+        cpu::halo::halo_state(&l, &scene.params, &f, 1);
+        cpu::halo::halo_nodes(&l, &scene.params, &f.ux[0], &f.uy[0], 0.0);
+        CpuBackend {
+            layout: l,
+            params: scene.params,
+            mats: scene.mats.clone(),
+            has_void: scene.has_void,
+            ke_fix: scene.deck.hydro.kinetic_energy_fix,
+            schedule: Schedule::build(scene),
+            f,
+            pending_dt: None,
+        }
+    }
+
+    /// Execute one pass of the schedule.
+    pub fn exec(&mut self, pass: Pass) {
+        let (l, prm) = (&self.layout, &self.params);
+        let f = &mut self.f;
+        if f.ctrl.active == 0 && !matches!(pass, Pass::HaloState(_) | Pass::HaloNodes(_)) {
+            return;
+        }
+        match pass {
+            Pass::Eos => cpu::eos::eos(l, prm, &self.mats, f),
+            Pass::Viscosity => cpu::viscosity::viscosity(l, prm, f),
+            Pass::DtReduce => {
+                let (dt, cell, nan) = cpu::dt::dt_reduce(l, prm, f);
+                self.pending_dt = Some((dt, cell, nan));
+            }
+            Pass::DtFinalize => {
+                let (dt, cell, nan) = self.pending_dt.take().expect("dt_reduce before dt_finalize");
+                cpu::dt::dt_finalize(prm, &mut f.ctrl, dt, cell, nan);
+            }
+            Pass::PdvPredict => cpu::pdv::pdv_predict(l, prm, &self.mats, f, self.has_void),
+            Pass::Accelerate => cpu::accelerate::accelerate(l, prm, f),
+            Pass::HaloNodes(k) => {
+                let t = f.ctrl.t.f64() as f32;
+                cpu::halo::halo_nodes(l, prm, &f.ux[k], &f.uy[k], t)
+            }
+            Pass::FluxCalc => cpu::flux_calc::flux_calc(l, f),
+            Pass::PdvCorrect => {
+                cpu::pdv::pdv_correct(l, prm, &self.mats, f, self.has_void);
+            }
+            Pass::HaloState(k) => cpu::halo::halo_state(l, prm, f, k),
+            Pass::AdvectCell { dir, first, src } => cpu::advect_cell::advect_cell(l, f, dir, first, src, self.has_void),
+            Pass::HaloSweep { dir } => cpu::halo::halo_sweep(l, prm, f, dir),
+            Pass::AdvectMomMass { dir } => cpu::advect_mom::advect_mom_mass(l, f, dir),
+            Pass::AdvectMom { dir, src, dst, first } => {
+                cpu::advect_mom::advect_mom(l, prm, f, dir, src, dst, first, self.ke_fix)
+            }
+            Pass::CopyState => {
+                f.vf.swap(0, 1);
+                f.rho.swap(0, 1);
+                f.e.swap(0, 1);
+            }
+            Pass::KeFix => cpu::ke_fix::ke_fix(l, prm, f),
+            Pass::Advance => cpu::dt::advance(&mut f.ctrl),
+        }
+    }
+}
+
+impl<R: Real> CpuBackend<R> {
+    fn step(&mut self) {
+        let parity = (self.f.ctrl.step % 2) as usize;
+        let passes = self.schedule.steps[parity].clone();
+        for p in passes {
+            self.exec(p);
+        }
+    }
+}
+
+impl<R: Real> Backend for CpuBackend<R> {
+    fn kind(&self) -> &'static str {
+        "cpu"
+    }
+    fn adapter(&self) -> String {
+        format!(
+            "CPU, {} threads, {}",
+            rayon::current_num_threads(),
+            if std::mem::size_of::<R>() == 4 { "f32" } else { "f64" }
+        )
+    }
+    fn advance_to(&mut self, t_stop: f64, max_steps: u64) -> ControlHost {
+        self.f.ctrl.t_stop = R::of(t_stop);
+        if self.f.ctrl.error == 0 {
+            self.f.ctrl.active = 1;
+        }
+        let mut n = 0;
+        while self.f.ctrl.active == 1 && n < max_steps {
+            self.step();
+            n += 1;
+        }
+        self.control()
+    }
+    fn control(&mut self) -> ControlHost {
+        let c = &self.f.ctrl;
+        ControlHost {
+            t: c.t.f64() - c.t_comp.f64(),
+            dt: c.dt_prev.f64(),
+            step: c.step as u64,
+            active: c.active == 1,
+            error: c.error,
+            error_cell: c.error_cell,
+            dt_cell: c.dt_cell,
+        }
+    }
+    fn sums(&mut self) -> [f64; 5] {
+        cpu::reduce::reduce(&self.layout, &self.f)
+    }
+    fn fields(&mut self) -> HostFields {
+        let cv = |b: &[R]| b.iter().map(|x| x.f64() as f32).collect::<Vec<f32>>();
+        HostFields {
+            vf: cv(&self.f.vf[0]),
+            rho: cv(&self.f.rho[0]),
+            e: cv(&self.f.e[0]),
+            ux: cv(&self.f.ux[0]),
+            uy: cv(&self.f.uy[0]),
+        }
+    }
+}
+
+/// Why a run stopped early: the step, time, cell and fields that broke.
+#[derive(Debug, Clone)]
+pub struct Instability {
+    pub step: u64,
+    pub t_s: f64,
+    pub reason: String,
+    pub cell: (usize, usize),
+    pub position_m: (f64, f64),
+    pub state: String,
+}
+
+impl fmt::Display for Instability {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "run unstable at step {}, t = {:.6e} s: {} in cell ({}, {}) at ({:.6e}, {:.6e}) m; {}",
+            self.step, self.t_s, self.reason, self.cell.0, self.cell.1, self.position_m.0, self.position_m.1, self.state
+        )
+    }
+}
+
+impl std::error::Error for Instability {}
+
+/// Describe a control-block error with the state of the offending cell.
+pub fn instability(l: &Layout, ctrl: &ControlHost, fields: &HostFields, dt_min: f64) -> Option<Instability> {
+    let reason = match ctrl.error {
+        0 => return None,
+        ERR_NAN => "non-finite field (NaN or Inf)".to_string(),
+        ERR_DT_MIN => format!("time step fell below dt_min = {dt_min:e} s"),
+        ERR_VOLUME => "a cell volume turned non-positive in the Lagrangian step (step too large)".to_string(),
+        e => format!("error code {e}"),
+    };
+    let c = ctrl.error_cell as usize;
+    let (i, j) = (c % l.w, c / l.w);
+    let mut state = String::new();
+    for m in 0..l.nmat {
+        let k = m * l.n + c;
+        if k < fields.vf.len() {
+            state += &format!(
+                "material {m}: vf = {:e}, rho = {:e} kg/m³, e = {:e} J/kg; ",
+                fields.vf[k], fields.rho[k], fields.e[k]
+            );
+        }
+    }
+    if c + l.w + 1 < fields.ux.len() {
+        state += &format!(
+            "corner velocities ux = [{:e}, {:e}, {:e}, {:e}] m/s",
+            fields.ux[c],
+            fields.ux[c + 1],
+            fields.ux[c + l.w],
+            fields.ux[c + l.w + 1]
+        );
+    }
+    Some(Instability {
+        step: ctrl.step,
+        t_s: ctrl.t,
+        reason,
+        cell: (i.saturating_sub(GHOST), j.saturating_sub(GHOST)),
+        position_m: (l.x_cell(i) as f64, if l.dim > 1 { l.y_cell(j) as f64 } else { 0.0 }),
+        state,
+    })
+}

@@ -1,0 +1,313 @@
+//! The field layout shared by both backends: grid indexing, geometry (volumes and face areas
+//! in planar and axisymmetric form), the parameter block, and the WGSL header generated from
+//! the same numbers, so the CPU path and the kernels cannot disagree about offsets.
+//!
+//! Indexing: one padded 2D array of W × H entries (3D adds a third stride, reserved) holds
+//! both cell and node fields. Cell (i, j) spans nodes (i, j)…(i+1, j+1); node (i, j) is the
+//! low corner of cell (i, j). Interior cells are i ∈ [G, G+nx), j ∈ [G, G+ny); interior and
+//! boundary nodes are i ∈ [G, G+nx], j ∈ [G, G+ny]. G = 2 ghost layers (the van Leer
+//! limiter and later the Youngs normal need two). A 1D grid is ny = 1 between two
+//! symmetry walls, so every formula is the 2D one and no y sweep is dispatched.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::deck::{Bc, Deck, Geometry};
+
+/// Ghost layers on every side.
+pub const GHOST: usize = 2;
+/// 2π, for axisymmetric volumes and areas (true volumes, not per radian: algorithms.md 3.1).
+pub const TWO_PI: f32 = std::f32::consts::TAU;
+/// A cell is pure in a material when its fraction exceeds 1 − this.
+pub const PURE_TOLERANCE: f32 = 1e-6;
+/// Node masses below this fraction of the lightest full node are treated as empty (a = 0,
+/// u = 0): algorithms.md 11.2.
+pub const NODE_MASS_MIN_FRACTION: f32 = 1e-6;
+/// Divergence limit on dt: a cell may not lose more than this fraction of its volume in a
+/// step (CloverLeaf's dtdiv_safe = 0.7, algorithms.md 4.4).
+pub const DT_DIV_SAFE: f32 = 0.7;
+/// First step as a fraction of the CFL estimate when the deck gives no dt_initial.
+pub const DT_FIRST_FRACTION: f32 = 0.1;
+
+/// Boundary codes used in kernels.
+pub const BC_WALL: u32 = 0;
+pub const BC_TRANSMIT: u32 = 1;
+pub const BC_VELOCITY: u32 = 2;
+
+/// Error codes written into the control block.
+pub const ERR_NONE: u32 = 0;
+pub const ERR_NAN: u32 = 1;
+pub const ERR_DT_MIN: u32 = 2;
+pub const ERR_VOLUME: u32 = 3;
+
+/// Grid layout.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    pub dim: usize,
+    pub nx: usize,
+    pub ny: usize,
+    pub w: usize,
+    pub h: usize,
+    /// Entries per field array.
+    pub n: usize,
+    pub nmat: usize,
+    pub axisymmetric: bool,
+    pub dx: f32,
+    pub dy: f32,
+    pub x0: f32,
+    pub y0: f32,
+}
+
+impl Layout {
+    pub fn new(deck: &Deck) -> Layout {
+        let g = &deck.grid;
+        let nx = g.cells[0];
+        let ny = g.cells[1];
+        let w = nx + 2 * GHOST + 1;
+        let h = ny + 2 * GHOST + 1;
+        let dx = ((g.upper_m[0] - g.lower_m[0]) / nx as f64) as f32;
+        // 1D: unit cross-section (1 m²), so masses are per unit area.
+        let dy = if g.dim > 1 {
+            ((g.upper_m[1] - g.lower_m[1]) / ny as f64) as f32
+        } else {
+            1.0
+        };
+        Layout {
+            dim: g.dim,
+            nx,
+            ny,
+            w,
+            h,
+            n: w * h,
+            nmat: deck.materials.len(),
+            axisymmetric: g.geometry == Geometry::Axisymmetric,
+            dx,
+            dy,
+            x0: g.lower_m[0] as f32,
+            y0: if g.dim > 1 { g.lower_m[1] as f32 } else { 0.0 },
+        }
+    }
+    #[inline(always)]
+    pub fn idx(&self, i: usize, j: usize) -> usize {
+        i + self.w * j
+    }
+    pub fn cells(&self) -> usize {
+        self.nx * self.ny
+    }
+    /// Signed radius (or x) of node column i.
+    #[inline(always)]
+    pub fn x_node(&self, i: usize) -> f32 {
+        self.x0 + (i as f32 - GHOST as f32) * self.dx
+    }
+    /// Signed centre of cell column i (negative for ghosts across the axis).
+    #[inline(always)]
+    pub fn x_cell(&self, i: usize) -> f32 {
+        self.x0 + (i as f32 - GHOST as f32 + 0.5) * self.dx
+    }
+    #[inline(always)]
+    pub fn y_cell(&self, j: usize) -> f32 {
+        self.y0 + (j as f32 - GHOST as f32 + 0.5) * self.dy
+    }
+    /// Cell volume, signed in axisymmetry (ghosts across the axis are negative) so that
+    /// ratios ΔV/V mirror correctly; masses use its magnitude. Algorithms.md 3.1:
+    /// V = 2π r_c Δr Δz (exact for the annulus), planar V = Δx Δy.
+    #[inline(always)]
+    pub fn volume(&self, i: usize) -> f32 {
+        if self.axisymmetric {
+            TWO_PI * self.x_cell(i) * self.dx * self.dy
+        } else {
+            self.dx * self.dy
+        }
+    }
+    /// Area of the x- (radial) face at node column i: 2π r_i Δz, or Δy.
+    #[inline(always)]
+    pub fn area_x(&self, i: usize) -> f32 {
+        if self.axisymmetric {
+            TWO_PI * self.x_node(i) * self.dy
+        } else {
+            self.dy
+        }
+    }
+    /// Area of the y- (axial) face of cell column i: 2π r_c Δr, or Δx.
+    #[inline(always)]
+    pub fn area_y(&self, i: usize) -> f32 {
+        if self.axisymmetric {
+            TWO_PI * self.x_cell(i) * self.dx
+        } else {
+            self.dx
+        }
+    }
+    /// Viscosity length ℓ (algorithms.md 4.1): Δx in 1D, min(Δx, Δy) in 2D.
+    pub fn q_length(&self) -> f32 {
+        if self.dim == 1 {
+            self.dx
+        } else {
+            self.dx.min(self.dy)
+        }
+    }
+    pub fn interior_cell(&self, i: usize, j: usize) -> bool {
+        i >= GHOST && i < GHOST + self.nx && j >= GHOST && j < GHOST + self.ny
+    }
+}
+
+/// The uniform parameter block (`struct Params` in the generated WGSL header).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Params {
+    pub cfl: f32,
+    pub growth: f32,
+    pub dt_max: f32,
+    pub dt_min: f32,
+    pub dt_initial: f32,
+    pub q_quad: f32,
+    pub q_lin: f32,
+    pub node_mass_min: f32,
+    /// Volume fractions below this are not a material's presence (deck hydro.volume_fraction_min).
+    pub vf_min: f32,
+    pub _pad0: f32,
+    pub _pad1: f32,
+    pub _pad2: f32,
+    /// Per boundary (x_low, x_high, y_low, y_high): BC code, velocity, t_start, t_stop.
+    pub bc_kind: [u32; 4],
+    pub bc_velocity: [f32; 4],
+    pub bc_t_start: [f32; 4],
+    pub bc_t_stop: [f32; 4],
+}
+
+/// The control block in GPU memory (`struct Control`): time and step live on the device and
+/// are read back by the host every N steps only.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Control {
+    /// Time at the start of the current step, and its Kahan compensation.
+    pub t: f32,
+    pub t_comp: f32,
+    pub dt: f32,
+    pub dt_prev: f32,
+    pub step: u32,
+    /// 1 while stepping; 0 once t reached t_stop (or on error).
+    pub active: u32,
+    pub t_stop: f32,
+    pub error: u32,
+    pub error_cell: u32,
+    /// Index of the cell that controlled the last dt.
+    pub dt_cell: u32,
+    /// Net mass that entered through open boundaries (Kahan pair).
+    pub mass_in: f32,
+    pub mass_in_comp: f32,
+    pub t_next: f32,
+    pub _pad: [u32; 3],
+}
+
+impl Params {
+    pub fn new(deck: &Deck, layout: &Layout) -> Params {
+        let mut p = Params {
+            cfl: deck.time.cfl as f32,
+            growth: deck.time.growth as f32,
+            dt_max: deck.time.dt_max_s as f32,
+            dt_min: deck.time.dt_min_s as f32,
+            dt_initial: deck.time.dt_initial_s.unwrap_or(0.0) as f32,
+            q_quad: deck.hydro.q_quadratic as f32,
+            q_lin: deck.hydro.q_linear as f32,
+            vf_min: deck.hydro.volume_fraction_min as f32,
+            ..Default::default()
+        };
+        let rho_min = deck
+            .materials
+            .iter()
+            .map(|m| m.rho0_kg_m3)
+            .fold(f64::INFINITY, f64::min) as f32;
+        let v_min = layout.volume(GHOST).abs();
+        p.node_mass_min = NODE_MASS_MIN_FRACTION * rho_min * v_min;
+        for (k, bc) in deck.boundaries.iter().enumerate() {
+            let (kind, v, t0, t1) = match *bc {
+                Bc::Wall | Bc::Axis => (BC_WALL, 0.0, 0.0, 0.0),
+                Bc::Transmit => (BC_TRANSMIT, 0.0, 0.0, 0.0),
+                Bc::Velocity {
+                    velocity_m_s,
+                    t_start_s,
+                    t_stop_s,
+                } => (
+                    BC_VELOCITY,
+                    velocity_m_s as f32,
+                    t_start_s as f32,
+                    t_stop_s.min(f32::MAX as f64) as f32,
+                ),
+            };
+            p.bc_kind[k] = kind;
+            p.bc_velocity[k] = v;
+            p.bc_t_start[k] = t0;
+            p.bc_t_stop[k] = t1;
+        }
+        p
+    }
+
+    /// Prescribed normal velocity of boundary k at time t (walls: 0; outside the window of a
+    /// velocity boundary: 0, a wall).
+    #[inline(always)]
+    pub fn bc_normal_velocity(&self, k: usize, t: f32) -> f32 {
+        if self.bc_kind[k] == BC_VELOCITY && t >= self.bc_t_start[k] && t < self.bc_t_stop[k] {
+            self.bc_velocity[k]
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Does the scene have an open (mass-exchanging) boundary?
+pub fn has_open_boundary(p: &Params, dim: usize) -> bool {
+    (0..2 * dim).any(|k| p.bc_kind[k] != BC_WALL)
+}
+
+/// Format an f32 so that WGSL reads back the identical value.
+pub fn wgsl_f32(x: f32) -> String {
+    if x == f32::MAX {
+        return "3.4028235e38".into();
+    }
+    let s = format!("{x:e}");
+    if s.contains('e') {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+/// The generated WGSL header: layout constants shared with the CPU path.
+pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool) -> String {
+    format!(
+        "// generated by src/state.rs: do not edit\n\
+         const G: u32 = {g}u;\nconst NX: u32 = {nx}u;\nconst NY: u32 = {ny}u;\n\
+         const W: u32 = {w}u;\nconst H: u32 = {h}u;\nconst N: u32 = {n}u;\nconst NMAT: u32 = {nmat}u;\n\
+         const DIM: u32 = {dim}u;\nconst AXISYM: bool = {ax};\nconst KE_FIX: bool = {ke};\nconst HAS_VOID: bool = {hv};\n\
+         const DX: f32 = {dx};\nconst DY: f32 = {dy};\nconst X0: f32 = {x0};\nconst Y0: f32 = {y0};\n\
+         const TWO_PI: f32 = {tp};\nconst PURE_TOL: f32 = {pt};\nconst DT_DIV_SAFE: f32 = {dds};\n\
+         const DT_FIRST_FRACTION: f32 = {dff};\nconst QLEN: f32 = {ql};\n\
+         const BC_WALL: u32 = {bw}u;\nconst BC_TRANSMIT: u32 = {bt}u;\nconst BC_VELOCITY: u32 = {bv}u;\n\
+         const ERR_NAN: u32 = {en}u;\nconst ERR_DT_MIN: u32 = {edt}u;\nconst ERR_VOLUME: u32 = {ev}u;\n",
+        g = GHOST,
+        nx = l.nx,
+        ny = l.ny,
+        w = l.w,
+        h = l.h,
+        n = l.n,
+        nmat = l.nmat,
+        dim = l.dim,
+        ax = l.axisymmetric,
+        ke = ke_fix,
+        hv = has_void,
+        dx = wgsl_f32(l.dx),
+        dy = wgsl_f32(l.dy),
+        x0 = wgsl_f32(l.x0),
+        y0 = wgsl_f32(l.y0),
+        tp = wgsl_f32(TWO_PI),
+        pt = wgsl_f32(PURE_TOLERANCE),
+        dds = wgsl_f32(DT_DIV_SAFE),
+        dff = wgsl_f32(DT_FIRST_FRACTION),
+        ql = wgsl_f32(l.q_length()),
+        bw = BC_WALL,
+        bt = BC_TRANSMIT,
+        bv = BC_VELOCITY,
+        en = ERR_NAN,
+        edt = ERR_DT_MIN,
+        ev = ERR_VOLUME,
+    )
+}
