@@ -191,11 +191,7 @@ pub struct Control {
     pub error_cell: u32,
     /// Index of the cell that controlled the last dt.
     pub dt_cell: u32,
-    /// Net mass that entered through open boundaries (Kahan pair).
-    pub mass_in: f32,
-    pub mass_in_comp: f32,
-    pub t_next: f32,
-    pub _pad: [u32; 3],
+    pub _pad: [u32; 6],
 }
 
 impl Params {

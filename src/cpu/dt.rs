@@ -6,7 +6,7 @@
 use super::common::divergence;
 use super::{CpuControl, Fields};
 use crate::real::Real;
-use crate::state::{Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, GHOST};
+use crate::state::{Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST};
 use rayon::prelude::*;
 
 /// Largest f32, the "no limit" value of the reduction.
@@ -98,6 +98,13 @@ pub fn dt_reduce<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) -> (R, u3
 /// Turn the reduced CFL step into this step's dt (control-block logic of dt_finalize).
 pub fn dt_finalize<R: Real>(prm: &Params, ctrl: &mut CpuControl<R>, dt_cfl: R, cell: u32, nan: bool) {
     if ctrl.active == 0 {
+        return;
+    }
+    if ctrl.vol_err != u32::MAX {
+        ctrl.error = ERR_VOLUME;
+        ctrl.error_cell = ctrl.vol_err;
+        ctrl.active = 0;
+        ctrl.dt = R::ZERO;
         return;
     }
     if nan {

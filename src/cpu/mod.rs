@@ -107,8 +107,9 @@ pub struct CpuControl<R> {
     pub error: u32,
     pub error_cell: u32,
     pub dt_cell: u32,
-    pub mass_in: R,
-    pub mass_in_comp: R,
+    /// Smallest cell whose Lagrangian volume turned non-positive (u32::MAX: none); the
+    /// next dt_finalize turns it into ERR_VOLUME, as the GPU's atomic flag does.
+    pub vol_err: u32,
 }
 
 /// All fields of a run on the CPU path.
@@ -173,7 +174,10 @@ impl<R: Real> Fields<R> {
             nm_pre: b(n),
             nm_post: b(n),
             dke: b(n),
-            ctrl: CpuControl::default(),
+            ctrl: CpuControl {
+                vol_err: u32::MAX,
+                ..CpuControl::default()
+            },
         }
     }
 }

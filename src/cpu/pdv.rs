@@ -12,7 +12,7 @@ use crate::deck::MAX_MATERIALS;
 use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
 use crate::materials::MaterialParams;
 use crate::real::Real;
-use crate::state::{Layout, Params, ERR_VOLUME, GHOST};
+use crate::state::{Layout, Params, GHOST};
 
 /// Bulk moduli K_m = ρ_m c_m² of the materials of cell c (only needed where void is mixed in).
 #[inline(always)]
@@ -124,9 +124,7 @@ pub fn pdv_correct<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f
     });
     let b = bad.into_inner();
     if b != u32::MAX {
-        f.ctrl.error = ERR_VOLUME;
-        f.ctrl.error_cell = b;
-        f.ctrl.active = 0;
+        f.ctrl.vol_err = f.ctrl.vol_err.min(b);
         Some(b)
     } else {
         None

@@ -1,15 +1,707 @@
-//! placeholder replaced by the wgpu backend
+//! The GPU path: wgpu on any adapter (Vulkan, Metal, DX12, GL; software ones included).
+//! Each pass of the schedule is a WGSL compute pipeline built from
+//! `state::wgsl_header` + `shaders/common.wgsl` + generated bindings + `shaders/<pass>.wgsl`,
+//! specialised per scene (constants for layout, ranges, sweep direction). One command buffer
+//! carries a batch of steps; dt and t stay on the GPU and the host reads the control block
+//! back once per batch.
+
+mod shaders;
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
 use crate::scene::Scene;
+use crate::schedule::{Pass, Schedule};
 use crate::solver::{Backend, ControlHost, HostFields};
-pub fn hardware_adapter_present() -> bool { false }
-pub fn adapters() -> Vec<String> { vec![] }
-pub struct GpuBackend;
-impl GpuBackend { pub fn new(_s: &Scene, _a: Option<&str>) -> Result<GpuBackend, String> { Err("todo".into()) } pub fn copy_bandwidth(&self) -> Option<f64> { None } }
+use crate::state::{Control, Layout, Params, GHOST};
+
+/// Threads per workgroup (`WG` in common.wgsl).
+pub const WORKGROUP: u32 = 256;
+/// Most workgroups along x of one dispatch (WebGPU's guaranteed minimum limit).
+const MAX_GROUPS_X: u32 = 65535;
+/// Steps per command buffer when the deck leaves sync_interval at 0.
+pub const DEFAULT_SYNC_STEPS: u64 = 32;
+
+fn instance() -> wgpu::Instance {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::all();
+    wgpu::Instance::new(desc)
+}
+
+fn describe(info: &wgpu::AdapterInfo) -> String {
+    format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+}
+
+/// Every adapter wgpu finds, described as "name (backend, type)".
+pub fn adapters() -> Vec<String> {
+    let inst = instance();
+    let list = pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()));
+    let mut out: Vec<String> = list.iter().map(|a| describe(&a.get_info())).collect();
+    out.dedup();
+    out
+}
+
+/// Is a hardware (non-CPU) GPU present?
+pub fn hardware_adapter_present() -> bool {
+    let inst = instance();
+    let list = pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()));
+    list.iter().any(|a| a.get_info().device_type != wgpu::DeviceType::Cpu)
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Access {
+    Uniform,
+    Read,
+    ReadWrite,
+}
+
+/// One binding of a pass: the name the shader uses, the buffer it is bound to, access and
+/// the WGSL type.
+struct Bind {
+    name: &'static str,
+    key: String,
+    access: Access,
+    ty: &'static str,
+}
+
+fn b(name: &'static str, key: impl Into<String>, access: Access, ty: &'static str) -> Bind {
+    Bind {
+        name,
+        key: key.into(),
+        access,
+        ty,
+    }
+}
+
+const F32S: &str = "array<f32>";
+const U32S: &str = "array<u32>";
+
+enum Cmd {
+    Dispatch {
+        pipeline: Arc<wgpu::ComputePipeline>,
+        bind_group: wgpu::BindGroup,
+        groups: (u32, u32),
+    },
+    Copy {
+        src: String,
+        dst: String,
+        bytes: u64,
+    },
+}
+
+pub struct GpuBackend {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+    layout: Layout,
+    buffers: HashMap<String, wgpu::Buffer>,
+    steps: [Vec<Cmd>; 2],
+    reduce: Cmd,
+    n_sum_groups: u32,
+    sync_steps: u64,
+    pipelines: HashMap<String, Arc<wgpu::ComputePipeline>>,
+}
+
+fn groups_for(count: u32) -> (u32, u32) {
+    let g = count.div_ceil(WORKGROUP).max(1);
+    if g <= MAX_GROUPS_X {
+        (g, 1)
+    } else {
+        (MAX_GROUPS_X, g.div_ceil(MAX_GROUPS_X))
+    }
+}
+
+impl GpuBackend {
+    /// Build the backend on the adapter whose description contains `adapter` (any if None).
+    pub fn new(scene: &Scene, adapter: Option<&str>) -> Result<GpuBackend, String> {
+        let inst = instance();
+        let list = pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()));
+        let chosen = match adapter {
+            Some(name) => list.into_iter().find(|a| describe(&a.get_info()) == name || a.get_info().name.contains(name)),
+            None => {
+                // Prefer a hardware GPU, then any.
+                let mut l = list;
+                l.sort_by_key(|a| (a.get_info().device_type == wgpu::DeviceType::Cpu) as u8);
+                l.into_iter().next()
+            }
+        }
+        .ok_or_else(|| match adapter {
+            Some(n) => format!("no GPU adapter matching \"{n}\""),
+            None => "no GPU adapter found (install mesa-vulkan-drivers for lavapipe, or use --backend cpu)".into(),
+        })?;
+        let info = chosen.get_info();
+        let limits = chosen.limits();
+        let (device, queue) = pollster::block_on(chosen.request_device(&wgpu::DeviceDescriptor {
+            label: Some("ballista"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| format!("{}: cannot open device: {e}", describe(&info)))?;
+        let l = scene.layout.clone();
+        let field_bytes = (l.n * l.nmat * 4) as u64;
+        if field_bytes > limits.max_storage_buffer_binding_size as u64 {
+            return Err(format!(
+                "{}: a per-material field needs {field_bytes} bytes, more than the adapter's {} per binding",
+                describe(&info),
+                limits.max_storage_buffer_binding_size
+            ));
+        }
+        let mut gb = GpuBackend {
+            device,
+            queue,
+            info,
+            layout: l.clone(),
+            buffers: HashMap::new(),
+            steps: [Vec::new(), Vec::new()],
+            reduce: Cmd::Copy {
+                src: String::new(),
+                dst: String::new(),
+                bytes: 0,
+            },
+            n_sum_groups: 0,
+            sync_steps: if scene.deck.time.sync_interval > 0 {
+                scene.deck.time.sync_interval as u64
+            } else {
+                DEFAULT_SYNC_STEPS
+            },
+            pipelines: HashMap::new(),
+        };
+        gb.create_buffers(scene);
+        let schedule = Schedule::build(scene);
+        let header = crate::state::wgsl_header(&l, scene.deck.hydro.kinetic_energy_fix, scene.has_void);
+        for parity in 0..2 {
+            let mut cmds = Vec::new();
+            for p in &schedule.steps[parity] {
+                cmds.push(gb.command(&header, *p)?);
+            }
+            gb.steps[parity] = cmds;
+        }
+        gb.reduce = gb.build(&header, "reduce", "reduce", &[], interior(&l), reduce_binds())?;
+        gb.n_sum_groups = {
+            let (x, y) = groups_for((l.nx * l.ny) as u32);
+            x * y
+        };
+        // Fill the ghosts of the initial state, as the CPU path does.
+        let init = [
+            gb.command(&header, Pass::HaloState(0))?,
+            gb.command(&header, Pass::HaloState(1))?,
+            gb.command(&header, Pass::HaloNodes(0))?,
+        ];
+        gb.submit(&init);
+        Ok(gb)
+    }
+
+    fn storage(&mut self, key: &str, data: &[u8]) {
+        use wgpu::util::DeviceExt;
+        let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(key),
+            contents: data,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+        });
+        self.buffers.insert(key.to_string(), buf);
+    }
+
+    fn create_buffers(&mut self, scene: &Scene) {
+        use wgpu::util::DeviceExt;
+        let l = self.layout.clone();
+        let n = l.n;
+        let nm = l.n * l.nmat;
+        let zeros = |len: usize| vec![0u8; len.max(1) * 4];
+        let params = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::bytes_of(&scene.params),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        self.buffers.insert("params".into(), params);
+        self.storage("mats", bytemuck::cast_slice(&scene.mats));
+        let ctrl = Control {
+            active: 1,
+            ..Control::default()
+        };
+        self.storage("ctrl", bytemuck::bytes_of(&ctrl));
+        self.storage("err", bytemuck::bytes_of(&u32::MAX));
+        for k in 0..2 {
+            self.storage(&format!("vf{k}"), bytemuck::cast_slice(&scene.vf));
+            self.storage(&format!("rho{k}"), bytemuck::cast_slice(&scene.rho));
+            self.storage(&format!("e{k}"), bytemuck::cast_slice(&scene.e));
+        }
+        for k in 0..3 {
+            self.storage(&format!("ux{k}"), bytemuck::cast_slice(&scene.ux));
+            self.storage(&format!("uy{k}"), bytemuck::cast_slice(&scene.uy));
+        }
+        for key in ["pm", "ph"] {
+            self.storage(key, &zeros(nm));
+        }
+        for key in ["p", "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke"] {
+            self.storage(key, &zeros(n));
+        }
+        let (x, y) = groups_for((l.nx * l.ny) as u32);
+        let npart = (x * y) as usize;
+        for key in ["part_dt", "part_cell", "part_nan"] {
+            self.storage(key, &zeros(npart));
+        }
+        self.storage("part_sum", &zeros(npart * crate::cpu::reduce::N_SUMS));
+    }
+
+    fn command(&mut self, header: &str, p: Pass) -> Result<Cmd, String> {
+        let l = self.layout.clone();
+        let all_cells = Range::new(0, l.w - 1, 0, l.h - 1);
+        let nodes = Range::new(GHOST, l.nx + 1, GHOST, l.ny + 1);
+        let whole = Range::new(0, l.w, 0, l.h);
+        let bytes_nm = (l.n * l.nmat * 4) as u64;
+        use Access::*;
+        let cmn = || vec![b("params", "params", Uniform, "Params"), b("mats", "mats", Read, "array<MaterialParams>"), b("ctrl", "ctrl", Read, "Control")];
+        let with = |mut v: Vec<Bind>, more: Vec<Bind>| {
+            v.extend(more);
+            v
+        };
+        Ok(match p {
+            Pass::Eos => self.build(header, "eos", "eos", &[], all_cells, with(cmn(), vec![
+                b("vf", "vf0", Read, F32S), b("rho", "rho0", Read, F32S), b("e", "e0", Read, F32S),
+                b("pm", "pm", ReadWrite, F32S), b("p", "p", ReadWrite, F32S), b("cs", "cs", ReadWrite, F32S),
+            ]))?,
+            Pass::Viscosity => self.build(header, "viscosity", "viscosity", &[], all_cells, with(cmn(), vec![
+                b("vf", "vf0", Read, F32S), b("rho", "rho0", Read, F32S), b("cs", "cs", Read, F32S),
+                b("ux", "ux0", Read, F32S), b("uy", "uy0", Read, F32S), b("q", "q", ReadWrite, F32S),
+            ]))?,
+            Pass::DtReduce => self.build(header, "dt", "dt_reduce", &["DT_REDUCE"], interior(&l), with(cmn(), dt_binds(false)))?,
+            Pass::DtFinalize => {
+                let mut v = vec![b("params", "params", Uniform, "Params"), b("mats", "mats", Read, "array<MaterialParams>"), b("ctrl", "ctrl", ReadWrite, "Control")];
+                v.extend(dt_binds(true));
+                let mut cmd = self.build(header, "dt", "dt_finalize", &["DT_FINALIZE"], Range::new(0, 1, 0, 1), v)?;
+                if let Cmd::Dispatch { groups, .. } = &mut cmd {
+                    *groups = (1, 1);
+                }
+                cmd
+            }
+            Pass::Advance => {
+                let v = vec![b("params", "params", Uniform, "Params"), b("mats", "mats", Read, "array<MaterialParams>"), b("ctrl", "ctrl", ReadWrite, "Control")];
+                let mut v = v;
+                v.extend(dt_binds(true));
+                let mut cmd = self.build(header, "dt", "advance", &["ADVANCE"], Range::new(0, 1, 0, 1), v)?;
+                if let Cmd::Dispatch { groups, .. } = &mut cmd {
+                    *groups = (1, 1);
+                }
+                cmd
+            }
+            Pass::PdvPredict => self.build(header, "pdv", "pdv_predict", &["PREDICT"], all_cells, with(cmn(), vec![
+                b("vf", "vf0", Read, F32S), b("rho", "rho0", Read, F32S), b("e", "e0", Read, F32S),
+                b("pm", "pm", Read, F32S), b("q", "q", Read, F32S), b("ux", "ux0", Read, F32S), b("uy", "uy0", Read, F32S),
+                b("ph", "ph", ReadWrite, F32S), b("p_half", "p_half", ReadWrite, F32S),
+            ]))?,
+            Pass::PdvCorrect => self.build(header, "pdv", "pdv_correct", &[], interior(&l), with(cmn(), vec![
+                b("vf", "vf0", ReadWrite, F32S), b("rho", "rho0", ReadWrite, F32S), b("e", "e0", ReadWrite, F32S),
+                b("pm", "pm", Read, F32S), b("ph", "ph", Read, F32S), b("p_half", "p_half", Read, F32S), b("q", "q", Read, F32S),
+                b("vflux_x", "vflux_x", Read, F32S), b("vflux_y", "vflux_y", Read, F32S), b("err_cell", "err", ReadWrite, "atomic<u32>"),
+            ]))?,
+            Pass::Accelerate => self.build(header, "accelerate", "accelerate", &[], nodes, with(cmn(), vec![
+                b("vf", "vf0", Read, F32S), b("rho", "rho0", Read, F32S), b("p_half", "p_half", Read, F32S), b("q", "q", Read, F32S),
+                b("ux", "ux0", Read, F32S), b("uy", "uy0", Read, F32S), b("ux1", "ux1", ReadWrite, F32S), b("uy1", "uy1", ReadWrite, F32S),
+            ]))?,
+            Pass::HaloNodes(k) => self.build(header, "halo", "halo_nodes", &["HALO_NODES"], whole, with(cmn(), vec![
+                b("ux", format!("ux{k}"), ReadWrite, F32S), b("uy", format!("uy{k}"), ReadWrite, F32S),
+            ]))?,
+            Pass::FluxCalc => self.build(header, "flux_calc", "flux_calc", &[], nodes, with(cmn(), vec![
+                b("ux", "ux0", Read, F32S), b("uy", "uy0", Read, F32S), b("ux1", "ux1", Read, F32S), b("uy1", "uy1", Read, F32S),
+                b("vflux_x", "vflux_x", ReadWrite, F32S), b("vflux_y", "vflux_y", ReadWrite, F32S),
+            ]))?,
+            Pass::HaloState(k) => self.build(header, "halo", "halo_cells", &["HALO_CELLS"], whole, with(cmn(), vec![
+                b("vf", format!("vf{k}"), ReadWrite, F32S), b("rho", format!("rho{k}"), ReadWrite, F32S), b("e", format!("e{k}"), ReadWrite, F32S),
+            ]))?,
+            Pass::AdvectCell { dir, first, src } => {
+                let range = if dir == 0 { Range::new(GHOST, l.nx + 1, GHOST, l.ny) } else { Range::new(GHOST, l.nx, GHOST, l.ny + 1) };
+                let dst = 1 - src;
+                let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = {first};\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
+                self.build_with(header, "advect_cell", "advect_cell", &[], &consts, range, with(cmn(), vec![
+                    b("vf_in", format!("vf{src}"), Read, F32S), b("rho_in", format!("rho{src}"), Read, F32S), b("e_in", format!("e{src}"), Read, F32S),
+                    b("vf_out", format!("vf{dst}"), ReadWrite, F32S), b("rho_out", format!("rho{dst}"), ReadWrite, F32S), b("e_out", format!("e{dst}"), ReadWrite, F32S),
+                    b("vflux_x", "vflux_x", Read, F32S), b("vflux_y", "vflux_y", Read, F32S),
+                    b("mflux", "mflux", ReadWrite, F32S), b("mpost", "mpost", ReadWrite, F32S),
+                ]))?
+            }
+            Pass::HaloSweep { dir } => {
+                let consts = format!("const DIR: u32 = {dir}u;\n");
+                self.build_with(header, "halo", "halo_sweep", &["HALO_SWEEP"], &consts, whole, with(cmn(), vec![
+                    b("mflux", "mflux", ReadWrite, F32S), b("mpost", "mpost", ReadWrite, F32S),
+                ]))?
+            }
+            Pass::AdvectMomMass { dir } => {
+                let range = if dir == 0 {
+                    Range::new(GHOST - 1, l.nx + 3, GHOST, l.ny + 1)
+                } else {
+                    Range::new(GHOST, l.nx + 1, GHOST - 1, l.ny + 3)
+                };
+                let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = false;\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
+                self.build_with(header, "advect_mom", "advect_mom_mass", &["MOM_MASS"], &consts, range, with(cmn(), vec![
+                    b("mflux", "mflux", Read, F32S), b("mpost", "mpost", Read, F32S),
+                    b("nm_pre", "nm_pre", ReadWrite, F32S), b("nm_post", "nm_post", ReadWrite, F32S),
+                ]))?
+            }
+            Pass::AdvectMom { dir, src, dst, first } => {
+                let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = {first};\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
+                self.build_with(header, "advect_mom", "advect_mom", &[], &consts, nodes, with(cmn(), vec![
+                    b("mflux", "mflux", Read, F32S), b("nm_pre", "nm_pre", Read, F32S), b("nm_post", "nm_post", Read, F32S),
+                    b("ux_in", format!("ux{src}"), Read, F32S), b("uy_in", format!("uy{src}"), Read, F32S),
+                    b("ux_out", format!("ux{dst}"), ReadWrite, F32S), b("uy_out", format!("uy{dst}"), ReadWrite, F32S),
+                    b("dke", "dke", ReadWrite, F32S),
+                ]))?
+            }
+            Pass::KeFix => self.build(header, "ke_fix", "ke_fix", &[], interior(&l), with(cmn(), vec![
+                b("mpost", "mpost", Read, F32S), b("dke", "dke", Read, F32S), b("nm_post", "nm_post", Read, F32S),
+                b("vf", "vf0", Read, F32S), b("e", "e0", ReadWrite, F32S),
+            ]))?,
+            Pass::CopyState => {
+                let _ = bytes_nm;
+                return Ok(Cmd::Copy {
+                    src: "state1".into(),
+                    dst: "state0".into(),
+                    bytes: bytes_nm,
+                });
+            }
+        })
+    }
+
+    fn build(&mut self, header: &str, file: &str, entry: &str, defines: &[&str], range: Range, binds: Vec<Bind>) -> Result<Cmd, String> {
+        self.build_with(header, file, entry, defines, "", range, binds)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn build_with(&mut self, header: &str, file: &str, entry: &str, defines: &[&str], consts: &str, range: Range, binds: Vec<Bind>) -> Result<Cmd, String> {
+        let mut decl = String::new();
+        for (i, bd) in binds.iter().enumerate() {
+            let space = match bd.access {
+                Access::Uniform => "uniform".to_string(),
+                Access::Read => "storage, read".to_string(),
+                Access::ReadWrite => "storage, read_write".to_string(),
+            };
+            decl += &format!("@group(0) @binding({i}) var<{space}> {}: {};\n", bd.name, bd.ty);
+        }
+        let npart = {
+            let (x, y) = groups_for((self.layout.nx * self.layout.ny) as u32);
+            x * y
+        };
+        let range_consts = format!(
+            "const R_I0: u32 = {}u;\nconst R_NI: u32 = {}u;\nconst R_J0: u32 = {}u;\nconst R_NJ: u32 = {}u;\nconst NPART: u32 = {npart}u;\n",
+            range.i0, range.ni, range.j0, range.nj
+        );
+        let body = shaders::preprocess(shaders::source(file).ok_or_else(|| format!("missing shader {file}.wgsl"))?, defines);
+        let src = format!("{header}{range_consts}{consts}{}\n{decl}\n{body}", shaders::COMMON);
+        let key = src.clone();
+        let pipeline = if let Some(p) = self.pipelines.get(&key) {
+            p.clone()
+        } else {
+            let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+            let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(entry),
+                source: wgpu::ShaderSource::Wgsl(src.clone().into()),
+            });
+            let entries: Vec<wgpu::BindGroupLayoutEntry> = binds
+                .iter()
+                .enumerate()
+                .map(|(i, bd)| wgpu::BindGroupLayoutEntry {
+                    binding: i as u32,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: match bd.access {
+                            Access::Uniform => wgpu::BufferBindingType::Uniform,
+                            Access::Read => wgpu::BufferBindingType::Storage { read_only: true },
+                            Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                        },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                })
+                .collect();
+            let bgl = self.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(entry),
+                entries: &entries,
+            });
+            let pl = self.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(entry),
+                bind_group_layouts: &[Some(&bgl)],
+                immediate_size: 0,
+            });
+            let p = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                cache: None,
+            });
+            if let Some(e) = pollster::block_on(scope.pop()) {
+                return Err(format!("shader {file}.wgsl entry {entry}: {e}"));
+            }
+            let p = Arc::new(p);
+            self.pipelines.insert(key, p.clone());
+            p
+        };
+        let bgl = pipeline.get_bind_group_layout(0);
+        let entries: Vec<wgpu::BindGroupEntry> = binds
+            .iter()
+            .enumerate()
+            .map(|(i, bd)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: self.buffers[&bd.key].as_entire_binding(),
+            })
+            .collect();
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(entry),
+            layout: &bgl,
+            entries: &entries,
+        });
+        Ok(Cmd::Dispatch {
+            pipeline,
+            bind_group,
+            groups: groups_for((range.ni * range.nj) as u32),
+        })
+    }
+
+    fn record(&self, enc: &mut wgpu::CommandEncoder, cmds: &[Cmd]) {
+        let mut k = 0;
+        while k < cmds.len() {
+            match &cmds[k] {
+                Cmd::Copy { src, dst, bytes } => {
+                    if src == "state1" && dst == "state0" {
+                        for f in ["vf", "rho", "e"] {
+                            enc.copy_buffer_to_buffer(&self.buffers[&format!("{f}1")], 0, &self.buffers[&format!("{f}0")], 0, *bytes);
+                        }
+                    } else {
+                        enc.copy_buffer_to_buffer(&self.buffers[src], 0, &self.buffers[dst], 0, *bytes);
+                    }
+                    k += 1;
+                }
+                Cmd::Dispatch { .. } => {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: None,
+                        timestamp_writes: None,
+                    });
+                    while k < cmds.len() {
+                        if let Cmd::Dispatch { pipeline, bind_group, groups } = &cmds[k] {
+                            pass.set_pipeline(pipeline);
+                            pass.set_bind_group(0, bind_group, &[]);
+                            pass.dispatch_workgroups(groups.0, groups.1, 1);
+                            k += 1;
+                        } else {
+                            break;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn submit(&self, cmds: &[Cmd]) {
+        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        self.record(&mut enc, cmds);
+        self.queue.submit([enc.finish()]);
+    }
+
+    fn read_bytes(&self, key: &str, bytes: u64) -> Vec<u8> {
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        enc.copy_buffer_to_buffer(&self.buffers[key], 0, &staging, 0, bytes);
+        self.queue.submit([enc.finish()]);
+        let slice = staging.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+        let data = slice.get_mapped_range().map(|v| v.to_vec()).unwrap_or_default();
+        staging.unmap();
+        data
+    }
+
+    fn read_f32(&self, key: &str, count: usize) -> Vec<f32> {
+        bytemuck::cast_slice(&self.read_bytes(key, (count * 4) as u64)).to_vec()
+    }
+
+    fn ctrl(&self) -> Control {
+        *bytemuck::from_bytes(&self.read_bytes("ctrl", std::mem::size_of::<Control>() as u64))
+    }
+
+    /// Device copy bandwidth [bytes/s] (read + write) of a 64 MiB buffer-to-buffer copy.
+    pub fn copy_bandwidth(&self) -> Option<f64> {
+        let size: u64 = 64 << 20;
+        let mk = |u| {
+            self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("bw"),
+                size,
+                usage: u,
+                mapped_at_creation: false,
+            })
+        };
+        let a = mk(wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST);
+        let c = mk(wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST);
+        let reps = 8;
+        let run = |n: usize| {
+            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            for _ in 0..n {
+                enc.copy_buffer_to_buffer(&a, 0, &c, 0, size);
+            }
+            let t = std::time::Instant::now();
+            self.queue.submit([enc.finish()]);
+            let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
+            t.elapsed().as_secs_f64()
+        };
+        run(1);
+        let t = run(reps);
+        if t > 0.0 {
+            Some(2.0 * size as f64 * reps as f64 / t)
+        } else {
+            None
+        }
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Range {
+    i0: usize,
+    ni: usize,
+    j0: usize,
+    nj: usize,
+}
+impl Range {
+    fn new(i0: usize, ni: usize, j0: usize, nj: usize) -> Range {
+        Range { i0, ni, j0, nj }
+    }
+}
+
+fn interior(l: &Layout) -> Range {
+    Range::new(GHOST, l.nx, GHOST, l.ny)
+}
+
+fn dt_binds(finalize: bool) -> Vec<Bind> {
+    use Access::*;
+    if finalize {
+        vec![
+            b("part_dt", "part_dt", Read, F32S),
+            b("part_cell", "part_cell", Read, U32S),
+            b("part_nan", "part_nan", Read, U32S),
+            b("err_cell", "err", Read, "u32"),
+            b("vf", "vf0", Read, F32S),
+            b("rho", "rho0", Read, F32S),
+            b("e", "e0", Read, F32S),
+            b("cs", "cs", Read, F32S),
+            b("q", "q", Read, F32S),
+            b("ux", "ux0", Read, F32S),
+            b("uy", "uy0", Read, F32S),
+        ]
+    } else {
+        vec![
+            b("vf", "vf0", Read, F32S),
+            b("rho", "rho0", Read, F32S),
+            b("e", "e0", Read, F32S),
+            b("cs", "cs", Read, F32S),
+            b("q", "q", Read, F32S),
+            b("ux", "ux0", Read, F32S),
+            b("uy", "uy0", Read, F32S),
+            b("part_dt", "part_dt", ReadWrite, F32S),
+            b("part_cell", "part_cell", ReadWrite, U32S),
+            b("part_nan", "part_nan", ReadWrite, U32S),
+            b("err_cell", "err", Read, "u32"),
+        ]
+    }
+}
+
+fn reduce_binds() -> Vec<Bind> {
+    use Access::*;
+    vec![
+        b("params", "params", Uniform, "Params"),
+        b("mats", "mats", Read, "array<MaterialParams>"),
+        b("ctrl", "ctrl", Read, "Control"),
+        b("vf", "vf0", Read, F32S),
+        b("rho", "rho0", Read, F32S),
+        b("e", "e0", Read, F32S),
+        b("ux", "ux0", Read, F32S),
+        b("uy", "uy0", Read, F32S),
+        b("part_sum", "part_sum", ReadWrite, F32S),
+    ]
+}
+
+fn control_host(c: &Control) -> ControlHost {
+    ControlHost {
+        t: c.t as f64 - c.t_comp as f64,
+        dt: c.dt_prev as f64,
+        step: c.step as u64,
+        active: c.active == 1,
+        error: c.error,
+        error_cell: c.error_cell,
+        dt_cell: c.dt_cell,
+    }
+}
+
 impl Backend for GpuBackend {
-    fn kind(&self) -> &'static str { "gpu" }
-    fn adapter(&self) -> String { String::new() }
-    fn advance_to(&mut self, _t: f64, _m: u64) -> ControlHost { unimplemented!() }
-    fn control(&mut self) -> ControlHost { unimplemented!() }
-    fn sums(&mut self) -> [f64; 5] { unimplemented!() }
-    fn fields(&mut self) -> HostFields { unimplemented!() }
+    fn kind(&self) -> &'static str {
+        "gpu"
+    }
+    fn adapter(&self) -> String {
+        describe(&self.info)
+    }
+    fn advance_to(&mut self, t_stop: f64, max_steps: u64) -> ControlHost {
+        let mut c = self.ctrl();
+        if c.error == 0 {
+            // Write active = 1 and t_stop (fields 5 and 6 of the control block).
+            let words: [u32; 2] = [1, (t_stop as f32).to_bits()];
+            self.queue.write_buffer(&self.buffers["ctrl"], 20, bytemuck::cast_slice(&words));
+        }
+        let start = c.step as u64;
+        loop {
+            let done = c.step as u64 - start;
+            if done >= max_steps || c.error != 0 {
+                break;
+            }
+            let n = (max_steps - done).min(self.sync_steps);
+            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            for s in 0..n {
+                let parity = ((c.step as u64 + s) % 2) as usize;
+                self.record(&mut enc, &self.steps[parity]);
+            }
+            self.queue.submit([enc.finish()]);
+            c = self.ctrl();
+            if c.active == 0 {
+                break;
+            }
+        }
+        control_host(&c)
+    }
+    fn control(&mut self) -> ControlHost {
+        control_host(&self.ctrl())
+    }
+    fn sums(&mut self) -> [f64; 5] {
+        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        self.record(&mut enc, std::slice::from_ref(&self.reduce));
+        self.queue.submit([enc.finish()]);
+        let n = crate::cpu::reduce::N_SUMS;
+        let v = self.read_f32("part_sum", self.n_sum_groups as usize * n);
+        let mut s = [0f64; 5];
+        for g in 0..self.n_sum_groups as usize {
+            for k in 0..n {
+                s[k] += v[g * n + k] as f64;
+            }
+        }
+        s
+    }
+    fn fields(&mut self) -> HostFields {
+        let l = &self.layout;
+        HostFields {
+            vf: self.read_f32("vf0", l.n * l.nmat),
+            rho: self.read_f32("rho0", l.n * l.nmat),
+            e: self.read_f32("e0", l.n * l.nmat),
+            ux: self.read_f32("ux0", l.n),
+            uy: self.read_f32("uy0", l.n),
+        }
+    }
+}
+
+#[allow(dead_code)]
+fn _params_size_check() {
+    const _: () = assert!(std::mem::size_of::<Params>() % 16 == 0);
 }

@@ -1,0 +1,110 @@
+// advect_cell pass: twin of src/cpu/advect_cell.rs (one directional remap sweep of the cell
+// quantities; DIR and FIRST are generated constants of the pipeline).
+
+fn pre_volume(i: u32, j: u32) -> f32 {
+    let v = abs(volume(i));
+    if (!interior_cell(i, j)) { return v; }
+    let c = idx(i, j);
+    let div_x = vflux_x[c + 1u] - vflux_x[c];
+    var div_y = 0.0;
+    if (DIM > 1u) { div_y = vflux_y[c + W] - vflux_y[c]; }
+    if (FIRST && DIM > 1u) { return v + div_x + div_y; }
+    if (DIR == 0u) { return v + div_x; }
+    return v + div_y;
+}
+
+struct Flux { dv: array<f32, NMAT>, dm: array<f32, NMAT>, de: array<f32, NMAT>, };
+
+// Material fluxes through the low face of cell (i, j), signed along +DIR.
+fn face_flux(i: u32, j: u32) -> Flux {
+    var o: Flux;
+    let c = idx(i, j);
+    var flux: f32;
+    if (DIR == 0u) { flux = vflux_x[c]; } else { flux = vflux_y[c]; }
+    var d: u32; var u: u32; var w: u32; var di: u32; var dj: u32;
+    if (flux > 0.0) {
+        d = c - STRIDE; u = c - 2u * STRIDE; w = c;
+        if (DIR == 0u) { di = i - 1u; dj = j; } else { di = i; dj = j - 1u; }
+    } else {
+        d = c; u = c + STRIDE; w = c - STRIDE; di = i; dj = j;
+    }
+    let pre_d = pre_volume(di, dj);
+    let af = abs(flux);
+    let sigma_v = af / pre_d;
+    let sgn = sign(flux);
+    let pure_lim = 1.0 - PURE_TOL;
+    for (var m = 0u; m < NMAT; m++) {
+        let kd = m * N + d;
+        let ku = m * N + u;
+        let kw = m * N + w;
+        let dv = af * vf_in[kd];
+        let pure = vf_in[kd] > pure_lim && vf_in[ku] > pure_lim && vf_in[kw] > pure_lim;
+        var e_f: f32;
+        var dm: f32;
+        if (pure) {
+            let rho_f = limited_face(rho_in[ku], rho_in[kd], rho_in[kw], sigma_v);
+            dm = dv * rho_f;
+            let sigma_m = dm / (rho_in[kd] * vf_in[kd] * pre_d);
+            e_f = limited_face(e_in[ku], e_in[kd], e_in[kw], sigma_m);
+        } else {
+            dm = dv * rho_in[kd];
+            e_f = e_in[kd];
+        }
+        o.dv[m] = sgn * dv;
+        o.dm[m] = sgn * dm;
+        o.de[m] = sgn * dm * e_f;
+    }
+    return o;
+}
+
+@compute @workgroup_size(256)
+fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= R_NI * R_NJ) { return; }
+    let i = R_I0 + t % R_NI;
+    let j = R_J0 + t / R_NI;
+    let c = idx(i, j);
+    let lo = face_flux(i, j);
+    var mface = 0.0;
+    for (var m = 0u; m < NMAT; m++) { mface += lo.dm[m]; }
+    mflux[c] = mface;
+    if (!interior_cell(i, j)) { return; }
+    var hi: Flux;
+    if (DIR == 0u) { hi = face_flux(i + 1u, j); } else { hi = face_flux(i, j + 1u); }
+    let pre = pre_volume(i, j);
+    var div: f32;
+    if (DIR == 0u) { div = vflux_x[c + 1u] - vflux_x[c]; } else { div = vflux_y[c + W] - vflux_y[c]; }
+    let post = pre - div;
+    var vol: array<f32, NMAT>;
+    var mass: array<f32, NMAT>;
+    var en: array<f32, NMAT>;
+    var vsum = 0.0;
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        let v0 = vf_in[k] * pre;
+        let m0 = rho_in[k] * v0;
+        vol[m] = max(v0 + lo.dv[m] - hi.dv[m], 0.0);
+        mass[m] = m0 + lo.dm[m] - hi.dm[m];
+        en[m] = m0 * e_in[k] + lo.de[m] - hi.de[m];
+        vsum += vol[m];
+    }
+    var norm = post;
+    if (!HAS_VOID || vsum > post) { norm = vsum; }
+    var mcell = 0.0;
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        if (vol[m] > 0.0 && mass[m] > 0.0 && norm > 0.0) {
+            let frac = vol[m] / norm;
+            vf_out[k] = frac;
+            rho_out[k] = mass[m] / (frac * post);
+            e_out[k] = en[m] / mass[m];
+            mcell += mass[m];
+        } else {
+            vf_out[k] = 0.0;
+            rho_out[k] = 0.0;
+            e_out[k] = 0.0;
+        }
+    }
+    mpost[c] = mcell;
+}

@@ -1,0 +1,75 @@
+// advect_mom passes: twin of src/cpu/advect_mom.rs (momentum remap on the dual mesh with
+// DeBar's KE defect; DIR and FIRST are generated constants).
+
+fn node_flux(i: u32, j: u32) -> f32 {
+    let c = idx(i, j);
+    if (DIR == 0u) { return 0.25 * (mflux[c - W] + mflux[c] + mflux[c - W + 1u] + mflux[c + 1u]); }
+    return 0.25 * (mflux[c - 1u] + mflux[c] + mflux[c - 1u + W] + mflux[c + W]);
+}
+
+#ifdef MOM_MASS
+@compute @workgroup_size(256)
+fn advect_mom_mass(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= R_NI * R_NJ) { return; }
+    let i = R_I0 + t % R_NI;
+    let j = R_J0 + t / R_NI;
+    let n = idx(i, j);
+    let m_post = 0.25 * (mpost[n - W - 1u] + mpost[n - W] + mpost[n - 1u] + mpost[n]);
+    var f_in: f32;
+    if (DIR == 0u) { f_in = node_flux(i - 1u, j); } else { f_in = node_flux(i, j - 1u); }
+    let f_out = node_flux(i, j);
+    nm_post[n] = m_post;
+    nm_pre[n] = m_post - f_in + f_out;
+}
+#else
+fn face_velocity_x(k: u32, nf: f32) -> f32 {
+    var d = k + STRIDE; var up = k + 2u * STRIDE; var w = k;
+    if (nf >= 0.0) { d = k; up = k - STRIDE; w = k + STRIDE; }
+    var sigma = 1.0;
+    if (nm_pre[d] > 0.0) { sigma = min(abs(nf) / nm_pre[d], 1.0); }
+    return limited_face(ux_in[up], ux_in[d], ux_in[w], sigma);
+}
+fn face_velocity_y(k: u32, nf: f32) -> f32 {
+    var d = k + STRIDE; var up = k + 2u * STRIDE; var w = k;
+    if (nf >= 0.0) { d = k; up = k - STRIDE; w = k + STRIDE; }
+    var sigma = 1.0;
+    if (nm_pre[d] > 0.0) { sigma = min(abs(nf) / nm_pre[d], 1.0); }
+    return limited_face(uy_in[up], uy_in[d], uy_in[w], sigma);
+}
+
+@compute @workgroup_size(256)
+fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= R_NI * R_NJ) { return; }
+    let i = R_I0 + t % R_NI;
+    let j = R_J0 + t / R_NI;
+    let n = idx(i, j);
+    var nf_lo: f32;
+    if (DIR == 0u) { nf_lo = node_flux(i - 1u, j); } else { nf_lo = node_flux(i, j - 1u); }
+    let nf_hi = node_flux(i, j);
+    let ulx = face_velocity_x(n - STRIDE, nf_lo);
+    let uly = face_velocity_y(n - STRIDE, nf_lo);
+    let uhx = face_velocity_x(n, nf_hi);
+    let uhy = face_velocity_y(n, nf_hi);
+    let m_pre = nm_pre[n];
+    let m_post = nm_post[n];
+    var v = vec2<f32>(0.0, 0.0);
+    if (m_post > params.node_mass_min) {
+        v = vec2<f32>((ux_in[n] * m_pre + ulx * nf_lo - uhx * nf_hi) / m_post,
+                      (uy_in[n] * m_pre + uly * nf_lo - uhy * nf_hi) / m_post);
+    }
+    v = apply_node_bc(ctrl.t, i, j, v);
+    ux_out[n] = v.x;
+    uy_out[n] = v.y;
+    if (KE_FIX) {
+        let a = ux_in[n];
+        let b = uy_in[n];
+        let defect = 0.5 * (m_pre * (a * a + b * b) + nf_lo * (ulx * ulx + uly * uly)
+                            - nf_hi * (uhx * uhx + uhy * uhy) - m_post * (v.x * v.x + v.y * v.y));
+        if (FIRST) { dke[n] = defect; } else { dke[n] = dke[n] + defect; }
+    }
+}
+#endif

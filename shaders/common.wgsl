@@ -1,0 +1,198 @@
+// Shared structs and helpers, twins of src/materials/eos.rs and src/cpu/common.rs.
+// Prepended (after the generated layout header from src/state.rs) to every pass.
+
+const WG: u32 = 256u;
+
+struct Params {
+    cfl: f32, growth: f32, dt_max: f32, dt_min: f32,
+    dt_initial: f32, q_quad: f32, q_lin: f32, node_mass_min: f32,
+    vf_min: f32, _p0: f32, _p1: f32, _p2: f32,
+    bc_kind: vec4<u32>,
+    bc_velocity: vec4<f32>,
+    bc_t_start: vec4<f32>,
+    bc_t_stop: vec4<f32>,
+};
+
+struct Control {
+    t: f32, t_comp: f32, dt: f32, dt_prev: f32,
+    step: u32, running: u32, t_stop: f32, error: u32,
+    error_cell: u32, dt_cell: u32, _p0: u32, _p1: u32,
+    _p2: u32, _p3: u32, _p4: u32, _p5: u32,
+};
+
+struct MaterialParams {
+    eos_kind: u32, _p0: u32, _p1: u32, _p2: u32,
+    rho0: f32, p_cut: f32, c2_min: f32, rho_max: f32,
+    k: array<f32, 8>,
+};
+
+const EOS_IDEAL_GAS: u32 = 0u;
+const EOS_POLYNOMIAL: u32 = 1u;
+const EOS_MIE_GRUNEISEN: u32 = 2u;
+
+fn idx(i: u32, j: u32) -> u32 { return i + W * j; }
+fn x_node(i: u32) -> f32 { return X0 + (f32(i) - f32(G)) * DX; }
+fn x_cell(i: u32) -> f32 { return X0 + (f32(i) - f32(G) + 0.5) * DX; }
+// Signed cell volume (algorithms.md 3.1); masses use its magnitude.
+fn volume(i: u32) -> f32 {
+    if (AXISYM) { return TWO_PI * x_cell(i) * DX * DY; }
+    return DX * DY;
+}
+fn area_x(i: u32) -> f32 {
+    if (AXISYM) { return TWO_PI * x_node(i) * DY; }
+    return DY;
+}
+fn area_y(i: u32) -> f32 {
+    if (AXISYM) { return TWO_PI * x_cell(i) * DX; }
+    return DX;
+}
+fn interior_cell(i: u32, j: u32) -> bool {
+    return i >= G && i < G + NX && j >= G && j < G + NY;
+}
+fn thread_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 { return gid.x + gid.y * nwg.x * WG; }
+fn finite(x: f32) -> bool { return (bitcast<u32>(x) & 0x7fffffffu) < 0x7f800000u; }
+
+// p = A(ρ) + B(ρ) e (eos.rs::eos_ab).
+fn eos_ab(m: u32, rho: f32) -> vec2<f32> {
+    let mp = mats[m];
+    let rho0 = mp.rho0;
+    if (mp.eos_kind == EOS_IDEAL_GAS) {
+        return vec2<f32>(0.0, (mp.k[0] - 1.0) * rho);
+    } else if (mp.eos_kind == EOS_MIE_GRUNEISEN) {
+        let s = mp.k[1];
+        let g0 = mp.k[2];
+        let k0 = mp.k[3];
+        let rho_c = min(rho, mp.rho_max);
+        let eta = 1.0 - rho0 / rho_c;
+        var xi: f32;
+        if (eta > 0.0) {
+            let den = 1.0 - s * eta;
+            xi = k0 * eta * (1.0 - 0.5 * g0 * eta) / (den * den);
+        } else {
+            xi = k0 * eta;
+        }
+        return vec2<f32>(xi, g0 * rho0);
+    }
+    let mu = rho / rho0 - 1.0;
+    var c2 = mp.k[2];
+    var c6 = mp.k[6];
+    if (mu < 0.0) { c2 = 0.0; c6 = 0.0; }
+    let a = mp.k[0] + mu * (mp.k[1] + mu * (c2 + mu * mp.k[3]));
+    let b = (mp.k[4] + mu * (mp.k[5] + mu * c6)) * rho0;
+    return vec2<f32>(a, b);
+}
+
+fn eos_pressure(m: u32, rho: f32, e: f32) -> f32 {
+    let ab = eos_ab(m, rho);
+    return max(ab.x + ab.y * e, mats[m].p_cut);
+}
+
+// Seed eq 4.8 with the energy term (eos.rs::eos_sound_speed2).
+fn eos_sound_speed2(m: u32, rho: f32, e: f32, p: f32) -> f32 {
+    let mp = mats[m];
+    let rho0 = mp.rho0;
+    var c2: f32;
+    if (mp.eos_kind == EOS_IDEAL_GAS) {
+        c2 = mp.k[0] * p / rho;
+    } else if (mp.eos_kind == EOS_MIE_GRUNEISEN) {
+        let s = mp.k[1];
+        let g0 = mp.k[2];
+        let k0 = mp.k[3];
+        let rho_c = min(rho, mp.rho_max);
+        let eta = 1.0 - rho0 / rho_c;
+        var dxi: f32;
+        if (eta > 0.0) {
+            let den = 1.0 - s * eta;
+            dxi = k0 * (1.0 + (s - g0) * eta) / (den * den * den);
+        } else {
+            dxi = k0;
+        }
+        c2 = rho0 / (rho_c * rho_c) * (dxi + g0 * p);
+    } else {
+        let mu = rho / rho0 - 1.0;
+        var cc2 = mp.k[2];
+        var c6 = mp.k[6];
+        if (mu < 0.0) { cc2 = 0.0; c6 = 0.0; }
+        let big_e = rho0 * e;
+        let dp_dmu = mp.k[1] + mu * (2.0 * cc2 + 3.0 * mu * mp.k[3]) + (mp.k[5] + 2.0 * c6 * mu) * big_e;
+        let b = (mp.k[4] + mu * (mp.k[5] + mu * c6)) * rho0;
+        c2 = dp_dmu / rho0 + p / (rho * rho) * b;
+    }
+    return max(c2, mp.c2_min);
+}
+
+// Seed eq 4.7 generalised (eos.rs::eos_energy_update).
+fn eos_energy_update(m: u32, rho1: f32, e0: f32, p0: f32, q: f32, dv: f32, dw: f32) -> f32 {
+    let ab = eos_ab(m, rho1);
+    return (e0 - dv * (0.5 * (ab.x + p0) + q) + dw) / (1.0 + 0.5 * ab.y * dv);
+}
+
+// Van Leer-limited face value (common.rs::limited_face, algorithms.md 2.3).
+fn limited_face(phi_u: f32, phi_d: f32, phi_w: f32, sigma: f32) -> f32 {
+    let dup = phi_d - phi_u;
+    let ddn = phi_w - phi_d;
+    if (dup * ddn > 0.0) {
+        let adup = abs(dup);
+        let addn = abs(ddn);
+        let third = ((1.0 + sigma) * adup + (2.0 - sigma) * addn) / 6.0;
+        return phi_d + sign(ddn) * (1.0 - sigma) * min(min(adup, addn), third);
+    }
+    return phi_d;
+}
+
+// Prescribed normal velocity of boundary k at time t (state.rs::bc_normal_velocity).
+fn bc_normal_velocity(k: u32, t: f32) -> f32 {
+    if (params.bc_kind[k] == BC_VELOCITY && t >= params.bc_t_start[k] && t < params.bc_t_stop[k]) {
+        return params.bc_velocity[k];
+    }
+    return 0.0;
+}
+
+// common.rs::apply_node_bc
+fn apply_node_bc(t: f32, i: u32, j: u32, u: vec2<f32>) -> vec2<f32> {
+    var r = u;
+    if (i == G && params.bc_kind[0] != BC_TRANSMIT) { r.x = bc_normal_velocity(0u, t); }
+    if (i == G + NX && params.bc_kind[1] != BC_TRANSMIT) { r.x = bc_normal_velocity(1u, t); }
+    if (DIM == 1u) { r.y = 0.0; return r; }
+    if (j == G && params.bc_kind[2] != BC_TRANSMIT) { r.y = bc_normal_velocity(2u, t); }
+    if (j == G + NY && params.bc_kind[3] != BC_TRANSMIT) { r.y = bc_normal_velocity(3u, t); }
+    return r;
+}
+
+// Cell ΔV/(V dt) from its 4 corner velocities in flux form (common.rs::divergence).
+fn divergence(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: vec2<f32>) -> f32 {
+    let ax_lo = area_x(i);
+    let ax_hi = area_x(i + 1u);
+    let ay = area_y(i);
+    let u_lo = 0.5 * (u00.x + u01.x);
+    let u_hi = 0.5 * (u10.x + u11.x);
+    let v_lo = 0.5 * (u00.y + u10.y);
+    let v_hi = 0.5 * (u01.y + u11.y);
+    return (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / volume(i);
+}
+
+// Mixed-cell volume partition (common.rs::volume_split, algorithms.md 9.2).
+struct Split { r: array<f32, NMAT>, void_cell: bool, };
+fn volume_split(vf: array<f32, NMAT>, pm: array<f32, NMAT>, km: array<f32, NMAT>, dvr: f32) -> Split {
+    var s: Split;
+    var fmat = 0.0;
+    for (var m = 0u; m < NMAT; m++) { fmat += vf[m]; }
+    let fvoid = 1.0 - fmat;
+    if (fvoid <= params.vf_min || fmat <= 0.0) {
+        for (var m = 0u; m < NMAT; m++) { s.r[m] = dvr; }
+        s.void_cell = false;
+        return s;
+    }
+    if (dvr < 0.0) {
+        let dv_void = max(dvr, -fvoid);
+        let rest = (dvr - dv_void) / fmat;
+        for (var m = 0u; m < NMAT; m++) { s.r[m] = rest; }
+    } else {
+        let share = dvr / fmat;
+        for (var m = 0u; m < NMAT; m++) {
+            if (pm[m] > 0.0 && km[m] > 0.0) { s.r[m] = min(share, pm[m] / km[m]); } else { s.r[m] = 0.0; }
+        }
+    }
+    s.void_cell = true;
+    return s;
+}

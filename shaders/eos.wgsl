@@ -1,0 +1,25 @@
+// eos pass: twin of src/cpu/eos.rs. Material pressures, cell pressure Σ f p, cell c = max c_m.
+@compute @workgroup_size(256)
+fn eos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= R_NI * R_NJ) { return; }
+    let i = R_I0 + t % R_NI;
+    let j = R_J0 + t / R_NI;
+    let c = idx(i, j);
+    var p_cell = 0.0;
+    var c2_max = 0.0;
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        var pk = 0.0;
+        if (vf[k] > params.vf_min) {
+            pk = eos_pressure(m, rho[k], e[k]);
+            let c2 = eos_sound_speed2(m, rho[k], e[k], pk);
+            c2_max = max(c2_max, c2);
+            p_cell += vf[k] * pk;
+        }
+        pm[k] = pk;
+    }
+    p[c] = p_cell;
+    cs[c] = sqrt(c2_max);
+}

@@ -1,0 +1,104 @@
+// halo passes: twin of src/cpu/halo.rs. Ghost entries copy (transmit) or mirror (walls,
+// axis, velocity boundaries) the interior; node velocities are odd about the boundary
+// velocity and face mass fluxes odd along the sweep direction.
+
+struct Ghost { si: u32, sj: u32, mx: bool, my: bool, ghost: bool, };
+
+fn ghost_axis(v: i32, n: i32, node: bool, lo: u32, hi: u32, force_mirror: bool) -> vec3<i32> {
+    // (source, mirrored, is_ghost)
+    let g = i32(G);
+    var hi_edge = g + n - 1;
+    if (node) { hi_edge = g + n; }
+    if (v < g) {
+        if (!force_mirror && params.bc_kind[lo] == BC_TRANSMIT) { return vec3<i32>(g, 0, 1); }
+        if (node) { return vec3<i32>(2 * g - v, 1, 1); }
+        return vec3<i32>(2 * g - 1 - v, 1, 1);
+    }
+    if (v > hi_edge) {
+        if (!force_mirror && params.bc_kind[hi] == BC_TRANSMIT) { return vec3<i32>(hi_edge, 0, 1); }
+        if (node) { return vec3<i32>(2 * (g + n) - v, 1, 1); }
+        return vec3<i32>(2 * (g + n) - 1 - v, 1, 1);
+    }
+    return vec3<i32>(v, 0, 0);
+}
+
+fn ghost_source(node_x: bool, node_y: bool, i: u32, j: u32) -> Ghost {
+    let ax = ghost_axis(i32(i), i32(NX), node_x, 0u, 1u, false);
+    let ay = ghost_axis(i32(j), i32(NY), node_y, 2u, 3u, DIM == 1u);
+    var g: Ghost;
+    g.si = u32(clamp(ax.x, 0, i32(W) - 1));
+    g.sj = u32(clamp(ay.x, 0, i32(H) - 1));
+    g.mx = ax.y == 1;
+    g.my = ay.y == 1;
+    g.ghost = ax.z == 1 || ay.z == 1;
+    return g;
+}
+
+#ifdef HALO_CELLS
+@compute @workgroup_size(256)
+fn halo_cells(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let t = thread_index(gid, nwg);
+    if (t >= W * H) { return; }
+    let i = t % W;
+    let j = t / W;
+    let gs = ghost_source(false, false, i, j);
+    if (!gs.ghost) { return; }
+    let c = idx(i, j);
+    let s = idx(gs.si, gs.sj);
+    for (var m = 0u; m < NMAT; m++) {
+        vf[m * N + c] = vf[m * N + s];
+        rho[m * N + c] = rho[m * N + s];
+        e[m * N + c] = e[m * N + s];
+    }
+}
+#endif
+
+#ifdef HALO_NODES
+@compute @workgroup_size(256)
+fn halo_nodes(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let t = thread_index(gid, nwg);
+    if (t >= W * H) { return; }
+    let i = t % W;
+    let j = t / W;
+    let gs = ghost_source(true, true, i, j);
+    if (!gs.ghost) { return; }
+    let n = idx(i, j);
+    let s = idx(gs.si, gs.sj);
+    var vx = ux[s];
+    var vy = uy[s];
+    if (gs.mx) {
+        var side = 1u;
+        if (i < G) { side = 0u; }
+        vx = 2.0 * bc_normal_velocity(side, ctrl.t) - vx;
+    }
+    if (gs.my) {
+        var side = 3u;
+        if (j < G) { side = 2u; }
+        var vb = 0.0;
+        if (DIM != 1u) { vb = bc_normal_velocity(side, ctrl.t); }
+        vy = 2.0 * vb - vy;
+    }
+    ux[n] = vx;
+    uy[n] = vy;
+}
+#endif
+
+#ifdef HALO_SWEEP
+@compute @workgroup_size(256)
+fn halo_sweep(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= W * H) { return; }
+    let i = t % W;
+    let j = t / W;
+    let gc = ghost_source(false, false, i, j);
+    if (gc.ghost) { mpost[idx(i, j)] = mpost[idx(gc.si, gc.sj)]; }
+    let gf = ghost_source(DIR == 0u, DIR == 1u, i, j);
+    if (gf.ghost) {
+        var odd = gf.my;
+        if (DIR == 0u) { odd = gf.mx; }
+        let v = mflux[idx(gf.si, gf.sj)];
+        if (odd) { mflux[idx(i, j)] = -v; } else { mflux[idx(i, j)] = v; }
+    }
+}
+#endif

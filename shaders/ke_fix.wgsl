@@ -1,0 +1,21 @@
+// ke_fix pass: twin of src/cpu/ke_fix.rs (DeBar's KE defect back into internal energy).
+@compute @workgroup_size(256)
+fn ke_fix(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= R_NI * R_NJ) { return; }
+    let i = R_I0 + t % R_NI;
+    let j = R_J0 + t / R_NI;
+    let c = idx(i, j);
+    if (mpost[c] <= 0.0) { return; }
+    var de = 0.0;
+    var corners = array<u32, 4>(c, c + 1u, c + W, c + W + 1u);
+    for (var k = 0u; k < 4u; k++) {
+        let n = corners[k];
+        if (nm_post[n] > params.node_mass_min) { de += 0.25 * dke[n] / nm_post[n]; }
+    }
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        if (vf[k] > 0.0) { e[k] = e[k] + de; }
+    }
+}

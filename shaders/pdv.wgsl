@@ -1,0 +1,99 @@
+// pdv passes: twin of src/cpu/pdv.rs. Predictor: half-step state with seed eq 4.7;
+// corrector: full step from the face volume fluxes with the forces' p^{n+1/2} + q.
+
+fn bulk_moduli(c: u32) -> array<f32, NMAT> {
+    var km: array<f32, NMAT>;
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        if (vf[k] > 0.0) { km[m] = rho[k] * eos_sound_speed2(m, rho[k], e[k], pm[k]); } else { km[m] = 0.0; }
+    }
+    return km;
+}
+
+fn gather_vf(c: u32) -> array<f32, NMAT> {
+    var a: array<f32, NMAT>;
+    for (var m = 0u; m < NMAT; m++) { a[m] = vf[m * N + c]; }
+    return a;
+}
+
+fn gather_pm(c: u32) -> array<f32, NMAT> {
+    var a: array<f32, NMAT>;
+    for (var m = 0u; m < NMAT; m++) { a[m] = pm[m * N + c]; }
+    return a;
+}
+
+#ifdef PREDICT
+@compute @workgroup_size(256)
+fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= R_NI * R_NJ) { return; }
+    let i = R_I0 + t % R_NI;
+    let j = R_J0 + t / R_NI;
+    let c = idx(i, j);
+    let dt = ctrl.dt;
+    let dvr = 0.5 * dt * divergence(i, vec2<f32>(ux[c], uy[c]), vec2<f32>(ux[c + 1u], uy[c + 1u]),
+                                    vec2<f32>(ux[c + W], uy[c + W]), vec2<f32>(ux[c + W + 1u], uy[c + W + 1u]));
+    let vfa = gather_vf(c);
+    let pma = gather_pm(c);
+    var km: array<f32, NMAT>;
+    if (HAS_VOID) { km = bulk_moduli(c); }
+    let sp = volume_split(vfa, pma, km, dvr);
+    var p_cell = 0.0;
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        var phm = 0.0;
+        if (vfa[m] > params.vf_min) {
+            let r0 = rho[k];
+            let rho1 = r0 / (1.0 + sp.r[m]);
+            let dv = sp.r[m] / r0;
+            let e1 = eos_energy_update(m, rho1, e[k], pma[m], q[c], dv, 0.0);
+            phm = eos_pressure(m, rho1, e1);
+            let vf1 = vfa[m] * (1.0 + sp.r[m]) / (1.0 + dvr);
+            p_cell += vf1 * phm;
+        }
+        ph[k] = phm;
+    }
+    p_half[c] = p_cell;
+}
+#else
+@compute @workgroup_size(256)
+fn pdv_correct(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= R_NI * R_NJ) { return; }
+    let i = R_I0 + t % R_NI;
+    let j = R_J0 + t / R_NI;
+    let c = idx(i, j);
+    var dvol = vflux_x[c + 1u] - vflux_x[c];
+    if (DIM > 1u) { dvol += vflux_y[c + W] - vflux_y[c]; }
+    let dvr = dvol / volume(i);
+    let vfa = gather_vf(c);
+    let pma = gather_pm(c);
+    var km: array<f32, NMAT>;
+    if (HAS_VOID) { km = bulk_moduli(c); }
+    let sp = volume_split(vfa, pma, km, dvr);
+    var rho_c = 0.0;
+    for (var m = 0u; m < NMAT; m++) { rho_c += vfa[m] * rho[m * N + c]; }
+    let pq = p_half[c] + q[c];
+    var ok = 1.0 + dvr > 0.0;
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        if (vfa[m] > 0.0) {
+            let r0 = rho[k];
+            ok = ok && (1.0 + sp.r[m] > 0.0);
+            if (vfa[m] > params.vf_min) {
+                var de: f32;
+                if (sp.void_cell) { de = -pq * dvr / rho_c; } else { de = -(ph[k] + q[c]) * sp.r[m] / r0; }
+                e[k] = e[k] + de;
+            }
+            rho[k] = r0 / (1.0 + sp.r[m]);
+            vf[k] = vfa[m] * (1.0 + sp.r[m]) / (1.0 + dvr);
+        }
+    }
+    if (!ok) {
+        // Several cells may fail at once; keep the smallest index like the CPU path.
+        atomicMin(&err_cell, c);
+    }
+}
+#endif

@@ -1,0 +1,43 @@
+//! The WGSL sources (compiled into the binary) and the one preprocessing step they use:
+//! `#ifdef NAME` / `#else` / `#endif` lines select the entry point of a shared file, so a
+//! pipeline declares only the bindings its own entry point needs.
+
+/// Helpers shared by every pass.
+pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
+
+pub fn source(file: &str) -> Option<&'static str> {
+    Some(match file {
+        "eos" => include_str!("../../shaders/eos.wgsl"),
+        "viscosity" => include_str!("../../shaders/viscosity.wgsl"),
+        "dt" => include_str!("../../shaders/dt.wgsl"),
+        "pdv" => include_str!("../../shaders/pdv.wgsl"),
+        "accelerate" => include_str!("../../shaders/accelerate.wgsl"),
+        "halo" => include_str!("../../shaders/halo.wgsl"),
+        "flux_calc" => include_str!("../../shaders/flux_calc.wgsl"),
+        "advect_cell" => include_str!("../../shaders/advect_cell.wgsl"),
+        "advect_mom" => include_str!("../../shaders/advect_mom.wgsl"),
+        "ke_fix" => include_str!("../../shaders/ke_fix.wgsl"),
+        "reduce" => include_str!("../../shaders/reduce.wgsl"),
+        _ => return None,
+    })
+}
+
+/// Keep the lines whose `#ifdef` conditions hold for `defines` (no nesting).
+pub fn preprocess(src: &str, defines: &[&str]) -> String {
+    let mut out = String::with_capacity(src.len());
+    let mut keep = true;
+    for line in src.lines() {
+        let t = line.trim();
+        if let Some(name) = t.strip_prefix("#ifdef ") {
+            keep = defines.contains(&name.trim());
+        } else if t == "#else" {
+            keep = !keep;
+        } else if t == "#endif" {
+            keep = true;
+        } else if keep {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
