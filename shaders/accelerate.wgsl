@@ -6,7 +6,7 @@ fn cell_load(i: u32, j: u32) -> vec2<f32> {
     let c = idx(i, j);
     var rho_c = 0.0;
     for (var m = 0u; m < NMAT; m++) { rho_c += vf[m * N + c] * rho[m * N + c]; }
-    return vec2<f32>(p_half[c] + q[c], rho_c * abs(volume(i)));
+    return vec2<f32>(p_half[c] + q[c], rho_c * mass_volume(i));
 }
 
 @compute @workgroup_size(256)
@@ -29,7 +29,10 @@ fn accelerate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let v_lo = volume(i - 1u);
     let v_hi = volume(i);
     let fx = (l00.x + l01.x) * (v_lo * inv2dx + hoop) + (l10.x + l11.x) * (hoop - v_hi * inv2dx);
-    let fy = (l00.x * v_lo + l10.x * v_hi - l01.x * v_lo - l11.x * v_hi) * inv2dy;
+    // Axial force even under the axis mirror (|V|), radial force odd (signed V).
+    let a_lo = mass_volume(i - 1u);
+    let a_hi = mass_volume(i);
+    let fy = (l00.x * a_lo + l10.x * a_hi - l01.x * a_lo - l11.x * a_hi) * inv2dy;
     let mass = 0.25 * (l00.y + l10.y + l01.y + l11.y);
     var u = vec2<f32>(0.0, 0.0);
     if (mass > params.node_mass_min) {

@@ -38,6 +38,13 @@ fn volume(i: u32) -> f32 {
     if (AXISYM) { return TWO_PI * x_cell(i) * DX * DY; }
     return DX * DY;
 }
+// |V| carrying a cell's mass; ghosts use their mirror cell (state.rs::mass_volume).
+fn mass_volume(i: u32) -> f32 {
+    var src = i;
+    if (i < G) { src = 2u * G - 1u - i; }
+    else if (i >= G + NX) { src = max(select(0u, 2u * (G + NX) - 1u - i, 2u * (G + NX) - 1u >= i), G); }
+    return abs(volume(src));
+}
 fn area_x(i: u32) -> f32 {
     if (AXISYM) { return TWO_PI * x_node(i) * DY; }
     return DY;
@@ -195,4 +202,46 @@ fn volume_split(vf: array<f32, NMAT>, pm: array<f32, NMAT>, km: array<f32, NMAT>
     }
     s.void_cell = true;
     return s;
+}
+
+// Ghost-entry source by the boundary rule (halo.rs::ghost_source).
+struct Ghost { si: u32, sj: u32, mx: bool, my: bool, ghost: bool, };
+
+fn ghost_axis(v: i32, n: i32, node: bool, lo: u32, hi: u32, force_mirror: bool) -> vec3<i32> {
+    // (source, mirrored, is_ghost)
+    let g = i32(G);
+    var hi_edge = g + n - 1;
+    if (node) { hi_edge = g + n; }
+    if (v < g) {
+        if (!force_mirror && params.bc_kind[lo] == BC_TRANSMIT) { return vec3<i32>(g, 0, 1); }
+        if (node) { return vec3<i32>(2 * g - v, 1, 1); }
+        return vec3<i32>(2 * g - 1 - v, 1, 1);
+    }
+    if (v > hi_edge) {
+        if (!force_mirror && params.bc_kind[hi] == BC_TRANSMIT) { return vec3<i32>(hi_edge, 0, 1); }
+        if (node) { return vec3<i32>(2 * (g + n) - v, 1, 1); }
+        return vec3<i32>(2 * (g + n) - 1 - v, 1, 1);
+    }
+    return vec3<i32>(v, 0, 0);
+}
+
+fn ghost_source(node_x: bool, node_y: bool, i: u32, j: u32) -> Ghost {
+    let ax = ghost_axis(i32(i), i32(NX), node_x, 0u, 1u, false);
+    let ay = ghost_axis(i32(j), i32(NY), node_y, 2u, 3u, DIM == 1u);
+    var g: Ghost;
+    g.si = u32(clamp(ax.x, 0, i32(W) - 1));
+    g.sj = u32(clamp(ay.x, 0, i32(H) - 1));
+    g.mx = ax.y == 1;
+    g.my = ay.y == 1;
+    g.ghost = ax.z == 1 || ay.z == 1;
+    return g;
+}
+
+// The cell whose state a cell computes from: itself, or for a ghost its mirror/copy source,
+// so ghost values are exact images of the interior (cylindrical walls are not mirror
+// planes, so ghosts must not be computed from their own geometry).
+fn compute_cell(i: u32, j: u32) -> vec2<u32> {
+    let gs = ghost_source(false, false, i, j);
+    if (gs.ghost) { return vec2<u32>(gs.si, gs.sj); }
+    return vec2<u32>(i, j);
 }

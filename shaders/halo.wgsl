@@ -2,38 +2,6 @@
 // axis, velocity boundaries) the interior; node velocities are odd about the boundary
 // velocity and face mass fluxes odd along the sweep direction.
 
-struct Ghost { si: u32, sj: u32, mx: bool, my: bool, ghost: bool, };
-
-fn ghost_axis(v: i32, n: i32, node: bool, lo: u32, hi: u32, force_mirror: bool) -> vec3<i32> {
-    // (source, mirrored, is_ghost)
-    let g = i32(G);
-    var hi_edge = g + n - 1;
-    if (node) { hi_edge = g + n; }
-    if (v < g) {
-        if (!force_mirror && params.bc_kind[lo] == BC_TRANSMIT) { return vec3<i32>(g, 0, 1); }
-        if (node) { return vec3<i32>(2 * g - v, 1, 1); }
-        return vec3<i32>(2 * g - 1 - v, 1, 1);
-    }
-    if (v > hi_edge) {
-        if (!force_mirror && params.bc_kind[hi] == BC_TRANSMIT) { return vec3<i32>(hi_edge, 0, 1); }
-        if (node) { return vec3<i32>(2 * (g + n) - v, 1, 1); }
-        return vec3<i32>(2 * (g + n) - 1 - v, 1, 1);
-    }
-    return vec3<i32>(v, 0, 0);
-}
-
-fn ghost_source(node_x: bool, node_y: bool, i: u32, j: u32) -> Ghost {
-    let ax = ghost_axis(i32(i), i32(NX), node_x, 0u, 1u, false);
-    let ay = ghost_axis(i32(j), i32(NY), node_y, 2u, 3u, DIM == 1u);
-    var g: Ghost;
-    g.si = u32(clamp(ax.x, 0, i32(W) - 1));
-    g.sj = u32(clamp(ay.x, 0, i32(H) - 1));
-    g.mx = ax.y == 1;
-    g.my = ay.y == 1;
-    g.ghost = ax.z == 1 || ay.z == 1;
-    return g;
-}
-
 #ifdef HALO_CELLS
 @compute @workgroup_size(256)
 fn halo_cells(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {

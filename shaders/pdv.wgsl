@@ -28,9 +28,11 @@ fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
     if (ctrl.running == 0u) { return; }
     let t = thread_index(gid, nwg);
     if (t >= R_NI * R_NJ) { return; }
-    let i = R_I0 + t % R_NI;
-    let j = R_J0 + t / R_NI;
-    let c = idx(i, j);
+    // Ghost cells take the half-step state of their mirror/copy source.
+    let dst = idx(R_I0 + t % R_NI, R_J0 + t / R_NI);
+    let src = compute_cell(R_I0 + t % R_NI, R_J0 + t / R_NI);
+    let i = src.x;
+    let c = idx(src.x, src.y);
     let dt = ctrl.dt;
     let dvr = 0.5 * dt * divergence(i, vec2<f32>(ux[c], uy[c]), vec2<f32>(ux[c + 1u], uy[c + 1u]),
                                     vec2<f32>(ux[c + W], uy[c + W]), vec2<f32>(ux[c + W + 1u], uy[c + W + 1u]));
@@ -52,9 +54,9 @@ fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
             let vf1 = vfa[m] * (1.0 + sp.r[m]) / (1.0 + dvr);
             p_cell += vf1 * phm;
         }
-        ph[k] = phm;
+        ph[m * N + dst] = phm;
     }
-    p_half[c] = p_cell;
+    p_half[dst] = p_cell;
 }
 #else
 @compute @workgroup_size(256)

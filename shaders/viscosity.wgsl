@@ -1,12 +1,14 @@
-// viscosity pass: twin of src/cpu/viscosity.rs (seed eqs 4.12–4.13).
+// viscosity pass: twin of src/cpu/viscosity.rs (seed eqs 4.12–4.13). Ghost cells take the
+// value of their mirror/copy source (compute_cell).
 @compute @workgroup_size(256)
 fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let t = thread_index(gid, nwg);
     if (t >= R_NI * R_NJ) { return; }
-    let i = R_I0 + t % R_NI;
-    let j = R_J0 + t / R_NI;
-    let c = idx(i, j);
+    let dst = idx(R_I0 + t % R_NI, R_J0 + t / R_NI);
+    let src = compute_cell(R_I0 + t % R_NI, R_J0 + t / R_NI);
+    let i = src.x;
+    let c = idx(src.x, src.y);
     let div = divergence(i, vec2<f32>(ux[c], uy[c]), vec2<f32>(ux[c + 1u], uy[c + 1u]),
                          vec2<f32>(ux[c + W], uy[c + W]), vec2<f32>(ux[c + W + 1u], uy[c + W + 1u]));
     var rho_c = 0.0;
@@ -16,5 +18,5 @@ fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
         let ld = QLEN * div;
         qc = rho_c * (params.q_quad * params.q_quad * ld * ld + params.q_lin * cs[c] * QLEN * abs(div));
     }
-    q[c] = qc;
+    q[dst] = qc;
 }

@@ -68,7 +68,10 @@ pub fn words_per_cell(p: &Pass, nm: usize) -> usize {
 
 pub fn bytes_per_cell_step(scene: &Scene) -> f64 {
     let s = Schedule::build(scene);
-    let w: usize = s.steps[0].iter().map(|p| words_per_cell(p, scene.layout.nmat)).sum();
+    let w: usize = s.steps[0]
+        .iter()
+        .map(|p| words_per_cell(p, scene.layout.nmat))
+        .sum();
     (w * 4) as f64
 }
 

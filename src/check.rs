@@ -14,6 +14,9 @@ pub struct FieldDiff {
     pub field: String,
     pub max_rel: f64,
     pub scale: f64,
+    /// Where the largest difference is: (material, i, j) interior indices, and both values.
+    pub at: (usize, usize, usize),
+    pub values: (f32, f32),
 }
 
 #[derive(Clone, Debug)]
@@ -32,15 +35,30 @@ impl CheckResult {
     }
 }
 
-fn diff(l: &Layout, name: &str, a: &[f32], b: &[f32], count: usize, node: bool) -> FieldDiff {
+fn diff(
+    l: &Layout,
+    name: &str,
+    a: &[f32],
+    b: &[f32],
+    count: usize,
+    node: bool,
+    scale_of: Option<f64>,
+) -> FieldDiff {
     let (mut scale, mut dmax) = (0f64, 0f64);
+    let mut at = (0, 0, 0);
+    let mut values = (0.0, 0.0);
     let extra = if node { 1 } else { 0 };
     for m in 0..count {
         for j in GHOST..GHOST + l.ny + extra {
             for i in GHOST..GHOST + l.nx + extra {
                 let k = m * l.n + l.idx(i, j);
-                scale = scale.max((a[k] as f64).abs());
-                dmax = dmax.max((a[k] as f64 - b[k] as f64).abs());
+                scale = scale.max(scale_of.unwrap_or((a[k] as f64).abs()));
+                let d = (a[k] as f64 - b[k] as f64).abs();
+                if d > dmax {
+                    dmax = d;
+                    at = (m, i - GHOST, j - GHOST);
+                    values = (a[k], b[k]);
+                }
             }
         }
     }
@@ -48,17 +66,73 @@ fn diff(l: &Layout, name: &str, a: &[f32], b: &[f32], count: usize, node: bool) 
         field: name.to_string(),
         max_rel: if scale > 0.0 { dmax / scale } else { dmax },
         scale,
+        at,
+        values,
     }
+}
+
+/// Partial densities f_m ρ_m, energy densities f_m ρ_m e_m and nodal momenta m_n u_n: the
+/// conserved quantities, which stay meaningful where a material is a sliver or a node is
+/// nearly empty (there ρ, e and u are ratios of round-off-sized numbers and may legitimately
+/// differ, or one path may drop a 1e-10 sliver that the other keeps).
+///
+/// Scales: a field is compared with the size of its own budget — energy densities with the
+/// largest total (internal + kinetic) energy density, momentum components with the largest
+/// momentum magnitude — because a quantity that is zero in exact arithmetic (the internal
+/// energy of a cold block, the cross-stream momentum of a symmetric flow) carries only
+/// round-off, which cannot be compared relative to itself.
+fn conserved(l: &Layout, f: &HostFields) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f32>, f64, f64) {
+    let mut pd = vec![0f32; l.n * l.nmat];
+    let mut ed = vec![0f32; l.n * l.nmat];
+    let mut cell_mass = vec![0f32; l.n];
+    for m in 0..l.nmat {
+        for c in 0..l.n {
+            let k = m * l.n + c;
+            pd[k] = f.vf[k] * f.rho[k];
+            ed[k] = pd[k] * f.e[k];
+            cell_mass[c] += pd[k];
+        }
+    }
+    let (mut px, mut py) = (vec![0f32; l.n], vec![0f32; l.n]);
+    for j in 1..l.h - 1 {
+        for i in 1..l.w - 1 {
+            let n = l.idx(i, j);
+            let m = 0.25
+                * (cell_mass[n] + cell_mass[n - 1] + cell_mass[n - l.w] + cell_mass[n - l.w - 1]);
+            px[n] = m * f.ux[n];
+            py[n] = m * f.uy[n];
+        }
+    }
+    let mut e_scale: f64 = 0.0;
+    let mut p_scale: f64 = 0.0;
+    for j in GHOST..GHOST + l.ny {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            let u2 = 0.25
+                * [c, c + 1, c + l.w, c + l.w + 1]
+                    .iter()
+                    .map(|&n| (f.ux[n] * f.ux[n] + f.uy[n] * f.uy[n]) as f64)
+                    .sum::<f64>();
+            let ie: f64 = (0..l.nmat).map(|m| ed[m * l.n + c] as f64).sum();
+            e_scale = e_scale.max(ie.abs() + 0.5 * cell_mass[c] as f64 * u2);
+        }
+    }
+    for n in 0..l.n {
+        p_scale = p_scale.max(((px[n] as f64).powi(2) + (py[n] as f64).powi(2)).sqrt());
+    }
+    (pd, ed, px, py, e_scale, p_scale)
 }
 
 /// Compare two field sets over the interior.
 pub fn compare(l: &Layout, a: &HostFields, b: &HostFields) -> Vec<FieldDiff> {
+    let (pa, ea, xa, ya, es, ps) = conserved(l, a);
+    let (pb, eb, xb, yb, _, _) = conserved(l, b);
     vec![
-        diff(l, "volume_fraction", &a.vf, &b.vf, l.nmat, false),
-        diff(l, "density", &a.rho, &b.rho, l.nmat, false),
-        diff(l, "energy", &a.e, &b.e, l.nmat, false),
-        diff(l, "velocity_x", &a.ux, &b.ux, 1, true),
-        diff(l, "velocity_y", &a.uy, &b.uy, 1, true),
+        diff(l, "volume_fraction", &a.vf, &b.vf, l.nmat, false, None),
+        diff(l, "partial_density", &pa, &pb, l.nmat, false, None),
+        diff(l, "energy_density", &ea, &eb, l.nmat, false, Some(es)),
+        diff(l, "momentum_x", &xa, &xb, 1, true, Some(ps)),
+        diff(l, "momentum_y", &ya, &yb, 1, true, Some(ps)),
     ]
 }
 
@@ -99,7 +173,10 @@ pub fn check_deck(path: &Path, sets: &[String], steps: u64) -> Result<String, Ru
             r.adapter, r.steps_cpu, r.steps_gpu, r.t_cpu, r.t_gpu
         );
         for d in &r.diffs {
-            s += &format!("    {:16} max |Δ|/max|cpu| = {:.3e}  (max|cpu| = {:.4e})\n", d.field, d.max_rel, d.scale);
+            s += &format!(
+                "    {:16} max |Δ|/scale = {:.3e}  (scale {:.4e}; worst at material {} cell ({}, {}): cpu {:e}, gpu {:e})\n",
+                d.field, d.max_rel, d.scale, d.at.0, d.at.1, d.at.2, d.values.0, d.values.1
+            );
         }
     }
     Ok(s)

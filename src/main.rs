@@ -8,7 +8,11 @@ use clap::{Parser, Subcommand};
 use ballista::run::{self, BackendChoice, RunOptions};
 
 #[derive(Parser)]
-#[command(name = "ballista", version, about = "GPU-accelerated Eulerian hydrocode for ballistic impact")]
+#[command(
+    name = "ballista",
+    version,
+    about = "GPU-accelerated Eulerian hydrocode for ballistic impact"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -58,7 +62,13 @@ enum Cmd {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.cmd {
-        Cmd::Run { deck, out, backend, sets, quiet } => {
+        Cmd::Run {
+            deck,
+            out,
+            backend,
+            sets,
+            quiet,
+        } => {
             let scene = match run::load_scene(&deck, &sets) {
                 Ok(s) => s,
                 Err(e) => {
@@ -66,7 +76,8 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            let out = out.unwrap_or_else(|| PathBuf::from("out").join(deck.file_stem().unwrap_or_default()));
+            let out = out
+                .unwrap_or_else(|| PathBuf::from("out").join(deck.file_stem().unwrap_or_default()));
             let mut b = match run::make_backend(&scene, backend) {
                 Ok(b) => b,
                 Err(e) => {
@@ -74,8 +85,18 @@ fn main() -> ExitCode {
                     return ExitCode::from(2);
                 }
             };
-            eprintln!("ballista: {} on {} ({}), {} cells", scene.deck.file, b.kind(), b.adapter(), scene.layout.cells());
-            let opts = RunOptions { out_dir: Some(out.clone()), progress: !quiet, png: true };
+            eprintln!(
+                "ballista: {} on {} ({}), {} cells",
+                scene.deck.file,
+                b.kind(),
+                b.adapter(),
+                scene.layout.cells()
+            );
+            let opts = RunOptions {
+                out_dir: Some(out.clone()),
+                progress: !quiet,
+                png: true,
+            };
             match run::run(&scene, b.as_mut(), &opts) {
                 Ok(r) => {
                     println!("{}", serde_json::to_string_pretty(&r.summary).unwrap());
@@ -88,17 +109,23 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Cmd::Check { deck, steps, sets } => match ballista::check::check_deck(&deck, &sets, steps) {
-            Ok(report) => {
-                println!("{report}");
-                ExitCode::SUCCESS
+        Cmd::Check { deck, steps, sets } => {
+            match ballista::check::check_deck(&deck, &sets, steps) {
+                Ok(report) => {
+                    println!("{report}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(1)
+                }
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(1)
-            }
-        },
-        Cmd::Bench { size, steps, backend } => match ballista::bench::bench(size, steps, &backend) {
+        }
+        Cmd::Bench {
+            size,
+            steps,
+            backend,
+        } => match ballista::bench::bench(size, steps, &backend) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e}");
@@ -108,7 +135,16 @@ fn main() -> ExitCode {
         Cmd::Materials => match ballista::materials::library::entries() {
             Ok(list) => {
                 for (name, e) in list {
-                    println!("{name:24} ρ0 = {:>9.1} kg/m³  {:?}\n{:24} {}\n{:24} source: {}{}\n", e.rho0, e.eos, "", e.description, "", e.source, if e.provisional { " [provisional]" } else { "" });
+                    println!(
+                        "{name:24} ρ0 = {:>9.1} kg/m³  {:?}\n{:24} {}\n{:24} source: {}{}\n",
+                        e.rho0,
+                        e.eos,
+                        "",
+                        e.description,
+                        "",
+                        e.source,
+                        if e.provisional { " [provisional]" } else { "" }
+                    );
                 }
                 ExitCode::SUCCESS
             }

@@ -28,7 +28,6 @@ pub enum RunError {
     Backend(String),
     Unstable(crate::solver::Instability),
     Output(String),
-    Limit(String),
 }
 
 impl std::fmt::Display for RunError {
@@ -38,7 +37,6 @@ impl std::fmt::Display for RunError {
             RunError::Backend(e) => write!(f, "backend: {e}"),
             RunError::Unstable(e) => write!(f, "{e}"),
             RunError::Output(e) => write!(f, "output: {e}"),
-            RunError::Limit(e) => write!(f, "{e}"),
         }
     }
 }
@@ -92,10 +90,15 @@ pub struct RunReport {
 }
 
 /// Run a scene on a backend to t_end.
-pub fn run(scene: &Scene, backend: &mut dyn Backend, opts: &RunOptions) -> Result<RunReport, RunError> {
+pub fn run(
+    scene: &Scene,
+    backend: &mut dyn Backend,
+    opts: &RunOptions,
+) -> Result<RunReport, RunError> {
     let deck = &scene.deck;
     if let Some(d) = &opts.out_dir {
-        std::fs::create_dir_all(d).map_err(|e| RunError::Output(format!("{}: {e}", d.display())))?;
+        std::fs::create_dir_all(d)
+            .map_err(|e| RunError::Output(format!("{}: {e}", d.display())))?;
     }
     let mut history = match &opts.out_dir {
         Some(d) => Some(output::History::create(d).map_err(RunError::Output)?),
@@ -110,13 +113,16 @@ pub fn run(scene: &Scene, backend: &mut dyn Backend, opts: &RunOptions) -> Resul
     let s0 = backend.sums();
     let ctrl0 = backend.control();
     if let Some(h) = history.as_mut() {
-        h.row(ctrl0.step, ctrl0.t, 0.0, &s0).map_err(RunError::Output)?;
+        h.row(ctrl0.step, ctrl0.t, 0.0, &s0)
+            .map_err(RunError::Output)?;
     }
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {percent}% t={msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {bar:40} {percent}% t={msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         Some(b)
     } else {
@@ -125,14 +131,22 @@ pub fn run(scene: &Scene, backend: &mut dyn Backend, opts: &RunOptions) -> Resul
     let mut wall = 0.0;
     let mut outputs = Vec::new();
     let mut ctrl = ctrl0;
+    let mut stop_reason = "t_end";
     for (t_stop, png_here) in stops {
+        if stop_reason == "max_steps" {
+            break;
+        }
         loop {
+            let interval = interval
+                .min(deck.time.max_steps.saturating_sub(ctrl.step))
+                .max(1);
             let start = Instant::now();
             ctrl = backend.advance_to(t_stop, interval);
             wall += start.elapsed().as_secs_f64();
             if ctrl.error != 0 {
                 let f = backend.fields();
-                let inst = instability(&scene.layout, &ctrl, &f, deck.time.dt_min_s).expect("error set");
+                let inst =
+                    instability(&scene.layout, &ctrl, &f, deck.time.dt_min_s).expect("error set");
                 if let Some(b) = &bar {
                     b.abandon();
                 }
@@ -146,17 +160,17 @@ pub fn run(scene: &Scene, backend: &mut dyn Backend, opts: &RunOptions) -> Resul
             }
             let s = backend.sums();
             if let Some(h) = history.as_mut() {
-                h.row(ctrl.step, ctrl.t, ctrl.dt, &s).map_err(RunError::Output)?;
+                h.row(ctrl.step, ctrl.t, ctrl.dt, &s)
+                    .map_err(RunError::Output)?;
             }
             if let Some(b) = &bar {
                 b.set_position((1000.0 * ctrl.t / t_end) as u64);
                 b.set_message(format!("{:.4e} s step {}", ctrl.t, ctrl.step));
             }
             if ctrl.step >= deck.time.max_steps {
-                return Err(RunError::Limit(format!(
-                    "{}: max_steps = {} reached at t = {:.6e} s (t_end = {t_end:e} s)",
-                    deck.file, deck.time.max_steps, ctrl.t
-                )));
+                // Like LS-DYNA's ENDCYC: a normal end, recorded as the stop reason.
+                stop_reason = "max_steps";
+                break;
             }
             if !ctrl.active {
                 break;
@@ -192,6 +206,7 @@ pub fn run(scene: &Scene, backend: &mut dyn Backend, opts: &RunOptions) -> Resul
         "t_end": ctrl.t,
         "wall_s": wall,
         "cell_steps_per_s": if wall > 0.0 { (cells * ctrl.step) as f64 / wall } else { 0.0 },
+        "stop_reason": stop_reason,
         "closed_domain": closed,
         "mass_error": (s1[0] - s0[0]) / s0[0],
         "energy_error": if e0.abs().max(e1.abs()) > 0.0 { (e1 - e0) / e0.abs().max(e1.abs()) } else { 0.0 },

@@ -19,10 +19,23 @@ pub enum Pass {
     PdvCorrect,
     /// Ghost cells of state copy k.
     HaloState(usize),
-    AdvectCell { dir: usize, first: bool, src: usize },
-    HaloSweep { dir: usize },
-    AdvectMomMass { dir: usize },
-    AdvectMom { dir: usize, src: usize, dst: usize, first: bool },
+    AdvectCell {
+        dir: usize,
+        first: bool,
+        src: usize,
+    },
+    HaloSweep {
+        dir: usize,
+    },
+    AdvectMomMass {
+        dir: usize,
+    },
+    AdvectMom {
+        dir: usize,
+        src: usize,
+        dst: usize,
+        first: bool,
+    },
     /// Copy state 1 → 0 (a 1D step has one sweep, which ends in copy 1).
     CopyState,
     KeFix,
@@ -90,12 +103,23 @@ impl Schedule {
                 let src = k % 2;
                 let first = k == 0;
                 // Velocity copies: Lagrangian (1) → scratch (2) → uⁿ (0); a 1D sweep goes 1 → 0.
-                let (usrc, udst) = if nsweep == 1 { (1, 0) } else if k == 0 { (1, 2) } else { (2, 0) };
+                let (usrc, udst) = if nsweep == 1 {
+                    (1, 0)
+                } else if k == 0 {
+                    (1, 2)
+                } else {
+                    (2, 0)
+                };
                 p.push(Pass::HaloState(src));
                 p.push(Pass::AdvectCell { dir, first, src });
                 p.push(Pass::HaloSweep { dir });
                 p.push(Pass::AdvectMomMass { dir });
-                p.push(Pass::AdvectMom { dir, src: usrc, dst: udst, first });
+                p.push(Pass::AdvectMom {
+                    dir,
+                    src: usrc,
+                    dst: udst,
+                    first,
+                });
                 p.push(Pass::HaloNodes(udst));
             }
             if nsweep == 1 {
@@ -108,6 +132,8 @@ impl Schedule {
             p.push(Pass::Advance);
             p
         };
-        Schedule { steps: [make(0), make(1)] }
+        Schedule {
+            steps: [make(0), make(1)],
+        }
     }
 }

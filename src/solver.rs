@@ -63,13 +63,37 @@ impl<R: Real> CpuBackend<R> {
         let l = scene.layout.clone();
         let mut f = Fields::<R>::new(&l);
         for k in 0..2 {
-            f.vf[k].copy_from_slice(&scene.vf.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
-            f.rho[k].copy_from_slice(&scene.rho.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
+            f.vf[k].copy_from_slice(
+                &scene
+                    .vf
+                    .iter()
+                    .map(|x| R::of(*x as f64))
+                    .collect::<Vec<_>>(),
+            );
+            f.rho[k].copy_from_slice(
+                &scene
+                    .rho
+                    .iter()
+                    .map(|x| R::of(*x as f64))
+                    .collect::<Vec<_>>(),
+            );
             f.e[k].copy_from_slice(&scene.e.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
         }
         for k in 0..3 {
-            f.ux[k].copy_from_slice(&scene.ux.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
-            f.uy[k].copy_from_slice(&scene.uy.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
+            f.ux[k].copy_from_slice(
+                &scene
+                    .ux
+                    .iter()
+                    .map(|x| R::of(*x as f64))
+                    .collect::<Vec<_>>(),
+            );
+            f.uy[k].copy_from_slice(
+                &scene
+                    .uy
+                    .iter()
+                    .map(|x| R::of(*x as f64))
+                    .collect::<Vec<_>>(),
+            );
         }
         cpu::halo::halo_state(&l, &scene.params, &f, 0);
         cpu::halo::halo_state(&l, &scene.params, &f, 1);
@@ -101,7 +125,10 @@ impl<R: Real> CpuBackend<R> {
                 self.pending_dt = Some((dt, cell, nan));
             }
             Pass::DtFinalize => {
-                let (dt, cell, nan) = self.pending_dt.take().expect("dt_reduce before dt_finalize");
+                let (dt, cell, nan) = self
+                    .pending_dt
+                    .take()
+                    .expect("dt_reduce before dt_finalize");
                 cpu::dt::dt_finalize(prm, &mut f.ctrl, dt, cell, nan);
             }
             Pass::PdvPredict => cpu::pdv::pdv_predict(l, prm, &self.mats, f, self.has_void),
@@ -115,12 +142,17 @@ impl<R: Real> CpuBackend<R> {
                 cpu::pdv::pdv_correct(l, prm, &self.mats, f, self.has_void);
             }
             Pass::HaloState(k) => cpu::halo::halo_state(l, prm, f, k),
-            Pass::AdvectCell { dir, first, src } => cpu::advect_cell::advect_cell(l, f, dir, first, src, self.has_void),
+            Pass::AdvectCell { dir, first, src } => {
+                cpu::advect_cell::advect_cell(l, f, dir, first, src, self.has_void)
+            }
             Pass::HaloSweep { dir } => cpu::halo::halo_sweep(l, prm, f, dir),
             Pass::AdvectMomMass { dir } => cpu::advect_mom::advect_mom_mass(l, f, dir),
-            Pass::AdvectMom { dir, src, dst, first } => {
-                cpu::advect_mom::advect_mom(l, prm, f, dir, src, dst, first, self.ke_fix)
-            }
+            Pass::AdvectMom {
+                dir,
+                src,
+                dst,
+                first,
+            } => cpu::advect_mom::advect_mom(l, prm, f, dir, src, dst, first, self.ke_fix),
             Pass::CopyState => {
                 f.vf.swap(0, 1);
                 f.rho.swap(0, 1);
@@ -150,7 +182,11 @@ impl<R: Real> Backend for CpuBackend<R> {
         format!(
             "CPU, {} threads, {}",
             rayon::current_num_threads(),
-            if std::mem::size_of::<R>() == 4 { "f32" } else { "f64" }
+            if std::mem::size_of::<R>() == 4 {
+                "f32"
+            } else {
+                "f64"
+            }
         )
     }
     fn advance_to(&mut self, t_stop: f64, max_steps: u64) -> ControlHost {
@@ -208,7 +244,14 @@ impl fmt::Display for Instability {
         write!(
             f,
             "run unstable at step {}, t = {:.6e} s: {} in cell ({}, {}) at ({:.6e}, {:.6e}) m; {}",
-            self.step, self.t_s, self.reason, self.cell.0, self.cell.1, self.position_m.0, self.position_m.1, self.state
+            self.step,
+            self.t_s,
+            self.reason,
+            self.cell.0,
+            self.cell.1,
+            self.position_m.0,
+            self.position_m.1,
+            self.state
         )
     }
 }
@@ -216,12 +259,19 @@ impl fmt::Display for Instability {
 impl std::error::Error for Instability {}
 
 /// Describe a control-block error with the state of the offending cell.
-pub fn instability(l: &Layout, ctrl: &ControlHost, fields: &HostFields, dt_min: f64) -> Option<Instability> {
+pub fn instability(
+    l: &Layout,
+    ctrl: &ControlHost,
+    fields: &HostFields,
+    dt_min: f64,
+) -> Option<Instability> {
     let reason = match ctrl.error {
         0 => return None,
         ERR_NAN => "non-finite field (NaN or Inf)".to_string(),
         ERR_DT_MIN => format!("time step fell below dt_min = {dt_min:e} s"),
-        ERR_VOLUME => "a cell volume turned non-positive in the Lagrangian step (step too large)".to_string(),
+        ERR_VOLUME => {
+            "a cell volume turned non-positive in the Lagrangian step (step too large)".to_string()
+        }
         e => format!("error code {e}"),
     };
     let c = ctrl.error_cell as usize;
@@ -250,7 +300,10 @@ pub fn instability(l: &Layout, ctrl: &ControlHost, fields: &HostFields, dt_min: 
         t_s: ctrl.t,
         reason,
         cell: (i.saturating_sub(GHOST), j.saturating_sub(GHOST)),
-        position_m: (l.x_cell(i) as f64, if l.dim > 1 { l.y_cell(j) as f64 } else { 0.0 }),
+        position_m: (
+            l.x_cell(i) as f64,
+            if l.dim > 1 { l.y_cell(j) as f64 } else { 0.0 },
+        ),
         state,
     })
 }

@@ -118,6 +118,20 @@ impl Layout {
             self.dx * self.dy
         }
     }
+    /// |Volume| that carries a cell's mass in the nodal mass and the axial force: ghost
+    /// columns use their mirror cell's volume, so a ghost holds exactly its mirror's mass
+    /// (at an outer radial wall the ghost annulus would otherwise be larger than its image).
+    #[inline(always)]
+    pub fn mass_volume(&self, i: usize) -> f32 {
+        let src = if i < GHOST {
+            2 * GHOST - 1 - i
+        } else if i >= GHOST + self.nx {
+            (2 * (GHOST + self.nx) - 1).saturating_sub(i).max(GHOST)
+        } else {
+            i
+        };
+        self.volume(src).abs()
+    }
     /// Area of the x- (radial) face at node column i: 2π r_i Δz, or Δy.
     #[inline(always)]
     pub fn area_x(&self, i: usize) -> f32 {

@@ -16,7 +16,7 @@ pub fn cell_load<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> (R, 
     for m in 0..l.nmat {
         rho_c += f.vf[0][m * l.n + c] * f.rho[0][m * l.n + c];
     }
-    (f.p_half[c] + f.q[c], rho_c * R::of(l.volume(i).abs() as f64))
+    (f.p_half[c] + f.q[c], rho_c * R::of(l.mass_volume(i) as f64))
 }
 
 pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
@@ -45,7 +45,14 @@ pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             let v_lo = R::of(l.volume(i - 1) as f64);
             let v_hi = R::of(l.volume(i) as f64);
             let fx = (p00 + p01) * (v_lo * inv2dx + hoop) + (p10 + p11) * (hoop - v_hi * inv2dx);
-            let fy = (p00 * v_lo + p10 * v_hi - p01 * v_lo - p11 * v_hi) * inv2dy;
+            // The axial force is even under the axis mirror, so it takes |V| (ghost cells
+            // across the axis have negative signed volume); the radial force is odd and
+            // keeps the sign, which makes it vanish on the axis.
+            let (a_lo, a_hi) = (
+                R::of(l.mass_volume(i - 1) as f64),
+                R::of(l.mass_volume(i) as f64),
+            );
+            let fy = (p00 * a_lo + p10 * a_hi - p01 * a_lo - p11 * a_hi) * inv2dy;
             let mass = R::of(0.25) * (m00 + m10 + m01 + m11);
             let (mut ux, mut uy) = (R::ZERO, R::ZERO);
             if mass > m_min {

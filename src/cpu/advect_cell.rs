@@ -16,14 +16,25 @@ use crate::state::{Layout, GHOST, PURE_TOLERANCE};
 /// Volume of cell (i, j) entering this sweep: V + the divergences not yet remapped
 /// (first sweep: both directions; second: the current one). Ghosts keep their Eulerian V.
 #[inline(always)]
-pub fn pre_volume<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize, dir: usize, first: bool) -> R {
+pub fn pre_volume<R: Real>(
+    l: &Layout,
+    f: &Fields<R>,
+    i: usize,
+    j: usize,
+    dir: usize,
+    first: bool,
+) -> R {
     let v = R::of(l.volume(i).abs() as f64);
     if !l.interior_cell(i, j) {
         return v;
     }
     let c = l.idx(i, j);
     let div_x = f.vflux_x[c + 1] - f.vflux_x[c];
-    let div_y = if l.dim > 1 { f.vflux_y[c + l.w] - f.vflux_y[c] } else { R::ZERO };
+    let div_y = if l.dim > 1 {
+        f.vflux_y[c + l.w] - f.vflux_y[c]
+    } else {
+        R::ZERO
+    };
     if first && l.dim > 1 {
         v + div_x + div_y
     } else if dir == 0 {
@@ -82,7 +93,14 @@ pub fn face_flux<R: Real>(
     }
 }
 
-pub fn advect_cell<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize, first: bool, src: usize, has_void: bool) {
+pub fn advect_cell<R: Real>(
+    l: &Layout,
+    f: &mut Fields<R>,
+    dir: usize,
+    first: bool,
+    src: usize,
+    has_void: bool,
+) {
     let ff: &Fields<R> = f;
     let dst = 1 - src;
     let (vf_o, rho_o, e_o) = ff.state_writers(dst);

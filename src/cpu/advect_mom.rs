@@ -53,13 +53,30 @@ pub fn advect_mom_mass<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize) {
 /// mass moves towards k+s).
 #[inline(always)]
 fn face_velocity<R: Real>(u: &[R], pre: &[R], k: usize, s: usize, nf: R) -> R {
-    let (d, up, w) = if nf >= R::ZERO { (k, k - s, k + s) } else { (k + s, k + 2 * s, k) };
-    let sigma = if pre[d] > R::ZERO { (nf.abs() / pre[d]).min(R::ONE) } else { R::ONE };
+    let (d, up, w) = if nf >= R::ZERO {
+        (k, k - s, k + s)
+    } else {
+        (k + s, k + 2 * s, k)
+    };
+    let sigma = if pre[d] > R::ZERO {
+        (nf.abs() / pre[d]).min(R::ONE)
+    } else {
+        R::ONE
+    };
     limited_face(u[up], u[d], u[w], sigma)
 }
 
 #[allow(clippy::too_many_arguments)]
-pub fn advect_mom<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usize, src: usize, dst: usize, first: bool, ke_fix: bool) {
+pub fn advect_mom<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    f: &mut Fields<R>,
+    dir: usize,
+    src: usize,
+    dst: usize,
+    first: bool,
+    ke_fix: bool,
+) {
     let ff: &Fields<R> = f;
     let (ox, oy) = (ff.ux[dst].writer(), ff.uy[dst].writer());
     let dke = ff.dke.writer();

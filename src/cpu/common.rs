@@ -29,7 +29,15 @@ pub fn limited_face<R: Real>(phi_u: R, phi_d: R, phi_w: R, sigma: R) -> R {
 ///
 /// Returns whether the cell held void.
 #[inline(always)]
-pub fn volume_split<R: Real>(nmat: usize, vf: &[R], pm: &[R], km: &[R], dvr: R, vf_min: R, r: &mut [R]) -> bool {
+pub fn volume_split<R: Real>(
+    nmat: usize,
+    vf: &[R],
+    pm: &[R],
+    km: &[R],
+    dvr: R,
+    vf_min: R,
+    r: &mut [R],
+) -> bool {
     let mut fmat = R::ZERO;
     for m in 0..nmat {
         fmat += vf[m];
@@ -83,7 +91,15 @@ pub fn divergence<R: Real>(l: &Layout, ux: &[R], uy: &[R], i: usize, j: usize) -
 /// axis is 0, on a velocity boundary the prescribed value; a transmitting side is free.
 /// A 1D grid has symmetry walls in y, so u_y = 0 there.
 #[inline(always)]
-pub fn apply_node_bc<R: Real>(l: &Layout, prm: &Params, t: f32, i: usize, j: usize, ux: &mut R, uy: &mut R) {
+pub fn apply_node_bc<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    t: f32,
+    i: usize,
+    j: usize,
+    ux: &mut R,
+    uy: &mut R,
+) {
     let g = crate::state::GHOST;
     if i == g && prm.bc_kind[0] != BC_TRANSMIT {
         *ux = R::of(prm.bc_normal_velocity(0, t) as f64);

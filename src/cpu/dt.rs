@@ -6,7 +6,9 @@
 use super::common::divergence;
 use super::{CpuControl, Fields};
 use crate::real::Real;
-use crate::state::{Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST};
+use crate::state::{
+    Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST,
+};
 use rayon::prelude::*;
 
 /// Largest f32, the "no limit" value of the reduction.
@@ -14,7 +16,13 @@ pub const DT_NONE: f32 = f32::MAX;
 
 /// Candidate dt of one interior cell; Err(()) if its state is not finite.
 #[inline(always)]
-pub fn dt_cell<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, i: usize, j: usize) -> Result<R, ()> {
+pub fn dt_cell<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    f: &Fields<R>,
+    i: usize,
+    j: usize,
+) -> Result<R, ()> {
     let c = l.idx(i, j);
     let (ux, uy) = (&f.ux[0], &f.uy[0]);
     let mut rho_c = R::ZERO;
@@ -28,9 +36,19 @@ pub fn dt_cell<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, i: usize, j: us
     let n10 = c + 1;
     let n01 = c + l.w;
     let n11 = n01 + 1;
-    let umx = ux[n00].abs().max(ux[n10].abs()).max(ux[n01].abs().max(ux[n11].abs()));
-    let umy = uy[n00].abs().max(uy[n10].abs()).max(uy[n01].abs().max(uy[n11].abs()));
-    ok &= rho_c.is_finite() && f.cs[c].is_finite() && f.q[c].is_finite() && umx.is_finite() && umy.is_finite();
+    let umx = ux[n00]
+        .abs()
+        .max(ux[n10].abs())
+        .max(ux[n01].abs().max(ux[n11].abs()));
+    let umy = uy[n00]
+        .abs()
+        .max(uy[n10].abs())
+        .max(uy[n01].abs().max(uy[n11].abs()));
+    ok &= rho_c.is_finite()
+        && f.cs[c].is_finite()
+        && f.q[c].is_finite()
+        && umx.is_finite()
+        && umy.is_finite();
     if !ok {
         return Err(());
     }
@@ -96,7 +114,13 @@ pub fn dt_reduce<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) -> (R, u3
 }
 
 /// Turn the reduced CFL step into this step's dt (control-block logic of dt_finalize).
-pub fn dt_finalize<R: Real>(prm: &Params, ctrl: &mut CpuControl<R>, dt_cfl: R, cell: u32, nan: bool) {
+pub fn dt_finalize<R: Real>(
+    prm: &Params,
+    ctrl: &mut CpuControl<R>,
+    dt_cfl: R,
+    cell: u32,
+    nan: bool,
+) {
     if ctrl.active == 0 {
         return;
     }

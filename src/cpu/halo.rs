@@ -10,7 +10,14 @@ use crate::state::{Layout, Params, BC_TRANSMIT, GHOST};
 /// Source of ghost entry (i, j) for a field staggered like cells (false) or nodes (true) on
 /// each axis, and whether it is mirrored in x / y. None for non-ghost entries.
 #[inline(always)]
-pub fn ghost_source(l: &Layout, prm: &Params, node_x: bool, node_y: bool, i: usize, j: usize) -> Option<(usize, usize, bool, bool)> {
+pub fn ghost_source(
+    l: &Layout,
+    prm: &Params,
+    node_x: bool,
+    node_y: bool,
+    i: usize,
+    j: usize,
+) -> Option<(usize, usize, bool, bool)> {
     let g = GHOST as i64;
     let (ii, jj) = (i as i64, j as i64);
     let axis = |v: i64, n: i64, node: bool, lo: usize, hi: usize, ny1: bool| -> (i64, bool, bool) {
@@ -78,7 +85,11 @@ pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, ux: &Buf<R>, uy: &Buf<R>, t
                 }
                 if my {
                     let side = if j < GHOST { 2 } else { 3 };
-                    let vb = if l.dim == 1 { 0.0 } else { prm.bc_normal_velocity(side, t) };
+                    let vb = if l.dim == 1 {
+                        0.0
+                    } else {
+                        prm.bc_normal_velocity(side, t)
+                    };
                     vy = two * R::of(vb as f64) - vy;
                 }
                 ox.set(n, vx);
@@ -108,5 +119,9 @@ pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usi
 
 /// Ghosts of the cell state copy k.
 pub fn halo_state<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, k: usize) {
-    halo_cells(l, prm, &[(&f.vf[k], l.nmat), (&f.rho[k], l.nmat), (&f.e[k], l.nmat)]);
+    halo_cells(
+        l,
+        prm,
+        &[(&f.vf[k], l.nmat), (&f.rho[k], l.nmat), (&f.e[k], l.nmat)],
+    );
 }

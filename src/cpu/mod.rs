@@ -144,7 +144,11 @@ pub struct Fields<R> {
 impl<R: Real> Fields<R> {
     /// Writers for (vf, ρ, e) of state copy k.
     pub fn state_writers(&self, k: usize) -> (Out<R>, Out<R>, Out<R>) {
-        (self.vf[k].writer(), self.rho[k].writer(), self.e[k].writer())
+        (
+            self.vf[k].writer(),
+            self.rho[k].writer(),
+            self.e[k].writer(),
+        )
     }
 
     pub fn new(l: &Layout) -> Self {

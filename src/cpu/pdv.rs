@@ -7,6 +7,7 @@
 //!   round-off (algorithms.md 1.5–1.6). Interior cells.
 
 use super::common::{divergence, volume_split};
+use super::halo::ghost_source;
 use super::{par_rows, Fields};
 use crate::deck::MAX_MATERIALS;
 use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
@@ -16,7 +17,13 @@ use crate::state::{Layout, Params, GHOST};
 
 /// Bulk moduli K_m = ρ_m c_m² of the materials of cell c (only needed where void is mixed in).
 #[inline(always)]
-fn bulk_moduli<R: Real>(l: &Layout, mats: &[MaterialParams], f: &Fields<R>, c: usize, km: &mut [R; MAX_MATERIALS]) {
+fn bulk_moduli<R: Real>(
+    l: &Layout,
+    mats: &[MaterialParams],
+    f: &Fields<R>,
+    c: usize,
+    km: &mut [R; MAX_MATERIALS],
+) {
     for (m, mat) in mats.iter().enumerate() {
         let k = m * l.n + c;
         km[m] = if f.vf[0][k] > R::ZERO {
@@ -34,16 +41,32 @@ fn gather<R: Real>(l: &Layout, buf: &[R], c: usize, out: &mut [R; MAX_MATERIALS]
     }
 }
 
-pub fn pdv_predict<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>, has_void: bool) {
+pub fn pdv_predict<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    mats: &[MaterialParams],
+    f: &mut Fields<R>,
+    has_void: bool,
+) {
     let ff: &Fields<R> = f;
     let ph = ff.ph.writer();
     let p_half = ff.p_half.writer();
     let dt = ff.ctrl.dt;
     let vf_min = R::of(prm.vf_min as f64);
     par_rows(0, l.h - 1, |j| {
-        let (mut vf, mut pm, mut km, mut r) = ([R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS]);
-        for i in 0..l.w - 1 {
-            let c = l.idx(i, j);
+        let (mut vf, mut pm, mut km, mut r) = (
+            [R::ZERO; MAX_MATERIALS],
+            [R::ZERO; MAX_MATERIALS],
+            [R::ZERO; MAX_MATERIALS],
+            [R::ZERO; MAX_MATERIALS],
+        );
+        for i0 in 0..l.w - 1 {
+            // Ghost cells take the half-step state of their mirror/copy source.
+            let dst = l.idx(i0, j);
+            let (i, sj) = ghost_source(l, prm, false, false, i0, j)
+                .map(|g| (g.0, g.1))
+                .unwrap_or((i0, j));
+            let c = l.idx(i, sj);
             let dvr = R::of(0.5) * dt * divergence(l, &ff.ux[0], &ff.uy[0], i, j);
             gather(l, &ff.vf[0], c, &mut vf);
             gather(l, &ff.pm, c, &mut pm);
@@ -64,21 +87,32 @@ pub fn pdv_predict<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f
                     let vf1 = vf[m] * (R::ONE + r[m]) / (R::ONE + dvr);
                     p_cell += vf1 * phm;
                 }
-                ph.set(k, phm);
+                ph.set(m * l.n + dst, phm);
             }
-            p_half.set(c, p_cell);
+            p_half.set(dst, p_cell);
         }
     });
 }
 
 /// Returns the first cell whose volume would turn non-positive (the step is too large).
-pub fn pdv_correct<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>, has_void: bool) -> Option<u32> {
+pub fn pdv_correct<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    mats: &[MaterialParams],
+    f: &mut Fields<R>,
+    has_void: bool,
+) -> Option<u32> {
     let ff: &Fields<R> = f;
     let (vf_o, rho_o, e_o) = ff.state_writers(0);
     let vf_min = R::of(prm.vf_min as f64);
     let bad = std::sync::atomic::AtomicU32::new(u32::MAX);
     par_rows(GHOST, GHOST + l.ny, |j| {
-        let (mut vf, mut pm, mut km, mut r) = ([R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS], [R::ZERO; MAX_MATERIALS]);
+        let (mut vf, mut pm, mut km, mut r) = (
+            [R::ZERO; MAX_MATERIALS],
+            [R::ZERO; MAX_MATERIALS],
+            [R::ZERO; MAX_MATERIALS],
+            [R::ZERO; MAX_MATERIALS],
+        );
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
             let mut dvol = ff.vflux_x[c + 1] - ff.vflux_x[c];

@@ -30,7 +30,13 @@ pub fn cell_sums<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> [R; 
         py += uy[n];
     }
     let q = R::of(0.25);
-    [mass, ie, R::of(0.125) * mass * u2, q * mass * px, q * mass * py]
+    [
+        mass,
+        ie,
+        R::of(0.125) * mass * u2,
+        q * mass * px,
+        q * mass * py,
+    ]
 }
 
 pub fn reduce<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; N_SUMS] {
@@ -46,10 +52,13 @@ pub fn reduce<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; N_SUMS] {
             }
             s
         })
-        .reduce(|| [0f64; N_SUMS], |mut a, b| {
-            for k in 0..N_SUMS {
-                a[k] += b[k];
-            }
-            a
-        })
+        .reduce(
+            || [0f64; N_SUMS],
+            |mut a, b| {
+                for k in 0..N_SUMS {
+                    a[k] += b[k];
+                }
+                a
+            },
+        )
 }

@@ -4,6 +4,7 @@
 //! Every cell including ghosts (their q loads boundary nodes).
 
 use super::common::divergence;
+use super::halo::ghost_source;
 use super::{par_rows, Fields};
 use crate::real::Real;
 use crate::state::{Layout, Params};
@@ -16,8 +17,14 @@ pub fn viscosity<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     let cl = R::of(prm.q_lin as f64);
     let len = R::of(l.q_length() as f64);
     par_rows(0, l.h - 1, |j| {
-        for i in 0..l.w - 1 {
-            let c = l.idx(i, j);
+        for i0 in 0..l.w - 1 {
+            // Ghost cells take their mirror/copy source's value (cylindrical walls are no
+            // mirror planes, so a ghost must not use its own geometry).
+            let dst = l.idx(i0, j);
+            let (i, sj) = ghost_source(l, prm, false, false, i0, j)
+                .map(|g| (g.0, g.1))
+                .unwrap_or((i0, j));
+            let c = l.idx(i, sj);
             let div = divergence(l, ux, uy, i, j);
             let mut rho_c = R::ZERO;
             for m in 0..l.nmat {
@@ -28,7 +35,7 @@ pub fn viscosity<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                 let ld = len * div;
                 qc = rho_c * (cq * cq * ld * ld + cl * cs[c] * len * div.abs());
             }
-            q.set(c, qc);
+            q.set(dst, qc);
         }
     });
 }

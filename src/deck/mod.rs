@@ -109,12 +109,13 @@ pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String
     if sets.is_empty() {
         return Ok(text.to_string());
     }
-    let mut doc: toml_edit::DocumentMut = text.parse().map_err(|e: toml_edit::TomlError| DeckError {
-        file: file.to_string(),
-        line: e.span().map(|s| text[..s.start].matches('\n').count() + 1),
-        key: String::new(),
-        message: e.message().to_string(),
-    })?;
+    let mut doc: toml_edit::DocumentMut =
+        text.parse().map_err(|e: toml_edit::TomlError| DeckError {
+            file: file.to_string(),
+            line: e.span().map(|s| text[..s.start].matches('\n').count() + 1),
+            key: String::new(),
+            message: e.message().to_string(),
+        })?;
     for set in sets {
         let err = |m: String| DeckError {
             file: "--set".into(),
@@ -144,7 +145,11 @@ pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String
                                 set_in_table(t, &rest, value.clone()).map_err(err)?;
                                 break;
                             }
-                            None => return Err(err(format!("index {idx} out of range (there are {len})"))),
+                            None => {
+                                return Err(err(format!(
+                                    "index {idx} out of range (there are {len})"
+                                )))
+                            }
                         }
                     }
                     toml_edit::Item::Value(toml_edit::Value::Array(arr)) if last => {
@@ -154,10 +159,18 @@ pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String
                                 *v = value.clone();
                                 break;
                             }
-                            None => return Err(err(format!("index {idx} out of range (there are {len})"))),
+                            None => {
+                                return Err(err(format!(
+                                    "index {idx} out of range (there are {len})"
+                                )))
+                            }
                         }
                     }
-                    _ => return Err(err(format!("`{part}` indexes something that is not a list"))),
+                    _ => {
+                        return Err(err(format!(
+                            "`{part}` indexes something that is not a list"
+                        )))
+                    }
                 }
             } else if last {
                 match item.as_table_like_mut() {
@@ -180,7 +193,11 @@ pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String
     Ok(doc.to_string())
 }
 
-fn set_in_table(t: &mut toml_edit::Table, rest: &[&str], value: toml_edit::Value) -> Result<(), String> {
+fn set_in_table(
+    t: &mut toml_edit::Table,
+    rest: &[&str],
+    value: toml_edit::Value,
+) -> Result<(), String> {
     if rest.is_empty() {
         return Err("a whole table cannot be replaced".into());
     }

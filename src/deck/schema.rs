@@ -293,11 +293,20 @@ pub struct HydroSpec {
 pub enum Shape {
     All,
     /// Axis-aligned box in grid coordinates ((x,y) or (r,z)).
-    Box { lower: [f64; 2], upper: [f64; 2] },
+    Box {
+        lower: [f64; 2],
+        upper: [f64; 2],
+    },
     /// Planar: disk of `radius` about `center`. Axisymmetric: r ≤ radius, z in `z_range`.
-    Cylinder { radius: f64, center: [f64; 2], z_range: [f64; 2] },
+    Cylinder {
+        radius: f64,
+        center: [f64; 2],
+        z_range: [f64; 2],
+    },
     /// Closed polygon, points in grid coordinates ((x,y); axisymmetric: given as (z,r)).
-    Polygon { points: Vec<[f64; 2]> },
+    Polygon {
+        points: Vec<[f64; 2]>,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -320,7 +329,11 @@ pub enum Bc {
     /// Zero-gradient outflow.
     Transmit,
     /// Prescribed normal velocity between t_start and t_stop (a wall outside that window).
-    Velocity { velocity_m_s: f64, t_start_s: f64, t_stop_s: f64 },
+    Velocity {
+        velocity_m_s: f64,
+        t_start_s: f64,
+        t_stop_s: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -382,7 +395,13 @@ pub struct Deck {
 pub const NO_TENSION_CUTOFF_PA: f64 = -1.0e30;
 
 /// Field names that PNG slices and lineouts may show.
-pub const FIELD_NAMES: &[&str] = &["density", "pressure", "velocity", "energy", "volume_fraction"];
+pub const FIELD_NAMES: &[&str] = &[
+    "density",
+    "pressure",
+    "velocity",
+    "energy",
+    "volume_fraction",
+];
 
 /// Most materials per cell (the per-material arrays are sized by the scene's count).
 pub const MAX_MATERIALS: usize = 4;
@@ -407,7 +426,10 @@ fn finite(src: &Source, key: &str, v: f64) -> Result<f64, DeckError> {
 
 fn vec2(src: &Source, key: &str, v: &[f64], dim: usize) -> Result<[f64; 2], DeckError> {
     if v.len() != dim {
-        return Err(src.error(key, format!("expected {dim} coordinate(s), got {}", v.len())));
+        return Err(src.error(
+            key,
+            format!("expected {dim} coordinate(s), got {}", v.len()),
+        ));
     }
     for x in v {
         finite(src, key, *x)?;
@@ -429,7 +451,10 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
     };
     let dim = raw.grid.cells.len();
     if dim == 0 {
-        return Err(src.error("grid.cells", "expected 1 or 2 cell counts, got an empty list (empty grid)"));
+        return Err(src.error(
+            "grid.cells",
+            "expected 1 or 2 cell counts, got an empty list (empty grid)",
+        ));
     }
     if dim == 3 {
         return Err(src.error(
@@ -438,24 +463,39 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         ));
     }
     if dim > 3 {
-        return Err(src.error("grid.cells", format!("expected 1 or 2 cell counts, got {dim}")));
+        return Err(src.error(
+            "grid.cells",
+            format!("expected 1 or 2 cell counts, got {dim}"),
+        ));
     }
     if geometry == Geometry::Axisymmetric && dim != 2 {
-        return Err(src.error("grid.cells", "axisymmetric grids need 2 cell counts [nr, nz]"));
+        return Err(src.error(
+            "grid.cells",
+            "axisymmetric grids need 2 cell counts [nr, nz]",
+        ));
     }
     let mut cells = [1usize; 3];
     for (i, c) in raw.grid.cells.iter().enumerate() {
         if *c < 1 {
-            return Err(src.error("grid.cells", format!("expected cell counts ≥ 1, got {c} (empty grid)")));
+            return Err(src.error(
+                "grid.cells",
+                format!("expected cell counts ≥ 1, got {c} (empty grid)"),
+            ));
         }
         cells[i] = *c as usize;
     }
     let total: usize = cells.iter().product();
     if total > 200_000_000 {
-        return Err(src.error("grid.cells", format!("{total} cells is more than this build supports (2e8)")));
+        return Err(src.error(
+            "grid.cells",
+            format!("{total} cells is more than this build supports (2e8)"),
+        ));
     }
     if raw.grid.lower.len() != dim || raw.grid.upper.len() != dim {
-        return Err(src.error("grid.lower", format!("expected {dim} coordinates in grid.lower and grid.upper")));
+        return Err(src.error(
+            "grid.lower",
+            format!("expected {dim} coordinates in grid.lower and grid.upper"),
+        ));
     }
     let mut lower_m = [0.0; 3];
     let mut upper_m = [0.0; 3];
@@ -487,7 +527,10 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         return Err(src.error("time.cfl", format!("expected 0 < cfl < 1, got {}", t.cfl)));
     }
     if !(t.growth >= 1.0 && t.growth.is_finite()) {
-        return Err(src.error("time.growth", format!("expected growth ≥ 1, got {}", t.growth)));
+        return Err(src.error(
+            "time.growth",
+            format!("expected growth ≥ 1, got {}", t.growth),
+        ));
     }
     let dt_initial_s = match t.dt_initial {
         Some(v) => Some(positive(src, "time.dt_initial", v)?),
@@ -502,7 +545,10 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         return Err(src.error("time.max_steps", "expected max_steps ≥ 1"));
     }
     if t.sync_interval < 0 {
-        return Err(src.error("time.sync_interval", "expected sync_interval ≥ 0 (0 = automatic)"));
+        return Err(src.error(
+            "time.sync_interval",
+            "expected sync_interval ≥ 0 (0 = automatic)",
+        ));
     }
     let time = TimeSpec {
         t_end_s,
@@ -524,7 +570,10 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         return Err(src.error("hydro.q_linear", "expected q_linear ≥ 0"));
     }
     if !(h.volume_fraction_min > 0.0 && h.volume_fraction_min < 0.1) {
-        return Err(src.error("hydro.volume_fraction_min", "expected 0 < volume_fraction_min < 0.1"));
+        return Err(src.error(
+            "hydro.volume_fraction_min",
+            "expected 0 < volume_fraction_min < 0.1",
+        ));
     }
     let hydro = HydroSpec {
         q_quadratic: h.q_quadratic,
@@ -538,19 +587,30 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         return Err(src.error("material", "expected at least one [[material]]"));
     }
     if raw.materials.len() > MAX_MATERIALS {
-        return Err(src.error("material", format!("expected at most {MAX_MATERIALS} materials")));
+        return Err(src.error(
+            "material",
+            format!("expected at most {MAX_MATERIALS} materials"),
+        ));
     }
     let mut materials = Vec::new();
     for (i, m) in raw.materials.iter().enumerate() {
         let key = format!("material.{i}");
         if m.name == "void" {
-            return Err(src.error(&format!("{key}.name"), "\"void\" is reserved for empty space"));
+            return Err(src.error(
+                &format!("{key}.name"),
+                "\"void\" is reserved for empty space",
+            ));
         }
         if materials.iter().any(|x: &Material| x.name == m.name) {
-            return Err(src.error(&format!("{key}.name"), format!("material \"{}\" is defined twice", m.name)));
+            return Err(src.error(
+                &format!("{key}.name"),
+                format!("material \"{}\" is defined twice", m.name),
+            ));
         }
         let base = match &m.library {
-            Some(lib) => Some(library::lookup(lib, dir).map_err(|e| src.error(&format!("{key}.library"), e))?),
+            Some(lib) => Some(
+                library::lookup(lib, dir).map_err(|e| src.error(&format!("{key}.library"), e))?,
+            ),
             None => None,
         };
         let merged = library::merge(base, m.clone());
@@ -561,10 +621,17 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         if name == "void" {
             return Ok(None);
         }
-        materials.iter().position(|m| m.name == name).map(Some).ok_or_else(|| {
-            let names: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
-            src.error(key, format!("unknown material \"{name}\"; expected \"void\" or one of {names:?}"))
-        })
+        materials
+            .iter()
+            .position(|m| m.name == name)
+            .map(Some)
+            .ok_or_else(|| {
+                let names: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+                src.error(
+                    key,
+                    format!("unknown material \"{name}\"; expected \"void\" or one of {names:?}"),
+                )
+            })
     };
 
     // regions
@@ -576,18 +643,19 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
     for (i, r) in raw.regions.iter().enumerate() {
         let key = format!("region.{i}");
         let material = find_mat(&format!("{key}.material"), &r.material)?;
-        let allowed: &[&str] = match r.shape.as_str() {
-            "all" => &[],
-            "box" => &["lower", "upper"],
-            "cylinder" => &["radius", "center", "z_range"],
-            "polyline" => &["points"],
-            other => {
-                return Err(src.error(
+        let allowed: &[&str] =
+            match r.shape.as_str() {
+                "all" => &[],
+                "box" => &["lower", "upper"],
+                "cylinder" => &["radius", "center", "z_range"],
+                "polyline" => &["points"],
+                other => return Err(src.error(
                     &format!("{key}.shape"),
-                    format!("expected \"all\", \"box\", \"cylinder\" or \"polyline\", got \"{other}\""),
-                ))
-            }
-        };
+                    format!(
+                        "expected \"all\", \"box\", \"cylinder\" or \"polyline\", got \"{other}\""
+                    ),
+                )),
+            };
         let given = [
             ("lower", r.lower.is_some()),
             ("upper", r.upper.is_some()),
@@ -600,36 +668,73 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             if present && !allowed.contains(&name) {
                 return Err(src.error(
                     &format!("{key}.{name}"),
-                    format!("`{name}` does not belong to shape \"{}\" (expected only {allowed:?})", r.shape),
+                    format!(
+                        "`{name}` does not belong to shape \"{}\" (expected only {allowed:?})",
+                        r.shape
+                    ),
                 ));
             }
         }
-        let need = |name: &str| src.error(&format!("{key}.{name}"), format!("shape \"{}\" needs `{name}`", r.shape));
+        let need = |name: &str| {
+            src.error(
+                &format!("{key}.{name}"),
+                format!("shape \"{}\" needs `{name}`", r.shape),
+            )
+        };
         let shape = match r.shape.as_str() {
             "all" => Shape::All,
             "box" => {
-                let lo = vec2(src, &format!("{key}.lower"), r.lower.as_ref().ok_or_else(|| need("lower"))?, sdim)?;
-                let hi = vec2(src, &format!("{key}.upper"), r.upper.as_ref().ok_or_else(|| need("upper"))?, sdim)?;
+                let lo = vec2(
+                    src,
+                    &format!("{key}.lower"),
+                    r.lower.as_ref().ok_or_else(|| need("lower"))?,
+                    sdim,
+                )?;
+                let hi = vec2(
+                    src,
+                    &format!("{key}.upper"),
+                    r.upper.as_ref().ok_or_else(|| need("upper"))?,
+                    sdim,
+                )?;
                 if (0..sdim).any(|d| hi[d] <= lo[d]) {
                     return Err(src.error(&format!("{key}.upper"), "expected upper > lower"));
                 }
-                Shape::Box { lower: lo, upper: hi }
+                Shape::Box {
+                    lower: lo,
+                    upper: hi,
+                }
             }
             "cylinder" => {
                 if dim != 2 {
                     return Err(src.error(&format!("{key}.shape"), "a cylinder needs a 2D grid"));
                 }
-                let radius = positive(src, &format!("{key}.radius"), r.radius.ok_or_else(|| need("radius"))?)?;
+                let radius = positive(
+                    src,
+                    &format!("{key}.radius"),
+                    r.radius.ok_or_else(|| need("radius"))?,
+                )?;
                 match geometry {
                     Geometry::Planar => Shape::Cylinder {
                         radius,
-                        center: vec2(src, &format!("{key}.center"), r.center.as_ref().ok_or_else(|| need("center"))?, 2)?,
+                        center: vec2(
+                            src,
+                            &format!("{key}.center"),
+                            r.center.as_ref().ok_or_else(|| need("center"))?,
+                            2,
+                        )?,
                         z_range: [0.0, 0.0],
                     },
                     Geometry::Axisymmetric => {
-                        let z = vec2(src, &format!("{key}.z_range"), r.z_range.as_ref().ok_or_else(|| need("z_range"))?, 2)?;
+                        let z = vec2(
+                            src,
+                            &format!("{key}.z_range"),
+                            r.z_range.as_ref().ok_or_else(|| need("z_range"))?,
+                            2,
+                        )?;
                         if z[1] <= z[0] {
-                            return Err(src.error(&format!("{key}.z_range"), "expected z_high > z_low"));
+                            return Err(
+                                src.error(&format!("{key}.z_range"), "expected z_high > z_low")
+                            );
                         }
                         Shape::Cylinder {
                             radius,
@@ -668,17 +773,27 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         }
         if let Some(e) = r.energy {
             if !(e.is_finite() && e >= 0.0) {
-                return Err(src.error(&format!("{key}.energy"), format!("expected energy ≥ 0 [J/kg], got {e}")));
+                return Err(src.error(
+                    &format!("{key}.energy"),
+                    format!("expected energy ≥ 0 [J/kg], got {e}"),
+                ));
             }
         }
         if let Some(p) = r.pressure {
             finite(src, &format!("{key}.pressure"), p)?;
             if r.energy.is_some() {
-                return Err(src.error(&format!("{key}.pressure"), "give energy or pressure, not both"));
+                return Err(src.error(
+                    &format!("{key}.pressure"),
+                    "give energy or pressure, not both",
+                ));
             }
         }
-        if material.is_none() && (r.density.is_some() || r.energy.is_some() || r.pressure.is_some()) {
-            return Err(src.error(&format!("{key}.material"), "void carries no density, energy or pressure"));
+        if material.is_none() && (r.density.is_some() || r.energy.is_some() || r.pressure.is_some())
+        {
+            return Err(src.error(
+                &format!("{key}.material"),
+                "void carries no density, energy or pressure",
+            ));
         }
         regions.push(Region {
             material,
@@ -692,7 +807,8 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
 
     // boundaries
     let bc_of = |key: &str, raw: &Option<BcRaw>, axis: usize, low: bool| -> Result<Bc, DeckError> {
-        let default = if geometry == Geometry::Axisymmetric && axis == 0 && low && lower_m[0] == 0.0 {
+        let default = if geometry == Geometry::Axisymmetric && axis == 0 && low && lower_m[0] == 0.0
+        {
             Bc::Axis
         } else {
             Bc::Wall
@@ -722,11 +838,24 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
                 }
             }
         };
-        if bc == Bc::Axis && !(geometry == Geometry::Axisymmetric && axis == 0 && low && lower_m[0] == 0.0) {
-            return Err(src.error(key, "\"axis\" is only the r = 0 side (x_low) of an axisymmetric grid"));
+        if bc == Bc::Axis
+            && !(geometry == Geometry::Axisymmetric && axis == 0 && low && lower_m[0] == 0.0)
+        {
+            return Err(src.error(
+                key,
+                "\"axis\" is only the r = 0 side (x_low) of an axisymmetric grid",
+            ));
         }
-        if geometry == Geometry::Axisymmetric && axis == 0 && low && lower_m[0] == 0.0 && bc != Bc::Axis {
-            return Err(src.error(key, "an axisymmetric grid starting at r = 0 needs x_low = \"axis\""));
+        if geometry == Geometry::Axisymmetric
+            && axis == 0
+            && low
+            && lower_m[0] == 0.0
+            && bc != Bc::Axis
+        {
+            return Err(src.error(
+                key,
+                "an axisymmetric grid starting at r = 0 needs x_low = \"axis\"",
+            ));
         }
         if axis >= dim && raw.is_some() {
             return Err(src.error(key, "this boundary does not exist on a 1D grid"));
@@ -747,7 +876,10 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         Some(v) => {
             for t in v {
                 if !(t.is_finite() && *t >= 0.0 && *t <= t_end_s) {
-                    return Err(src.error("output.png_times", format!("expected times in [0, t_end], got {t}")));
+                    return Err(src.error(
+                        "output.png_times",
+                        format!("expected times in [0, t_end], got {t}"),
+                    ));
                 }
             }
             let mut v = v.clone();
@@ -760,7 +892,10 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         Some(f) => {
             for n in f {
                 if !FIELD_NAMES.contains(&n.as_str()) {
-                    return Err(src.error("output.fields", format!("unknown field \"{n}\"; expected one of {FIELD_NAMES:?}")));
+                    return Err(src.error(
+                        "output.fields",
+                        format!("unknown field \"{n}\"; expected one of {FIELD_NAMES:?}"),
+                    ));
                 }
             }
             f.clone()
@@ -769,7 +904,9 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
     };
     let history_interval = match o.history_interval {
         Some(n) if n >= 1 => n as u32,
-        Some(n) => return Err(src.error("output.history_interval", format!("expected ≥ 1, got {n}"))),
+        Some(n) => {
+            return Err(src.error("output.history_interval", format!("expected ≥ 1, got {n}")))
+        }
         None => 10,
     };
     let mut lineouts = Vec::new();
@@ -778,10 +915,18 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         let along = match l.along.as_str() {
             "x" | "r" => 0,
             "y" | "z" => 1,
-            a => return Err(src.error(&format!("{key}.along"), format!("expected \"x\" or \"y\", got \"{a}\""))),
+            a => {
+                return Err(src.error(
+                    &format!("{key}.along"),
+                    format!("expected \"x\" or \"y\", got \"{a}\""),
+                ))
+            }
         };
         if along >= dim {
-            return Err(src.error(&format!("{key}.along"), "that axis does not exist on this grid"));
+            return Err(src.error(
+                &format!("{key}.along"),
+                "that axis does not exist on this grid",
+            ));
         }
         let other = 1 - along;
         let at_m = l.at.unwrap_or(0.5 * (lower_m[other] + upper_m[other]));
@@ -791,11 +936,19 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         lineouts.push(Lineout { along, at_m });
     }
     if dim == 1 && lineouts.is_empty() {
-        lineouts.push(Lineout { along: 0, at_m: 0.5 });
+        lineouts.push(Lineout {
+            along: 0,
+            at_m: 0.5,
+        });
     }
     let png_width = match o.png_width {
         Some(w) if (64..=8192).contains(&w) => w as u32,
-        Some(w) => return Err(src.error("output.png_width", format!("expected 64..8192 pixels, got {w}"))),
+        Some(w) => {
+            return Err(src.error(
+                "output.png_width",
+                format!("expected 64..8192 pixels, got {w}"),
+            ))
+        }
         None => 900,
     };
     let output = OutputSpec {
@@ -813,8 +966,16 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             .ok_or_else(|| src.error("diagnostics.hugoniot.material", "void has no Hugoniot"))?;
         diagnostics.hugoniot = Some(HugoniotSpec {
             material,
-            particle_velocity_m_s: positive(src, "diagnostics.hugoniot.particle_velocity", h.particle_velocity)?,
-            upstream_velocity_m_s: finite(src, "diagnostics.hugoniot.upstream_velocity", h.upstream_velocity)?,
+            particle_velocity_m_s: positive(
+                src,
+                "diagnostics.hugoniot.particle_velocity",
+                h.particle_velocity,
+            )?,
+            upstream_velocity_m_s: finite(
+                src,
+                "diagnostics.hugoniot.upstream_velocity",
+                h.upstream_velocity,
+            )?,
             origin_m: finite(src, "diagnostics.hugoniot.origin", h.origin)?,
             t_origin_s: finite(src, "diagnostics.hugoniot.t_origin", h.t_origin)?,
         });
@@ -852,26 +1013,48 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
 }
 
 fn material_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Material, DeckError> {
-    let rho0 = m
-        .rho0
-        .ok_or_else(|| src.error(&format!("{key}.rho0"), "expected rho0 [kg/m³] (or a library entry)"))?;
+    let rho0 = m.rho0.ok_or_else(|| {
+        src.error(
+            &format!("{key}.rho0"),
+            "expected rho0 [kg/m³] (or a library entry)",
+        )
+    })?;
     let rho0 = positive(src, &format!("{key}.rho0"), rho0)?;
     let eos_key = format!("{key}.eos");
     let eos = match m.eos.as_ref() {
-        None => return Err(src.error(&eos_key, "expected an [material.eos] table (or a library entry)")),
+        None => {
+            return Err(src.error(
+                &eos_key,
+                "expected an [material.eos] table (or a library entry)",
+            ))
+        }
         Some(EosRaw::IdealGas { gamma }) => {
             if !(*gamma > 1.0 && gamma.is_finite()) {
-                return Err(src.error(&format!("{eos_key}.gamma"), format!("expected gamma > 1, got {gamma}")));
+                return Err(src.error(
+                    &format!("{eos_key}.gamma"),
+                    format!("expected gamma > 1, got {gamma}"),
+                ));
             }
             Eos::IdealGas { gamma: *gamma }
         }
-        Some(EosRaw::Polynomial { c0, c1, c2, c3, c4, c5, c6 }) => {
+        Some(EosRaw::Polynomial {
+            c0,
+            c1,
+            c2,
+            c3,
+            c4,
+            c5,
+            c6,
+        }) => {
             let c = [*c0, *c1, *c2, *c3, *c4, *c5, *c6];
             if c.iter().any(|x| !x.is_finite()) {
                 return Err(src.error(&eos_key, "expected finite polynomial coefficients"));
             }
             if *c1 <= 0.0 {
-                return Err(src.error(&format!("{eos_key}.c1"), format!("expected a bulk modulus c1 > 0 [Pa], got {c1}")));
+                return Err(src.error(
+                    &format!("{eos_key}.c1"),
+                    format!("expected a bulk modulus c1 > 0 [Pa], got {c1}"),
+                ));
             }
             Eos::Polynomial { c }
         }
@@ -881,7 +1064,10 @@ fn material_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Materia
                 return Err(src.error(&format!("{eos_key}.s"), format!("expected s ≥ 0, got {s}")));
             }
             if !(gamma0.is_finite() && *gamma0 >= 0.0) {
-                return Err(src.error(&format!("{eos_key}.gamma0"), format!("expected gamma0 ≥ 0, got {gamma0}")));
+                return Err(src.error(
+                    &format!("{eos_key}.gamma0"),
+                    format!("expected gamma0 ≥ 0, got {gamma0}"),
+                ));
             }
             Eos::MieGruneisen {
                 c0: *c0,
@@ -892,11 +1078,19 @@ fn material_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Materia
     };
     let p_cut_pa = match (&eos, m.p_cut) {
         (Eos::IdealGas { .. }, Some(p)) if p != 0.0 => {
-            return Err(src.error(&format!("{key}.p_cut"), "an ideal gas carries no tension (p_cut must be 0)"))
+            return Err(src.error(
+                &format!("{key}.p_cut"),
+                "an ideal gas carries no tension (p_cut must be 0)",
+            ))
         }
         (Eos::IdealGas { .. }, _) => 0.0,
         (_, Some(p)) if p.is_finite() && p <= 0.0 => p,
-        (_, Some(p)) => return Err(src.error(&format!("{key}.p_cut"), format!("expected p_cut ≤ 0 [Pa], got {p}"))),
+        (_, Some(p)) => {
+            return Err(src.error(
+                &format!("{key}.p_cut"),
+                format!("expected p_cut ≤ 0 [Pa], got {p}"),
+            ))
+        }
         // No cutoff given: tension is unlimited (as LS-DYNA's default PC = 0 → no cutoff for EOS).
         (_, None) => NO_TENSION_CUTOFF_PA,
     };
@@ -905,6 +1099,9 @@ fn material_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Materia
         rho0_kg_m3: rho0,
         eos,
         p_cut_pa,
-        source: m.source.clone().unwrap_or_else(|| "given in the deck".into()),
+        source: m
+            .source
+            .clone()
+            .unwrap_or_else(|| "given in the deck".into()),
     })
 }

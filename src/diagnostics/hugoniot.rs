@@ -69,9 +69,11 @@ pub struct Measured {
     pub err_position: f64,
     /// max p behind the front / p1 − 1.
     pub overshoot: f64,
-    /// Cells behind the front until |p − p1| stays within 5 % of p1.
+    /// Cells behind the end of the shock rise until |p − p1| stays within 5 % of p1.
     pub settle_cells: f64,
-    /// max |p − p1| / p1 between 10 and 40 cells behind the front.
+    /// Width of the shock rise (cells from p1/2 to within 5 % of p1).
+    pub rise_cells: f64,
+    /// max |p − p1| / p1 between 10 and 40 cells behind the end of the rise.
     pub oscillation_after_10_cells: f64,
 }
 
@@ -97,7 +99,10 @@ pub fn measure(scene: &Scene, h: &HugoniotSpec, pr: &Profile, t_s: f64) -> Measu
     }
     let (kf, xf) = front.unwrap_or((0, h.origin_m));
     let dx = if n > 1 { pr.x_m[1] - pr.x_m[0] } else { 1.0 };
-    let (a, b) = (h.origin_m + 0.25 * (xf - h.origin_m), h.origin_m + 0.75 * (xf - h.origin_m));
+    let (a, b) = (
+        h.origin_m + 0.25 * (xf - h.origin_m),
+        h.origin_m + 0.75 * (xf - h.origin_m),
+    );
     let (mut sp, mut sr, mut su, mut cnt) = (0.0, 0.0, 0.0, 0.0);
     for k in 0..n {
         if pr.x_m[k] >= a && pr.x_m[k] <= b {
@@ -109,21 +114,34 @@ pub fn measure(scene: &Scene, h: &HugoniotSpec, pr: &Profile, t_s: f64) -> Measu
     }
     let cnt = f64::max(cnt, 1.0);
     let (pp, pr_, pu) = (sp / cnt, sr / cnt, su / cnt);
+    // The post-shock region starts where the pressure, coming from the front, first
+    // reaches within SETTLE_BAND of p1; oscillations are measured behind that point.
     let mut pmax: f64 = 0.0;
-    let mut settle = 0.0;
-    let mut osc: f64 = 0.0;
+    let mut k_rise = None;
     for k in (0..=kf).rev() {
         if pr.x_m[k] < a {
             break;
         }
         pmax = pmax.max(pr.p[k]);
-        let behind = (xf - pr.x_m[k]) / dx;
-        let dev = (pr.p[k] - ex.p1_pa).abs() / ex.p1_pa;
-        if dev > SETTLE_BAND {
-            settle = behind;
+        if k_rise.is_none() && pr.p[k] >= (1.0 - SETTLE_BAND) * ex.p1_pa {
+            k_rise = Some(k);
         }
-        if (10.0..=40.0).contains(&behind) {
-            osc = osc.max(dev);
+    }
+    let mut settle = 0.0;
+    let mut osc: f64 = 0.0;
+    if let Some(k0) = k_rise {
+        for k in (0..=k0).rev() {
+            if pr.x_m[k] < a {
+                break;
+            }
+            let behind = (pr.x_m[k0] - pr.x_m[k]) / dx;
+            let dev = (pr.p[k] - ex.p1_pa).abs() / ex.p1_pa;
+            if dev > SETTLE_BAND {
+                settle = behind;
+            }
+            if (10.0..=40.0).contains(&behind) {
+                osc = osc.max(dev);
+            }
         }
     }
     Measured {
@@ -139,6 +157,7 @@ pub fn measure(scene: &Scene, h: &HugoniotSpec, pr: &Profile, t_s: f64) -> Measu
         err_position: (xf - x_exact) / (x_exact - h.origin_m),
         overshoot: pmax / ex.p1_pa - 1.0,
         settle_cells: settle,
+        rise_cells: k_rise.map(|k| (xf - pr.x_m[k]) / dx).unwrap_or(f64::NAN),
         oscillation_after_10_cells: osc,
     }
 }

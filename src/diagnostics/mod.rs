@@ -64,7 +64,11 @@ pub fn profile_x(scene: &Scene, f: &HostFields, row: usize) -> Profile {
 }
 
 /// Results of the deck's diagnostics at time t.
-pub fn results(scene: &Scene, f: &HostFields, t_s: f64) -> serde_json::Map<String, serde_json::Value> {
+pub fn results(
+    scene: &Scene,
+    f: &HostFields,
+    t_s: f64,
+) -> serde_json::Map<String, serde_json::Value> {
     let mut out = serde_json::Map::new();
     let d = &scene.deck.diagnostics;
     if let Some(h) = &d.hugoniot {

@@ -40,7 +40,8 @@ pub fn star(g: f64, l: [f64; 3], r: [f64; 3]) -> Star {
     // Two-rarefaction guess (Toro eq 4.46), robust for all Sod-type states.
     let (cl, cr) = (sound(g, l), sound(g, r));
     let z = (g - 1.0) / (2.0 * g);
-    let mut p = ((cl + cr - 0.5 * (g - 1.0) * du) / (cl / l[2].powf(z) + cr / r[2].powf(z))).powf(1.0 / z);
+    let mut p =
+        ((cl + cr - 0.5 * (g - 1.0) * du) / (cl / l[2].powf(z) + cr / r[2].powf(z))).powf(1.0 / z);
     p = p.max(1e-12);
     for _ in 0..100 {
         let (fl, dl) = f_k(g, p, l);
@@ -67,7 +68,8 @@ pub fn sample(g: f64, l: [f64; 3], r: [f64; 3], st: Star, xi: f64) -> [f64; 3] {
     if xi <= st.u {
         let c = sound(g, l);
         if st.p > l[2] {
-            let sl = l[1] - c * ((g + 1.0) / (2.0 * g) * st.p / l[2] + (g - 1.0) / (2.0 * g)).sqrt();
+            let sl =
+                l[1] - c * ((g + 1.0) / (2.0 * g) * st.p / l[2] + (g - 1.0) / (2.0 * g)).sqrt();
             if xi <= sl {
                 l
             } else {
@@ -92,7 +94,8 @@ pub fn sample(g: f64, l: [f64; 3], r: [f64; 3], st: Star, xi: f64) -> [f64; 3] {
     } else {
         let c = sound(g, r);
         if st.p > r[2] {
-            let sr = r[1] + c * ((g + 1.0) / (2.0 * g) * st.p / r[2] + (g - 1.0) / (2.0 * g)).sqrt();
+            let sr =
+                r[1] + c * ((g + 1.0) / (2.0 * g) * st.p / r[2] + (g - 1.0) / (2.0 * g)).sqrt();
             if xi >= sr {
                 r
             } else {
@@ -139,7 +142,13 @@ pub fn measure(r: &RiemannSpec, pr: &Profile, dx: f64, t: f64) -> Measured {
         let mut ex = [0.0; 3];
         for s in 0..CELL_SAMPLES {
             let x = pr.x_m[k] + ((s as f64 + 0.5) / CELL_SAMPLES as f64 - 0.5) * dx;
-            let v = sample(r.gamma, r.left, r.right, st, (x - r.diaphragm_m) / t.max(1e-300));
+            let v = sample(
+                r.gamma,
+                r.left,
+                r.right,
+                st,
+                (x - r.diaphragm_m) / t.max(1e-300),
+            );
             for q in 0..3 {
                 ex[q] += v[q] / CELL_SAMPLES as f64;
             }

@@ -45,7 +45,8 @@ pub fn adapters() -> Vec<String> {
 pub fn hardware_adapter_present() -> bool {
     let inst = instance();
     let list = pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()));
-    list.iter().any(|a| a.get_info().device_type != wgpu::DeviceType::Cpu)
+    list.iter()
+        .any(|a| a.get_info().device_type != wgpu::DeviceType::Cpu)
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]
@@ -171,7 +172,8 @@ impl GpuBackend {
         };
         gb.create_buffers(scene);
         let schedule = Schedule::build(scene);
-        let header = crate::state::wgsl_header(&l, scene.deck.hydro.kinetic_energy_fix, scene.has_void);
+        let header =
+            crate::state::wgsl_header(&l, scene.deck.hydro.kinetic_energy_fix, scene.has_void);
         for parity in 0..2 {
             let mut cmds = Vec::new();
             for p in &schedule.steps[parity] {
@@ -179,7 +181,14 @@ impl GpuBackend {
             }
             gb.steps[parity] = cmds;
         }
-        gb.reduce = gb.build(&header, "reduce", "reduce", &[], interior(&l), reduce_binds())?;
+        gb.reduce = gb.build(
+            &header,
+            "reduce",
+            "reduce",
+            &[],
+            interior(&l),
+            reduce_binds(),
+        )?;
         gb.n_sum_groups = {
             let (x, y) = groups_for((l.nx * l.ny) as u32);
             x * y
@@ -196,11 +205,15 @@ impl GpuBackend {
 
     fn storage(&mut self, key: &str, data: &[u8]) {
         use wgpu::util::DeviceExt;
-        let buf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some(key),
-            contents: data,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
-        });
+        let buf = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(key),
+                contents: data,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+            });
         self.buffers.insert(key.to_string(), buf);
     }
 
@@ -210,11 +223,13 @@ impl GpuBackend {
         let n = l.n;
         let nm = l.n * l.nmat;
         let zeros = |len: usize| vec![0u8; len.max(1) * 4];
-        let params = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("params"),
-            contents: bytemuck::bytes_of(&scene.params),
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        });
+        let params = self
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("params"),
+                contents: bytemuck::bytes_of(&scene.params),
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            });
         self.buffers.insert("params".into(), params);
         self.storage("mats", bytemuck::cast_slice(&scene.mats));
         let ctrl = Control {
@@ -235,7 +250,10 @@ impl GpuBackend {
         for key in ["pm", "ph"] {
             self.storage(key, &zeros(nm));
         }
-        for key in ["p", "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke"] {
+        for key in [
+            "p", "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post",
+            "dke",
+        ] {
             self.storage(key, &zeros(n));
         }
         let (x, y) = groups_for((l.nx * l.ny) as u32);
@@ -253,80 +271,262 @@ impl GpuBackend {
         let whole = Range::new(0, l.w, 0, l.h);
         let bytes_nm = (l.n * l.nmat * 4) as u64;
         use Access::*;
-        let cmn = || vec![b("params", "params", Uniform, "Params"), b("mats", "mats", Read, "array<MaterialParams>"), b("ctrl", "ctrl", Read, "Control")];
+        let cmn = || {
+            vec![
+                b("params", "params", Uniform, "Params"),
+                b("mats", "mats", Read, "array<MaterialParams>"),
+                b("ctrl", "ctrl", Read, "Control"),
+            ]
+        };
         let with = |mut v: Vec<Bind>, more: Vec<Bind>| {
             v.extend(more);
             v
         };
         Ok(match p {
-            Pass::Eos => self.build(header, "eos", "eos", &[], all_cells, with(cmn(), vec![
-                b("vf", "vf0", Read, F32S), b("rho", "rho0", Read, F32S), b("e", "e0", Read, F32S),
-                b("pm", "pm", ReadWrite, F32S), b("p", "p", ReadWrite, F32S), b("cs", "cs", ReadWrite, F32S),
-            ]))?,
-            Pass::Viscosity => self.build(header, "viscosity", "viscosity", &[], all_cells, with(cmn(), vec![
-                b("vf", "vf0", Read, F32S), b("rho", "rho0", Read, F32S), b("cs", "cs", Read, F32S),
-                b("ux", "ux0", Read, F32S), b("uy", "uy0", Read, F32S), b("q", "q", ReadWrite, F32S),
-            ]))?,
-            Pass::DtReduce => self.build(header, "dt", "dt_reduce", &["DT_REDUCE"], interior(&l), with(cmn(), dt_binds(false)))?,
+            Pass::Eos => self.build(
+                header,
+                "eos",
+                "eos",
+                &[],
+                all_cells,
+                with(
+                    cmn(),
+                    vec![
+                        b("vf", "vf0", Read, F32S),
+                        b("rho", "rho0", Read, F32S),
+                        b("e", "e0", Read, F32S),
+                        b("pm", "pm", ReadWrite, F32S),
+                        b("p", "p", ReadWrite, F32S),
+                        b("cs", "cs", ReadWrite, F32S),
+                    ],
+                ),
+            )?,
+            Pass::Viscosity => self.build(
+                header,
+                "viscosity",
+                "viscosity",
+                &[],
+                all_cells,
+                with(
+                    cmn(),
+                    vec![
+                        b("vf", "vf0", Read, F32S),
+                        b("rho", "rho0", Read, F32S),
+                        b("cs", "cs", Read, F32S),
+                        b("ux", "ux0", Read, F32S),
+                        b("uy", "uy0", Read, F32S),
+                        b("q", "q", ReadWrite, F32S),
+                    ],
+                ),
+            )?,
+            Pass::DtReduce => self.build(
+                header,
+                "dt",
+                "dt_reduce",
+                &["DT_REDUCE"],
+                interior(&l),
+                with(cmn(), dt_binds(false)),
+            )?,
             Pass::DtFinalize => {
-                let mut v = vec![b("params", "params", Uniform, "Params"), b("mats", "mats", Read, "array<MaterialParams>"), b("ctrl", "ctrl", ReadWrite, "Control")];
+                let mut v = vec![
+                    b("params", "params", Uniform, "Params"),
+                    b("mats", "mats", Read, "array<MaterialParams>"),
+                    b("ctrl", "ctrl", ReadWrite, "Control"),
+                ];
                 v.extend(dt_binds(true));
-                let mut cmd = self.build(header, "dt", "dt_finalize", &["DT_FINALIZE"], Range::new(0, 1, 0, 1), v)?;
+                let mut cmd = self.build(
+                    header,
+                    "dt",
+                    "dt_finalize",
+                    &["DT_FINALIZE"],
+                    Range::new(0, 1, 0, 1),
+                    v,
+                )?;
                 if let Cmd::Dispatch { groups, .. } = &mut cmd {
                     *groups = (1, 1);
                 }
                 cmd
             }
             Pass::Advance => {
-                let v = vec![b("params", "params", Uniform, "Params"), b("mats", "mats", Read, "array<MaterialParams>"), b("ctrl", "ctrl", ReadWrite, "Control")];
+                let v = vec![
+                    b("params", "params", Uniform, "Params"),
+                    b("mats", "mats", Read, "array<MaterialParams>"),
+                    b("ctrl", "ctrl", ReadWrite, "Control"),
+                ];
                 let mut v = v;
                 v.extend(dt_binds(true));
-                let mut cmd = self.build(header, "dt", "advance", &["ADVANCE"], Range::new(0, 1, 0, 1), v)?;
+                let mut cmd = self.build(
+                    header,
+                    "dt",
+                    "advance",
+                    &["ADVANCE"],
+                    Range::new(0, 1, 0, 1),
+                    v,
+                )?;
                 if let Cmd::Dispatch { groups, .. } = &mut cmd {
                     *groups = (1, 1);
                 }
                 cmd
             }
-            Pass::PdvPredict => self.build(header, "pdv", "pdv_predict", &["PREDICT"], all_cells, with(cmn(), vec![
-                b("vf", "vf0", Read, F32S), b("rho", "rho0", Read, F32S), b("e", "e0", Read, F32S),
-                b("pm", "pm", Read, F32S), b("q", "q", Read, F32S), b("ux", "ux0", Read, F32S), b("uy", "uy0", Read, F32S),
-                b("ph", "ph", ReadWrite, F32S), b("p_half", "p_half", ReadWrite, F32S),
-            ]))?,
-            Pass::PdvCorrect => self.build(header, "pdv", "pdv_correct", &[], interior(&l), with(cmn(), vec![
-                b("vf", "vf0", ReadWrite, F32S), b("rho", "rho0", ReadWrite, F32S), b("e", "e0", ReadWrite, F32S),
-                b("pm", "pm", Read, F32S), b("ph", "ph", Read, F32S), b("p_half", "p_half", Read, F32S), b("q", "q", Read, F32S),
-                b("vflux_x", "vflux_x", Read, F32S), b("vflux_y", "vflux_y", Read, F32S), b("err_cell", "err", ReadWrite, "atomic<u32>"),
-            ]))?,
-            Pass::Accelerate => self.build(header, "accelerate", "accelerate", &[], nodes, with(cmn(), vec![
-                b("vf", "vf0", Read, F32S), b("rho", "rho0", Read, F32S), b("p_half", "p_half", Read, F32S), b("q", "q", Read, F32S),
-                b("ux", "ux0", Read, F32S), b("uy", "uy0", Read, F32S), b("ux1", "ux1", ReadWrite, F32S), b("uy1", "uy1", ReadWrite, F32S),
-            ]))?,
-            Pass::HaloNodes(k) => self.build(header, "halo", "halo_nodes", &["HALO_NODES"], whole, with(cmn(), vec![
-                b("ux", format!("ux{k}"), ReadWrite, F32S), b("uy", format!("uy{k}"), ReadWrite, F32S),
-            ]))?,
-            Pass::FluxCalc => self.build(header, "flux_calc", "flux_calc", &[], nodes, with(cmn(), vec![
-                b("ux", "ux0", Read, F32S), b("uy", "uy0", Read, F32S), b("ux1", "ux1", Read, F32S), b("uy1", "uy1", Read, F32S),
-                b("vflux_x", "vflux_x", ReadWrite, F32S), b("vflux_y", "vflux_y", ReadWrite, F32S),
-            ]))?,
-            Pass::HaloState(k) => self.build(header, "halo", "halo_cells", &["HALO_CELLS"], whole, with(cmn(), vec![
-                b("vf", format!("vf{k}"), ReadWrite, F32S), b("rho", format!("rho{k}"), ReadWrite, F32S), b("e", format!("e{k}"), ReadWrite, F32S),
-            ]))?,
+            Pass::PdvPredict => self.build(
+                header,
+                "pdv",
+                "pdv_predict",
+                &["PREDICT"],
+                all_cells,
+                with(
+                    cmn(),
+                    vec![
+                        b("vf", "vf0", Read, F32S),
+                        b("rho", "rho0", Read, F32S),
+                        b("e", "e0", Read, F32S),
+                        b("pm", "pm", Read, F32S),
+                        b("q", "q", Read, F32S),
+                        b("ux", "ux0", Read, F32S),
+                        b("uy", "uy0", Read, F32S),
+                        b("ph", "ph", ReadWrite, F32S),
+                        b("p_half", "p_half", ReadWrite, F32S),
+                    ],
+                ),
+            )?,
+            Pass::PdvCorrect => self.build(
+                header,
+                "pdv",
+                "pdv_correct",
+                &[],
+                interior(&l),
+                with(
+                    cmn(),
+                    vec![
+                        b("vf", "vf0", ReadWrite, F32S),
+                        b("rho", "rho0", ReadWrite, F32S),
+                        b("e", "e0", ReadWrite, F32S),
+                        b("pm", "pm", Read, F32S),
+                        b("ph", "ph", Read, F32S),
+                        b("p_half", "p_half", Read, F32S),
+                        b("q", "q", Read, F32S),
+                        b("vflux_x", "vflux_x", Read, F32S),
+                        b("vflux_y", "vflux_y", Read, F32S),
+                        b("err_cell", "err", ReadWrite, "atomic<u32>"),
+                    ],
+                ),
+            )?,
+            Pass::Accelerate => self.build(
+                header,
+                "accelerate",
+                "accelerate",
+                &[],
+                nodes,
+                with(
+                    cmn(),
+                    vec![
+                        b("vf", "vf0", Read, F32S),
+                        b("rho", "rho0", Read, F32S),
+                        b("p_half", "p_half", Read, F32S),
+                        b("q", "q", Read, F32S),
+                        b("ux", "ux0", Read, F32S),
+                        b("uy", "uy0", Read, F32S),
+                        b("ux1", "ux1", ReadWrite, F32S),
+                        b("uy1", "uy1", ReadWrite, F32S),
+                    ],
+                ),
+            )?,
+            Pass::HaloNodes(k) => self.build(
+                header,
+                "halo",
+                "halo_nodes",
+                &["HALO_NODES"],
+                whole,
+                with(
+                    cmn(),
+                    vec![
+                        b("ux", format!("ux{k}"), ReadWrite, F32S),
+                        b("uy", format!("uy{k}"), ReadWrite, F32S),
+                    ],
+                ),
+            )?,
+            Pass::FluxCalc => self.build(
+                header,
+                "flux_calc",
+                "flux_calc",
+                &[],
+                nodes,
+                with(
+                    cmn(),
+                    vec![
+                        b("ux", "ux0", Read, F32S),
+                        b("uy", "uy0", Read, F32S),
+                        b("ux1", "ux1", Read, F32S),
+                        b("uy1", "uy1", Read, F32S),
+                        b("vflux_x", "vflux_x", ReadWrite, F32S),
+                        b("vflux_y", "vflux_y", ReadWrite, F32S),
+                    ],
+                ),
+            )?,
+            Pass::HaloState(k) => self.build(
+                header,
+                "halo",
+                "halo_cells",
+                &["HALO_CELLS"],
+                whole,
+                with(
+                    cmn(),
+                    vec![
+                        b("vf", format!("vf{k}"), ReadWrite, F32S),
+                        b("rho", format!("rho{k}"), ReadWrite, F32S),
+                        b("e", format!("e{k}"), ReadWrite, F32S),
+                    ],
+                ),
+            )?,
             Pass::AdvectCell { dir, first, src } => {
-                let range = if dir == 0 { Range::new(GHOST, l.nx + 1, GHOST, l.ny) } else { Range::new(GHOST, l.nx, GHOST, l.ny + 1) };
+                let range = if dir == 0 {
+                    Range::new(GHOST, l.nx + 1, GHOST, l.ny)
+                } else {
+                    Range::new(GHOST, l.nx, GHOST, l.ny + 1)
+                };
                 let dst = 1 - src;
                 let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = {first};\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
-                self.build_with(header, "advect_cell", "advect_cell", &[], &consts, range, with(cmn(), vec![
-                    b("vf_in", format!("vf{src}"), Read, F32S), b("rho_in", format!("rho{src}"), Read, F32S), b("e_in", format!("e{src}"), Read, F32S),
-                    b("vf_out", format!("vf{dst}"), ReadWrite, F32S), b("rho_out", format!("rho{dst}"), ReadWrite, F32S), b("e_out", format!("e{dst}"), ReadWrite, F32S),
-                    b("vflux_x", "vflux_x", Read, F32S), b("vflux_y", "vflux_y", Read, F32S),
-                    b("mflux", "mflux", ReadWrite, F32S), b("mpost", "mpost", ReadWrite, F32S),
-                ]))?
+                self.build_with(
+                    header,
+                    "advect_cell",
+                    "advect_cell",
+                    &[],
+                    &consts,
+                    range,
+                    with(
+                        cmn(),
+                        vec![
+                            b("vf_in", format!("vf{src}"), Read, F32S),
+                            b("rho_in", format!("rho{src}"), Read, F32S),
+                            b("e_in", format!("e{src}"), Read, F32S),
+                            b("vf_out", format!("vf{dst}"), ReadWrite, F32S),
+                            b("rho_out", format!("rho{dst}"), ReadWrite, F32S),
+                            b("e_out", format!("e{dst}"), ReadWrite, F32S),
+                            b("vflux_x", "vflux_x", Read, F32S),
+                            b("vflux_y", "vflux_y", Read, F32S),
+                            b("mflux", "mflux", ReadWrite, F32S),
+                            b("mpost", "mpost", ReadWrite, F32S),
+                        ],
+                    ),
+                )?
             }
             Pass::HaloSweep { dir } => {
                 let consts = format!("const DIR: u32 = {dir}u;\n");
-                self.build_with(header, "halo", "halo_sweep", &["HALO_SWEEP"], &consts, whole, with(cmn(), vec![
-                    b("mflux", "mflux", ReadWrite, F32S), b("mpost", "mpost", ReadWrite, F32S),
-                ]))?
+                self.build_with(
+                    header,
+                    "halo",
+                    "halo_sweep",
+                    &["HALO_SWEEP"],
+                    &consts,
+                    whole,
+                    with(
+                        cmn(),
+                        vec![
+                            b("mflux", "mflux", ReadWrite, F32S),
+                            b("mpost", "mpost", ReadWrite, F32S),
+                        ],
+                    ),
+                )?
             }
             Pass::AdvectMomMass { dir } => {
                 let range = if dir == 0 {
@@ -335,24 +535,70 @@ impl GpuBackend {
                     Range::new(GHOST, l.nx + 1, GHOST - 1, l.ny + 3)
                 };
                 let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = false;\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
-                self.build_with(header, "advect_mom", "advect_mom_mass", &["MOM_MASS"], &consts, range, with(cmn(), vec![
-                    b("mflux", "mflux", Read, F32S), b("mpost", "mpost", Read, F32S),
-                    b("nm_pre", "nm_pre", ReadWrite, F32S), b("nm_post", "nm_post", ReadWrite, F32S),
-                ]))?
+                self.build_with(
+                    header,
+                    "advect_mom",
+                    "advect_mom_mass",
+                    &["MOM_MASS"],
+                    &consts,
+                    range,
+                    with(
+                        cmn(),
+                        vec![
+                            b("mflux", "mflux", Read, F32S),
+                            b("mpost", "mpost", Read, F32S),
+                            b("nm_pre", "nm_pre", ReadWrite, F32S),
+                            b("nm_post", "nm_post", ReadWrite, F32S),
+                        ],
+                    ),
+                )?
             }
-            Pass::AdvectMom { dir, src, dst, first } => {
+            Pass::AdvectMom {
+                dir,
+                src,
+                dst,
+                first,
+            } => {
                 let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = {first};\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
-                self.build_with(header, "advect_mom", "advect_mom", &[], &consts, nodes, with(cmn(), vec![
-                    b("mflux", "mflux", Read, F32S), b("nm_pre", "nm_pre", Read, F32S), b("nm_post", "nm_post", Read, F32S),
-                    b("ux_in", format!("ux{src}"), Read, F32S), b("uy_in", format!("uy{src}"), Read, F32S),
-                    b("ux_out", format!("ux{dst}"), ReadWrite, F32S), b("uy_out", format!("uy{dst}"), ReadWrite, F32S),
-                    b("dke", "dke", ReadWrite, F32S),
-                ]))?
+                self.build_with(
+                    header,
+                    "advect_mom",
+                    "advect_mom",
+                    &[],
+                    &consts,
+                    nodes,
+                    with(
+                        cmn(),
+                        vec![
+                            b("mflux", "mflux", Read, F32S),
+                            b("nm_pre", "nm_pre", Read, F32S),
+                            b("nm_post", "nm_post", Read, F32S),
+                            b("ux_in", format!("ux{src}"), Read, F32S),
+                            b("uy_in", format!("uy{src}"), Read, F32S),
+                            b("ux_out", format!("ux{dst}"), ReadWrite, F32S),
+                            b("uy_out", format!("uy{dst}"), ReadWrite, F32S),
+                            b("dke", "dke", ReadWrite, F32S),
+                        ],
+                    ),
+                )?
             }
-            Pass::KeFix => self.build(header, "ke_fix", "ke_fix", &[], interior(&l), with(cmn(), vec![
-                b("mpost", "mpost", Read, F32S), b("dke", "dke", Read, F32S), b("nm_post", "nm_post", Read, F32S),
-                b("vf", "vf0", Read, F32S), b("e", "e0", ReadWrite, F32S),
-            ]))?,
+            Pass::KeFix => self.build(
+                header,
+                "ke_fix",
+                "ke_fix",
+                &[],
+                interior(&l),
+                with(
+                    cmn(),
+                    vec![
+                        b("mpost", "mpost", Read, F32S),
+                        b("dke", "dke", Read, F32S),
+                        b("nm_post", "nm_post", Read, F32S),
+                        b("vf", "vf0", Read, F32S),
+                        b("e", "e0", ReadWrite, F32S),
+                    ],
+                ),
+            )?,
             Pass::CopyState => {
                 let _ = bytes_nm;
                 return Ok(Cmd::Copy {
@@ -364,12 +610,29 @@ impl GpuBackend {
         })
     }
 
-    fn build(&mut self, header: &str, file: &str, entry: &str, defines: &[&str], range: Range, binds: Vec<Bind>) -> Result<Cmd, String> {
+    fn build(
+        &mut self,
+        header: &str,
+        file: &str,
+        entry: &str,
+        defines: &[&str],
+        range: Range,
+        binds: Vec<Bind>,
+    ) -> Result<Cmd, String> {
         self.build_with(header, file, entry, defines, "", range, binds)
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn build_with(&mut self, header: &str, file: &str, entry: &str, defines: &[&str], consts: &str, range: Range, binds: Vec<Bind>) -> Result<Cmd, String> {
+    fn build_with(
+        &mut self,
+        header: &str,
+        file: &str,
+        entry: &str,
+        defines: &[&str],
+        consts: &str,
+        range: Range,
+        binds: Vec<Bind>,
+    ) -> Result<Cmd, String> {
         let mut decl = String::new();
         for (i, bd) in binds.iter().enumerate() {
             let space = match bd.access {
@@ -377,7 +640,10 @@ impl GpuBackend {
                 Access::Read => "storage, read".to_string(),
                 Access::ReadWrite => "storage, read_write".to_string(),
             };
-            decl += &format!("@group(0) @binding({i}) var<{space}> {}: {};\n", bd.name, bd.ty);
+            decl += &format!(
+                "@group(0) @binding({i}) var<{space}> {}: {};\n",
+                bd.name, bd.ty
+            );
         }
         let npart = {
             let (x, y) = groups_for((self.layout.nx * self.layout.ny) as u32);
@@ -387,17 +653,25 @@ impl GpuBackend {
             "const R_I0: u32 = {}u;\nconst R_NI: u32 = {}u;\nconst R_J0: u32 = {}u;\nconst R_NJ: u32 = {}u;\nconst NPART: u32 = {npart}u;\n",
             range.i0, range.ni, range.j0, range.nj
         );
-        let body = shaders::preprocess(shaders::source(file).ok_or_else(|| format!("missing shader {file}.wgsl"))?, defines);
-        let src = format!("{header}{range_consts}{consts}{}\n{decl}\n{body}", shaders::COMMON);
+        let body = shaders::preprocess(
+            shaders::source(file).ok_or_else(|| format!("missing shader {file}.wgsl"))?,
+            defines,
+        );
+        let src = format!(
+            "{header}{range_consts}{consts}{}\n{decl}\n{body}",
+            shaders::COMMON
+        );
         let key = src.clone();
         let pipeline = if let Some(p) = self.pipelines.get(&key) {
             p.clone()
         } else {
             let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
-            let module = self.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(entry),
-                source: wgpu::ShaderSource::Wgsl(src.clone().into()),
-            });
+            let module = self
+                .device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(entry),
+                    source: wgpu::ShaderSource::Wgsl(src.clone().into()),
+                });
             let entries: Vec<wgpu::BindGroupLayoutEntry> = binds
                 .iter()
                 .enumerate()
@@ -408,7 +682,9 @@ impl GpuBackend {
                         ty: match bd.access {
                             Access::Uniform => wgpu::BufferBindingType::Uniform,
                             Access::Read => wgpu::BufferBindingType::Storage { read_only: true },
-                            Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                            Access::ReadWrite => {
+                                wgpu::BufferBindingType::Storage { read_only: false }
+                            }
                         },
                         has_dynamic_offset: false,
                         min_binding_size: None,
@@ -416,23 +692,29 @@ impl GpuBackend {
                     count: None,
                 })
                 .collect();
-            let bgl = self.device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(entry),
-                entries: &entries,
-            });
-            let pl = self.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(entry),
-                bind_group_layouts: &[Some(&bgl)],
-                immediate_size: 0,
-            });
-            let p = self.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                cache: None,
-            });
+            let bgl = self
+                .device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some(entry),
+                    entries: &entries,
+                });
+            let pl = self
+                .device
+                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(entry),
+                    bind_group_layouts: &[Some(&bgl)],
+                    immediate_size: 0,
+                });
+            let p = self
+                .device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: Some(&pl),
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    cache: None,
+                });
             if let Some(e) = pollster::block_on(scope.pop()) {
                 return Err(format!("shader {file}.wgsl entry {entry}: {e}"));
             }
@@ -468,10 +750,22 @@ impl GpuBackend {
                 Cmd::Copy { src, dst, bytes } => {
                     if src == "state1" && dst == "state0" {
                         for f in ["vf", "rho", "e"] {
-                            enc.copy_buffer_to_buffer(&self.buffers[&format!("{f}1")], 0, &self.buffers[&format!("{f}0")], 0, *bytes);
+                            enc.copy_buffer_to_buffer(
+                                &self.buffers[&format!("{f}1")],
+                                0,
+                                &self.buffers[&format!("{f}0")],
+                                0,
+                                *bytes,
+                            );
                         }
                     } else {
-                        enc.copy_buffer_to_buffer(&self.buffers[src], 0, &self.buffers[dst], 0, *bytes);
+                        enc.copy_buffer_to_buffer(
+                            &self.buffers[src],
+                            0,
+                            &self.buffers[dst],
+                            0,
+                            *bytes,
+                        );
                     }
                     k += 1;
                 }
@@ -481,7 +775,12 @@ impl GpuBackend {
                         timestamp_writes: None,
                     });
                     while k < cmds.len() {
-                        if let Cmd::Dispatch { pipeline, bind_group, groups } = &cmds[k] {
+                        if let Cmd::Dispatch {
+                            pipeline,
+                            bind_group,
+                            groups,
+                        } = &cmds[k]
+                        {
                             pass.set_pipeline(pipeline);
                             pass.set_bind_group(0, bind_group, &[]);
                             pass.dispatch_workgroups(groups.0, groups.1, 1);
@@ -496,7 +795,9 @@ impl GpuBackend {
     }
 
     fn submit(&self, cmds: &[Cmd]) {
-        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
         self.record(&mut enc, cmds);
         self.queue.submit([enc.finish()]);
     }
@@ -508,13 +809,18 @@ impl GpuBackend {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
         enc.copy_buffer_to_buffer(&self.buffers[key], 0, &staging, 0, bytes);
         self.queue.submit([enc.finish()]);
         let slice = staging.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
-        let data = slice.get_mapped_range().map(|v| v.to_vec()).unwrap_or_default();
+        let data = slice
+            .get_mapped_range()
+            .map(|v| v.to_vec())
+            .unwrap_or_default();
         staging.unmap();
         data
     }
@@ -542,7 +848,9 @@ impl GpuBackend {
         let c = mk(wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST);
         let reps = 8;
         let run = |n: usize| {
-            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            let mut enc = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
             for _ in 0..n {
                 enc.copy_buffer_to_buffer(&a, 0, &c, 0, size);
             }
@@ -650,7 +958,8 @@ impl Backend for GpuBackend {
         if c.error == 0 {
             // Write active = 1 and t_stop (fields 5 and 6 of the control block).
             let words: [u32; 2] = [1, (t_stop as f32).to_bits()];
-            self.queue.write_buffer(&self.buffers["ctrl"], 20, bytemuck::cast_slice(&words));
+            self.queue
+                .write_buffer(&self.buffers["ctrl"], 20, bytemuck::cast_slice(&words));
         }
         let start = c.step as u64;
         loop {
@@ -659,7 +968,9 @@ impl Backend for GpuBackend {
                 break;
             }
             let n = (max_steps - done).min(self.sync_steps);
-            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            let mut enc = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
             for s in 0..n {
                 let parity = ((c.step as u64 + s) % 2) as usize;
                 self.record(&mut enc, &self.steps[parity]);
@@ -676,7 +987,9 @@ impl Backend for GpuBackend {
         control_host(&self.ctrl())
     }
     fn sums(&mut self) -> [f64; 5] {
-        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
         self.record(&mut enc, std::slice::from_ref(&self.reduce));
         self.queue.submit([enc.finish()]);
         let n = crate::cpu::reduce::N_SUMS;

@@ -83,7 +83,9 @@ pub fn eos_sound_speed2<R: Real>(m: &MaterialParams, rho: R, e: R, p: R) -> R {
             (c(2), c(6))
         };
         let big_e = rho0 * e;
-        let dp_dmu = c(1) + mu * (R::of(2.0) * c2 + R::of(3.0) * mu * c(3)) + (c(5) + R::of(2.0) * c6 * mu) * big_e;
+        let dp_dmu = c(1)
+            + mu * (R::of(2.0) * c2 + R::of(3.0) * mu * c(3))
+            + (c(5) + R::of(2.0) * c6 * mu) * big_e;
         let b = (c(4) + mu * (c(5) + mu * c6)) * rho0;
         dp_dmu / rho0 + p / (rho * rho) * b
     };
@@ -94,7 +96,15 @@ pub fn eos_sound_speed2<R: Real>(m: &MaterialParams, rho: R, e: R, p: R) -> R {
 /// internal energy from a trapezoid-rule PdV update that is implicit in the new pressure,
 /// e¹ = [e⁰ − Δv(½(A(ρ¹) + p⁰) + q) + Δw] / (1 + ½ B(ρ¹) Δv),   Δv = 1/ρ¹ − 1/ρ⁰.
 #[inline(always)]
-pub fn eos_energy_update<R: Real>(m: &MaterialParams, rho1: R, e0: R, p0: R, q: R, dv: R, dw: R) -> R {
+pub fn eos_energy_update<R: Real>(
+    m: &MaterialParams,
+    rho1: R,
+    e0: R,
+    p0: R,
+    q: R,
+    dv: R,
+    dw: R,
+) -> R {
     let (a, b) = eos_ab(m, rho1);
     (e0 - dv * (R::of(0.5) * (a + p0) + q) + dw) / (R::ONE + R::of(0.5) * b * dv)
 }

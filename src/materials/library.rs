@@ -23,7 +23,8 @@ pub struct LibraryEntry {
 
 /// All entries, in file order.
 pub fn entries() -> Result<Vec<(String, LibraryEntry)>, String> {
-    let table: toml::Table = toml::from_str(LIBRARY_TOML).map_err(|e| format!("decks/materials.toml: {e}"))?;
+    let table: toml::Table =
+        toml::from_str(LIBRARY_TOML).map_err(|e| format!("decks/materials.toml: {e}"))?;
     let mut out = Vec::new();
     for (name, v) in table {
         let entry: LibraryEntry = v
@@ -38,10 +39,9 @@ pub fn entries() -> Result<Vec<(String, LibraryEntry)>, String> {
 pub fn lookup(name: &str, _deck_dir: Option<&Path>) -> Result<MaterialRaw, String> {
     let all = entries()?;
     let names: Vec<&str> = all.iter().map(|(n, _)| n.as_str()).collect();
-    let (_, e) = all
-        .iter()
-        .find(|(n, _)| n == name)
-        .ok_or_else(|| format!("no material \"{name}\" in decks/materials.toml; expected one of {names:?}"))?;
+    let (_, e) = all.iter().find(|(n, _)| n == name).ok_or_else(|| {
+        format!("no material \"{name}\" in decks/materials.toml; expected one of {names:?}")
+    })?;
     Ok(MaterialRaw {
         name: name.to_string(),
         library: None,

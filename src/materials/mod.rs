@@ -73,7 +73,9 @@ impl Material {
     /// ((3−B)/(B+1) < 1/B ⇔ (B−1)² > 0); for B ≤ 1 there is no singularity and no cap.
     pub fn density_cap(&self) -> Option<f64> {
         match &self.eos {
-            Eos::MieGruneisen { s, .. } if *s > 1.0 => Some((s / (s - 1.0) - 0.5) * self.rho0_kg_m3),
+            Eos::MieGruneisen { s, .. } if *s > 1.0 => {
+                Some((s / (s - 1.0) - 0.5) * self.rho0_kg_m3)
+            }
             _ => None,
         }
     }
@@ -103,7 +105,12 @@ impl Material {
         MaterialParams {
             eos_kind,
             rho0: self.rho0_kg_m3 as f32,
-            p_cut: self.p_cut_pa as f32,
+            // A gas carries no tension whatever the caller asked (algorithms.md 6.4 floor).
+            p_cut: if eos_kind == EOS_IDEAL_GAS {
+                0.0
+            } else {
+                self.p_cut_pa as f32
+            },
             c2_min: ((SOUND_SPEED_FLOOR_FRACTION * c0).powi(2)) as f32,
             rho_max: self.density_cap().map(|r| r as f32).unwrap_or(f32::MAX),
             k,

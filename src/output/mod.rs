@@ -36,8 +36,10 @@ pub fn field_values(scene: &Scene, f: &HostFields, name: &str, material: usize) 
                 "energy" => cell_density_energy(scene, f, c).1,
                 "pressure" => cell_pressure(scene, f, c),
                 "velocity" => {
-                    let ux = 0.25 * (f.ux[c] + f.ux[c + 1] + f.ux[c + l.w] + f.ux[c + l.w + 1]) as f64;
-                    let uy = 0.25 * (f.uy[c] + f.uy[c + 1] + f.uy[c + l.w] + f.uy[c + l.w + 1]) as f64;
+                    let ux =
+                        0.25 * (f.ux[c] + f.ux[c + 1] + f.ux[c + l.w] + f.ux[c + l.w + 1]) as f64;
+                    let uy =
+                        0.25 * (f.uy[c] + f.uy[c + 1] + f.uy[c + l.w] + f.uy[c + l.w + 1]) as f64;
                     if l.dim == 1 {
                         ux
                     } else {
@@ -57,7 +59,12 @@ fn time_tag(t: f64) -> String {
 }
 
 /// PNG slices (or 1D line plots) of the deck's fields at time t; returns the files written.
-pub fn write_pngs(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_pngs(
+    scene: &Scene,
+    f: &HostFields,
+    t: f64,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
     let l = &scene.layout;
     let g = &scene.deck.grid;
     let mut files = Vec::new();
@@ -66,7 +73,11 @@ pub fn write_pngs(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Result<V
         Geometry::Planar => ("x [m]", "y [m]"),
     };
     for name in &scene.deck.output.fields {
-        let mats: Vec<usize> = if name == "volume_fraction" { (0..l.nmat).collect() } else { vec![0] };
+        let mats: Vec<usize> = if name == "volume_fraction" {
+            (0..l.nmat).collect()
+        } else {
+            vec![0]
+        };
         for m in mats {
             let vals = field_values(scene, f, name, m);
             let (label, unit) = field_label(name);
@@ -86,7 +97,15 @@ pub fn write_pngs(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Result<V
             let title = format!("{label} at t = {t:.4e} s");
             if l.dim == 1 {
                 let x: Vec<f64> = (GHOST..GHOST + l.nx).map(|i| l.x_cell(i) as f64).collect();
-                png::line_plot(&path, &title, axes.0, &format!("{label} [{unit}]"), &x, &vals, None)?;
+                png::line_plot(
+                    &path,
+                    &title,
+                    axes.0,
+                    &format!("{label} [{unit}]"),
+                    &x,
+                    &vals,
+                    None,
+                )?;
             } else {
                 png::slice_plot(
                     &path,
@@ -107,17 +126,28 @@ pub fn write_pngs(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Result<V
 }
 
 /// Lineout CSVs (position and every field along a grid line) at time t.
-pub fn write_lineouts(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_lineouts(
+    scene: &Scene,
+    f: &HostFields,
+    t: f64,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, String> {
     let l = &scene.layout;
     let mut files = Vec::new();
     for (k, lo) in scene.deck.output.lineouts.iter().enumerate() {
         let path = dir.join(format!("lineout{k}_t{}.csv", time_tag(t)));
-        let mut s = String::from("position_m,density_kg_m3,pressure_pa,velocity_x_m_s,velocity_y_m_s,energy_j_kg");
+        let mut s = String::from(
+            "position_m,density_kg_m3,pressure_pa,velocity_x_m_s,velocity_y_m_s,energy_j_kg",
+        );
         for m in &scene.deck.materials {
             s += &format!(",vf_{}", m.name);
         }
         s.push('\n');
-        let (n_along, other) = if lo.along == 0 { (l.nx, l.ny) } else { (l.ny, l.nx) };
+        let (n_along, other) = if lo.along == 0 {
+            (l.nx, l.ny)
+        } else {
+            (l.ny, l.nx)
+        };
         let d_other = if lo.along == 0 { l.dy } else { l.dx } as f64;
         let o0 = if lo.along == 0 { l.y0 } else { l.x0 } as f64;
         let idx_other = if l.dim == 1 {
@@ -126,13 +156,21 @@ pub fn write_lineouts(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Resu
             (((lo.at_m - o0) / d_other) as usize).min(other - 1)
         };
         for a in 0..n_along {
-            let (i, j) = if lo.along == 0 { (GHOST + a, GHOST + idx_other) } else { (GHOST + idx_other, GHOST + a) };
+            let (i, j) = if lo.along == 0 {
+                (GHOST + a, GHOST + idx_other)
+            } else {
+                (GHOST + idx_other, GHOST + a)
+            };
             let c = l.idx(i, j);
             let (rho, e) = cell_density_energy(scene, f, c);
             let p = cell_pressure(scene, f, c);
             let ux = 0.25 * (f.ux[c] + f.ux[c + 1] + f.ux[c + l.w] + f.ux[c + l.w + 1]) as f64;
             let uy = 0.25 * (f.uy[c] + f.uy[c + 1] + f.uy[c + l.w] + f.uy[c + l.w + 1]) as f64;
-            let pos = if lo.along == 0 { l.x_cell(i) } else { l.y_cell(j) } as f64;
+            let pos = if lo.along == 0 {
+                l.x_cell(i)
+            } else {
+                l.y_cell(j)
+            } as f64;
             s += &format!("{pos:.9e},{rho:.9e},{p:.9e},{ux:.9e},{uy:.9e},{e:.9e}");
             for m in 0..l.nmat {
                 s += &format!(",{:.6e}", f.vf[m * l.n + c]);

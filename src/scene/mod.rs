@@ -32,7 +32,11 @@ fn inside(shape: &Shape, x: f64, y: f64, dim: usize) -> bool {
         Shape::Box { lower, upper } => {
             x >= lower[0] && x <= upper[0] && (dim < 2 || (y >= lower[1] && y <= upper[1]))
         }
-        Shape::Cylinder { radius, center, z_range } => {
+        Shape::Cylinder {
+            radius,
+            center,
+            z_range,
+        } => {
             if z_range[1] > z_range[0] {
                 x.abs() <= *radius && y >= z_range[0] && y <= z_range[1]
             } else {
@@ -59,7 +63,13 @@ fn inside(shape: &Shape, x: f64, y: f64, dim: usize) -> bool {
 }
 
 /// Specific internal energy of a region's material from its energy or pressure key.
-fn region_energy(src: &Source, k: usize, r: &Region, mat: &MaterialParams, rho: f64) -> Result<f64, DeckError> {
+fn region_energy(
+    src: &Source,
+    k: usize,
+    r: &Region,
+    mat: &MaterialParams,
+    rho: f64,
+) -> Result<f64, DeckError> {
     if let Some(e) = r.energy_j_kg {
         return Ok(e);
     }
@@ -123,13 +133,18 @@ impl Scene {
                     for sx in 0..s_x {
                         let x = l.x_node(i) as f64 + (sx as f64 + 0.5) / s_x as f64 * l.dx as f64;
                         let y = if l.dim > 1 {
-                            l.y0 as f64 + ((j - GHOST) as f64 + (sy as f64 + 0.5) / s_y as f64) * l.dy as f64
+                            l.y0 as f64
+                                + ((j - GHOST) as f64 + (sy as f64 + 0.5) / s_y as f64)
+                                    * l.dy as f64
                         } else {
                             0.0
                         };
                         let weight = if l.axisymmetric { x.abs() } else { 1.0 };
                         wsum += weight;
-                        if let Some(k) = (0..nreg).rev().find(|&k| inside(&deck.regions[k].shape, x, y, l.dim)) {
+                        if let Some(k) = (0..nreg)
+                            .rev()
+                            .find(|&k| inside(&deck.regions[k].shape, x, y, l.dim))
+                        {
                             w[k] += weight;
                         }
                     }

@@ -1,0 +1,37 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use ballista::run::{self, BackendChoice, RunOptions, RunReport};
+use ballista::scene::Scene;
+
+pub fn deck(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("decks/verify")
+        .join(name)
+}
+
+pub fn scene(name: &str, sets: &[&str]) -> Scene {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    run::load_scene(&deck(name), &sets).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// Run a verification deck on the CPU path (f32) without writing files.
+pub fn run_cpu(name: &str, sets: &[&str]) -> (Scene, RunReport) {
+    let s = scene(name, sets);
+    let mut b = run::make_backend(&s, BackendChoice::Cpu).unwrap();
+    let opts = RunOptions {
+        out_dir: None,
+        progress: false,
+        png: false,
+    };
+    let r = run::run(&s, b.as_mut(), &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+    (s, r)
+}
+
+pub fn result(r: &RunReport, diag: &str, key: &str) -> f64 {
+    r.summary["results"][diag][key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("results.{diag}.{key} missing in {}", r.summary))
+}

@@ -1,0 +1,91 @@
+//! CPU (f32) versus GPU on every verification deck and every adapter found (lavapipe Vulkan
+//! and llvmpipe GL in CI), after 200 steps.
+//!
+//! Tolerance: max |Δ| / max |field| ≤ 5e-4. The two paths do the same f32 arithmetic in the
+//! same order, but GPU compilers may fuse multiply-adds, so the step sizes differ at round-off
+//! (measured δt/t ≈ 1e-6). A shock front that has travelled n cells then sits δt/t · n cells
+//! apart on the two paths, and a field with jump Δ across a front of ~2 cells differs there by
+//! about Δ · (δt/t) · n / 2: with n ≈ 100 that is ~5e-5 of the jump, the worst value measured
+//! (bronze, 8e-5). 5e-4 leaves a factor ~6 for adapters that fuse more, and is still ~100×
+//! below any error a wrong kernel produces (a wrong sign, index or limiter branch gives O(1e-2)
+//! or more on these decks).
+
+mod common;
+use common::*;
+
+const TOLERANCE: f64 = 5e-4;
+const STEPS: u64 = 200;
+
+fn cross_check(name: &str) {
+    cross_check_with(name, &[]);
+}
+
+fn cross_check_with(name: &str, sets: &[&str]) {
+    let s = scene(name, sets);
+    let results = ballista::check::check_scene(&s, STEPS).unwrap_or_else(|e| panic!("{name}: {e}"));
+    assert!(!results.is_empty(), "no GPU adapter to check against");
+    for r in results {
+        for d in &r.diffs {
+            println!(
+                "{name} on {}: {:16} max rel diff {:.3e}",
+                r.adapter, d.field, d.max_rel
+            );
+        }
+        assert_eq!(
+            r.steps_cpu, r.steps_gpu,
+            "{name} on {}: step counts differ",
+            r.adapter
+        );
+        let w = r.worst();
+        assert!(
+            w <= TOLERANCE,
+            "{name} on {}: CPU and GPU differ by {w:.3e} > {TOLERANCE:e}",
+            r.adapter
+        );
+    }
+}
+
+#[test]
+fn piston_bronze_cpu_matches_gpu() {
+    cross_check("piston_bronze.toml");
+}
+
+#[test]
+fn sod_cpu_matches_gpu() {
+    cross_check("sod.toml");
+}
+
+#[test]
+fn impulse_cpu_matches_gpu() {
+    cross_check("impulse_bronze_av.toml");
+}
+
+#[test]
+fn closed_box_axisymmetric_cpu_matches_gpu() {
+    cross_check("closed_box_axi.toml");
+}
+
+/// With void, dt is set by the fringe cells of the free surfaces, whose thin slivers make
+/// the CFL minimum jump between cells at round-off level: after 200 steps the two paths are
+/// then 4e-4 apart in time (measured), and the fields by as much. A fixed step (dt_initial
+/// below the CFL limit, no growth) compares the kernels at the same times, which is what
+/// this test is for.
+#[test]
+fn void_block_cpu_matches_gpu() {
+    cross_check_with(
+        "void_block.toml",
+        &["time.dt_initial=1.0e-8", "time.growth=1.0"],
+    );
+}
+
+/// The bench scene (2D planar ideal gas) at a reduced size.
+#[test]
+fn bench_scene_cpu_matches_gpu() {
+    let text = ballista::bench::bench_deck(64, 300);
+    let (d, src) = ballista::deck::parse("bench", text, None).unwrap();
+    let s = ballista::scene::Scene::build(d, &src).unwrap();
+    for r in ballista::check::check_scene(&s, STEPS).unwrap() {
+        println!("bench 64² on {}: worst {:.3e}", r.adapter, r.worst());
+        assert!(r.worst() <= TOLERANCE, "{}: {}", r.adapter, r.worst());
+    }
+}

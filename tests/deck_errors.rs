@@ -1,0 +1,146 @@
+//! Bad input gets a clear error naming file, line, key and what was expected — never a panic.
+
+use ballista::deck::{self, DeckError};
+
+const GOOD: &str = r#"
+[grid]
+cells = [10]
+lower = [0.0]
+upper = [1.0]
+
+[time]
+t_end = 1.0
+
+[[material]]
+name = "gas"
+rho0 = 1.0
+eos = { kind = "ideal_gas", gamma = 1.4 }
+
+[[region]]
+material = "gas"
+shape = "all"
+pressure = 1.0
+"#;
+
+fn parse(text: &str) -> Result<deck::Deck, DeckError> {
+    deck::parse("test.toml", text.to_string(), None).map(|(d, _)| d)
+}
+
+fn err(text: &str) -> DeckError {
+    match parse(text) {
+        Ok(_) => panic!("deck accepted:\n{text}"),
+        Err(e) => {
+            println!("{e}");
+            e
+        }
+    }
+}
+
+#[test]
+fn good_deck_parses() {
+    let d = parse(GOOD).unwrap();
+    assert_eq!(d.grid.cells[0], 10);
+    assert_eq!(d.materials[0].name, "gas");
+}
+
+#[test]
+fn unknown_key_names_line_and_key() {
+    let e = err(&GOOD.replace("t_end = 1.0", "t_end = 1.0\nt_ned = 2.0"));
+    assert_eq!(e.file, "test.toml");
+    assert_eq!(e.line, Some(9));
+    assert!(e.message.contains("t_ned"), "{e}");
+}
+
+#[test]
+fn wrong_type_is_reported() {
+    let e = err(&GOOD.replace("t_end = 1.0", "t_end = \"soon\""));
+    assert_eq!(e.line, Some(8));
+    assert!(e.message.contains("expected f64"), "{e}");
+}
+
+#[test]
+fn non_positive_density_is_rejected_with_its_line() {
+    let e = err(&GOOD.replace("rho0 = 1.0", "rho0 = -1.0"));
+    assert_eq!(e.key, "material.0.rho0");
+    assert_eq!(e.line, Some(12));
+    assert!(e.message.contains("positive"), "{e}");
+}
+
+#[test]
+fn cfl_of_one_is_rejected() {
+    let e = err(&GOOD.replace("t_end = 1.0", "t_end = 1.0\ncfl = 1.0"));
+    assert_eq!(e.key, "time.cfl");
+    assert_eq!(e.line, Some(9));
+}
+
+#[test]
+fn empty_grid_is_rejected() {
+    let e = err(&GOOD.replace("cells = [10]", "cells = []"));
+    assert_eq!(e.key, "grid.cells");
+    assert!(e.message.contains("empty"), "{e}");
+    let e = err(&GOOD.replace("cells = [10]", "cells = [0]"));
+    assert!(e.message.contains("≥ 1"), "{e}");
+}
+
+#[test]
+fn unknown_material_and_library_entry_are_rejected() {
+    let e = err(&GOOD.replace("material = \"gas\"", "material = \"steel\""));
+    assert_eq!(e.key, "region.0.material");
+    assert!(e.message.contains("unknown material"), "{e}");
+    let e = err(&GOOD.replace("rho0 = 1.0", "library = \"unobtainium\""));
+    assert_eq!(e.key, "material.0.library");
+}
+
+#[test]
+fn wrong_boundary_and_shape_keys_are_rejected() {
+    let e = err(&format!("{GOOD}\n[boundary]\nx_low = \"sticky\"\n"));
+    assert_eq!(e.key, "boundary.x_low");
+    let e = err(&GOOD.replace("shape = \"all\"", "shape = \"box\"\nradius = 1.0"));
+    assert_eq!(e.key, "region.0.radius");
+}
+
+#[test]
+fn pressure_without_energy_term_is_rejected() {
+    // A bulk-modulus EOS has B = 0: a pressure cannot set its energy.
+    let text = GOOD.replace(
+        "eos = { kind = \"ideal_gas\", gamma = 1.4 }",
+        "eos = { kind = \"polynomial\", c1 = 1.0e9 }",
+    );
+    let (d, src) = deck::parse("test.toml", text, None).unwrap();
+    let e = ballista::scene::Scene::build(d, &src)
+        .err()
+        .expect("accepted");
+    println!("{e}");
+    assert_eq!(e.key, "region.0.pressure");
+    assert_eq!(e.line, Some(18));
+}
+
+#[test]
+fn set_overrides_values_and_rejects_nonsense() {
+    let t = deck::apply_overrides(
+        "t",
+        GOOD,
+        &["grid.cells=[40]".into(), "material.0.eos.gamma=1.67".into()],
+    )
+    .unwrap();
+    let d = parse(&t).unwrap();
+    assert_eq!(d.grid.cells[0], 40);
+    assert!(
+        matches!(d.materials[0].eos, ballista::materials::Eos::IdealGas { gamma } if (gamma - 1.67).abs() < 1e-12)
+    );
+    let e = deck::apply_overrides("t", GOOD, &["grid.cells".into()]).unwrap_err();
+    assert!(e.message.contains("key.path=value"));
+    let e = deck::apply_overrides("t", GOOD, &["material.3.rho0=2".into()]).unwrap_err();
+    assert!(e.message.contains("out of range"), "{e}");
+}
+
+#[test]
+fn every_shipped_deck_parses() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/verify");
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().map(|e| e == "toml").unwrap_or(false) {
+            ballista::run::load_scene(&p, &[]).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        }
+    }
+}

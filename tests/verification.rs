@@ -1,0 +1,188 @@
+//! Verification decks against exact answers (Rankine-Hugoniot, exact Riemann solution) and
+//! conservation laws. Each prints its error next to its run time.
+
+mod common;
+use common::*;
+
+/// Seed 4.3.3 piston: plateau p, ρ, up and shock position within 1 % of the RH jump.
+fn check_piston(sets: &[&str], label: &str) {
+    let (_, r) = run_cpu("piston_bronze.toml", sets);
+    let (ep, er, eu, ex) = (
+        result(&r, "hugoniot", "err_p"),
+        result(&r, "hugoniot", "err_rho"),
+        result(&r, "hugoniot", "err_u"),
+        result(&r, "hugoniot", "err_position"),
+    );
+    println!("piston {label}: err p {ep:.2e} rho {er:.2e} up {eu:.2e} shock position {ex:.2e}; {} steps in {:.3} s", r.steps, r.wall_s);
+    for (name, e) in [("p", ep), ("rho", er), ("up", eu), ("position", ex)] {
+        assert!(e.abs() <= 0.01, "{label}: {name} error {e} exceeds 1 %");
+    }
+}
+
+#[test]
+fn piston_bronze_polynomial_matches_rankine_hugoniot() {
+    check_piston(&[], "polynomial EOS");
+}
+
+#[test]
+fn piston_bronze_mie_gruneisen_matches_rankine_hugoniot() {
+    check_piston(
+        &["material.0.library=\"commercial_bronze_mg\""],
+        "Mie-Gruneisen EOS",
+    );
+}
+
+/// Toro test 1: L1 density error ≤ 4e-3 at 400 cells, observed order ≥ 0.8.
+#[test]
+fn sod_converges_to_exact_riemann_solution() {
+    let mut errs = Vec::new();
+    for n in [100, 200, 400, 800] {
+        let set = format!("grid.cells=[{n}]");
+        let (_, r) = run_cpu("sod.toml", &[&set]);
+        let l1 = result(&r, "riemann", "l1_density");
+        println!(
+            "sod {n:4} cells: L1(rho) = {l1:.4e}  run time {:.3} s ({} steps)",
+            r.wall_s, r.steps
+        );
+        errs.push((n as f64, l1));
+    }
+    let l400 = errs[2].1;
+    assert!(l400 <= 4e-3, "L1 density error at 400 cells {l400} > 4e-3");
+    // Least-squares slope of log(err) against log(n).
+    let k = errs.len() as f64;
+    let (sx, sy) = errs
+        .iter()
+        .fold((0.0, 0.0), |a, (n, e)| (a.0 + n.ln(), a.1 + e.ln()));
+    let (mx, my) = (sx / k, sy / k);
+    let num: f64 = errs
+        .iter()
+        .map(|(n, e)| (n.ln() - mx) * (e.ln() - my))
+        .sum();
+    let den: f64 = errs.iter().map(|(n, _)| (n.ln() - mx).powi(2)).sum();
+    let order = -num / den;
+    println!("sod observed order {order:.3}");
+    assert!(order >= 0.8, "observed order {order} < 0.8");
+}
+
+/// Seed fig 4.8: without viscosity the post-shock oscillation is visible; with
+/// c_L = 0.5, c_Q = 1.5 the overshoot is ≤ 15 % and the oscillation settles within 10 cells.
+#[test]
+fn impulse_artificial_viscosity_damps_post_shock_oscillation() {
+    let (_, off) = run_cpu(
+        "impulse_bronze_av.toml",
+        &["hydro.q_quadratic=0", "hydro.q_linear=0"],
+    );
+    let (_, on) = run_cpu("impulse_bronze_av.toml", &[]);
+    let osc_off = result(&off, "hugoniot", "oscillation_after_10_cells");
+    let over_off = result(&off, "hugoniot", "overshoot");
+    let over_on = result(&on, "hugoniot", "overshoot");
+    let settle_on = result(&on, "hugoniot", "settle_cells");
+    let err_on = result(&on, "hugoniot", "err_p");
+    println!(
+        "impulse: q off overshoot {over_off:.3}, oscillation 10-40 cells behind {osc_off:.3}; q on overshoot {over_on:.4}, settles in {settle_on} cells, plateau error {err_on:.2e}; run times {:.3} s / {:.3} s",
+        off.wall_s, on.wall_s
+    );
+    // "Visible": the undamped ringing stays above 5 % of the jump 10 cells behind the front.
+    assert!(
+        osc_off > 0.05 && over_off > 0.15,
+        "no visible oscillation without viscosity"
+    );
+    assert!(over_on <= 0.15, "overshoot {over_on} > 15 %");
+    assert!(
+        settle_on <= 10.0,
+        "oscillation settles after {settle_on} cells > 10"
+    );
+    assert!(err_on.abs() <= 0.01);
+}
+
+/// Closed 2D axisymmetric box: mass and total energy drift ≤ 1e-5 over 1000 steps.
+#[test]
+fn closed_axisymmetric_box_conserves_mass_and_energy() {
+    let (_, r) = run_cpu("closed_box_axi.toml", &[]);
+    let dm = r.summary["mass_error"].as_f64().unwrap();
+    let de = r.summary["energy_error"].as_f64().unwrap();
+    println!(
+        "closed box: {} steps, mass drift {dm:.2e}, energy drift {de:.2e}, run time {:.3} s",
+        r.steps, r.wall_s
+    );
+    assert_eq!(r.steps, 1000);
+    assert!(
+        dm.abs() <= 1e-5 && de.abs() <= 1e-5,
+        "drift mass {dm} energy {de}"
+    );
+}
+
+/// Without the DeBar fix the remap loses kinetic energy: the fix is what conserves it.
+#[test]
+fn kinetic_energy_fix_is_what_conserves_energy() {
+    let (_, r) = run_cpu("closed_box_axi.toml", &["hydro.kinetic_energy_fix=false"]);
+    let de = r.summary["energy_error"].as_f64().unwrap();
+    println!("closed box without KE fix: energy drift {de:.3e}");
+    assert!(
+        de < -1e-3,
+        "expected a clear KE loss without the fix, got {de}"
+    );
+}
+
+/// A block through void onto a wall: mass kept, all fields finite.
+#[test]
+fn void_block_keeps_mass_and_stays_finite() {
+    let (s, r) = run_cpu("void_block.toml", &[]);
+    let dm = r.summary["mass_error"].as_f64().unwrap();
+    println!(
+        "void block: mass drift {dm:.2e}, {} steps in {:.3} s",
+        r.steps, r.wall_s
+    );
+    assert!(dm.abs() <= 1e-5, "mass drift {dm}");
+    let f = &r.fields;
+    assert!(f
+        .rho
+        .iter()
+        .chain(&f.e)
+        .chain(&f.vf)
+        .chain(&f.ux)
+        .chain(&f.uy)
+        .all(|x| x.is_finite()));
+    // Void stays void far from the block: the left part of the box is empty.
+    let l = &s.layout;
+    let c = l.idx(ballista::state::GHOST + 2, ballista::state::GHOST + 2);
+    assert!(f.vf[c] < 1e-3, "void cell filled: vf = {}", f.vf[c]);
+}
+
+/// The f32 result against the same run in f64: the round-off of the single-precision
+/// path on a shock problem.
+#[test]
+fn f32_round_off_is_small_on_sod() {
+    use ballista::run::{make_backend, BackendChoice, RunOptions};
+    let s = scene("sod.toml", &[]);
+    let opts = RunOptions {
+        out_dir: None,
+        progress: false,
+        png: false,
+    };
+    let r32 = ballista::run::run(
+        &s,
+        make_backend(&s, BackendChoice::Cpu).unwrap().as_mut(),
+        &opts,
+    )
+    .unwrap();
+    let r64 = ballista::run::run(
+        &s,
+        make_backend(&s, BackendChoice::Cpu64).unwrap().as_mut(),
+        &opts,
+    )
+    .unwrap();
+    let d = ballista::check::compare(&s.layout, &r64.fields, &r32.fields);
+    let worst = d.iter().map(|x| x.max_rel).fold(0.0, f64::max);
+    let l32 = r32.summary["results"]["riemann"]["l1_density"]
+        .as_f64()
+        .unwrap();
+    let l64 = r64.summary["results"]["riemann"]["l1_density"]
+        .as_f64()
+        .unwrap();
+    println!("sod f32 vs f64: max field difference {worst:.2e}; L1 f32 {l32:.6e} f64 {l64:.6e}");
+    // f32 carries ~7 digits; after ~600 steps at a shock the difference stays far below the
+    // discretisation error (L1 ~1e-3).
+    assert!(worst < 1e-2);
+    assert!((l32 - l64).abs() < 1e-2 * l64);
+}
