@@ -245,3 +245,20 @@ fn compute_cell(i: u32, j: u32) -> vec2<u32> {
     if (gs.ghost) { return vec2<u32>(gs.si, gs.sj); }
     return vec2<u32>(i, j);
 }
+
+// The ghost frame (halo.rs::frame_entry): entries outside the interior cells, enumerated so
+// that halo passes dispatch only the frame.
+const FRAME_SIDE: u32 = G + (W - G - NX);
+const FRAME_LEN: u32 = W * G + W * (H - G - NY) + NY * FRAME_SIDE;
+fn frame_entry(t: u32) -> vec2<u32> {
+    let nb = W * G;
+    let nt = W * (H - G - NY);
+    if (t < nb) { return vec2<u32>(t % W, t / W); }
+    if (t < nb + nt) { let t2 = t - nb; return vec2<u32>(t2 % W, G + NY + t2 / W); }
+    let t3 = t - nb - nt;
+    let r = t3 / FRAME_SIDE;
+    let k = t3 % FRAME_SIDE;
+    var i = k;
+    if (k >= G) { i = G + NX + (k - G); }
+    return vec2<u32>(i, G + r);
+}

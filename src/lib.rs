@@ -1,6 +1,9 @@
 //! Ballista: an explicit Eulerian (Lagrange + remap) hydrocode whose every pass runs as a
 //! WGSL compute kernel with a CPU twin of the same name.
 
+// The CPU passes index arrays exactly like their WGSL twins (k = m·N + c), on purpose.
+#![allow(clippy::needless_range_loop)]
+
 pub mod bench;
 pub mod check;
 pub mod cpu;

@@ -56,6 +56,8 @@ pub struct CpuBackend<R: Real> {
     pub f: Fields<R>,
     /// dt_reduce's result handed to dt_finalize (the GPU keeps it in a buffer).
     pending_dt: Option<(R, u32, bool)>,
+    /// Seconds spent per pass name (`ballista bench` prints them).
+    pub pass_seconds: std::collections::BTreeMap<&'static str, f64>,
 }
 
 impl<R: Real> CpuBackend<R> {
@@ -107,6 +109,7 @@ impl<R: Real> CpuBackend<R> {
             schedule: Schedule::build(scene),
             f,
             pending_dt: None,
+            pass_seconds: Default::default(),
         }
     }
 
@@ -169,7 +172,9 @@ impl<R: Real> CpuBackend<R> {
         let parity = (self.f.ctrl.step % 2) as usize;
         let passes = self.schedule.steps[parity].clone();
         for p in passes {
+            let t0 = std::time::Instant::now();
             self.exec(p);
+            *self.pass_seconds.entry(p.name()).or_default() += t0.elapsed().as_secs_f64();
         }
     }
 }

@@ -14,7 +14,7 @@ use rayon::prelude::*;
 /// Largest f32, the "no limit" value of the reduction.
 pub const DT_NONE: f32 = f32::MAX;
 
-/// Candidate dt of one interior cell; Err(()) if its state is not finite.
+/// Candidate dt of one interior cell; None if its state is not finite.
 #[inline(always)]
 pub fn dt_cell<R: Real>(
     l: &Layout,
@@ -22,7 +22,7 @@ pub fn dt_cell<R: Real>(
     f: &Fields<R>,
     i: usize,
     j: usize,
-) -> Result<R, ()> {
+) -> Option<R> {
     let c = l.idx(i, j);
     let (ux, uy) = (&f.ux[0], &f.uy[0]);
     let mut rho_c = R::ZERO;
@@ -50,7 +50,7 @@ pub fn dt_cell<R: Real>(
         && umx.is_finite()
         && umy.is_finite();
     if !ok {
-        return Err(());
+        return None;
     }
     let mut dt = R::of(DT_NONE as f64);
     if rho_c > R::ZERO {
@@ -67,25 +67,25 @@ pub fn dt_cell<R: Real>(
             dt = dt.min(R::of(DT_DIV_SAFE as f64) / (-div));
         }
     }
-    Ok(dt)
+    Some(dt)
 }
 
 /// Reduce the interior to (dt_min, controlling cell); an error (NaN) cell wins.
 pub fn dt_reduce<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) -> (R, u32, bool) {
     let ff: &Fields<R> = f;
-    let best = (GHOST..GHOST + l.ny)
+    (GHOST..GHOST + l.ny)
         .into_par_iter()
         .map(|j| {
             let mut best = (R::of(DT_NONE as f64), u32::MAX, false);
             for i in GHOST..GHOST + l.nx {
                 let c = l.idx(i, j) as u32;
                 match dt_cell(l, prm, ff, i, j) {
-                    Err(()) => {
+                    None => {
                         if !best.2 || c < best.1 {
                             best = (R::ZERO, c, true);
                         }
                     }
-                    Ok(dt) => {
+                    Some(dt) => {
                         if !best.2 && (dt < best.0 || (dt == best.0 && c < best.1)) {
                             best = (dt, c, false);
                         }
@@ -109,8 +109,7 @@ pub fn dt_reduce<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) -> (R, u3
                     a
                 }
             },
-        );
-    best
+        )
 }
 
 /// Turn the reduced CFL step into this step's dt (control-block logic of dt_finalize).

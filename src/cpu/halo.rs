@@ -3,7 +3,7 @@
 //! (normal velocity and normal fluxes odd, about the prescribed boundary velocity);
 //! transmitting sides copy the nearest interior value.
 
-use super::{par_rows, Buf, Fields, Out};
+use super::{Buf, Fields, Out};
 use crate::real::Real;
 use crate::state::{Layout, Params, BC_TRANSMIT, GHOST};
 
@@ -52,17 +52,53 @@ pub fn ghost_source(
     Some((clampi(si, l.w), clampi(sj, l.h), mx, my))
 }
 
+/// The ghost frame: every (i, j) outside the interior cells (a superset of the node ghosts).
+/// Halo passes visit only these, not the whole grid. Same enumeration as `frame_entry` in
+/// common.wgsl.
+pub fn frame_len(l: &Layout) -> usize {
+    let side = GHOST + (l.w - GHOST - l.nx);
+    l.w * GHOST + l.w * (l.h - GHOST - l.ny) + l.ny * side
+}
+
+#[inline(always)]
+pub fn frame_entry(l: &Layout, t: usize) -> (usize, usize) {
+    let nb = l.w * GHOST;
+    let nt = l.w * (l.h - GHOST - l.ny);
+    let side = GHOST + (l.w - GHOST - l.nx);
+    if t < nb {
+        (t % l.w, t / l.w)
+    } else if t < nb + nt {
+        let t2 = t - nb;
+        (t2 % l.w, GHOST + l.ny + t2 / l.w)
+    } else {
+        let t3 = t - nb - nt;
+        let (r, k) = (t3 / side, t3 % side);
+        (if k < GHOST { k } else { GHOST + l.nx + (k - GHOST) }, GHOST + r)
+    }
+}
+
+/// Run `f(i, j)` over the ghost frame, in parallel chunks.
+fn par_frame(l: &Layout, f: impl Fn(usize, usize) + Sync + Send) {
+    use rayon::prelude::*;
+    let n = frame_len(l);
+    let chunk = 4096;
+    (0..n.div_ceil(chunk)).into_par_iter().for_each(|b| {
+        for t in b * chunk..((b + 1) * chunk).min(n) {
+            let (i, j) = frame_entry(l, t);
+            f(i, j);
+        }
+    });
+}
+
 /// Mirror/copy every array in `bufs` (cell-staggered, even) into the ghosts.
 pub fn halo_cells<R: Real>(l: &Layout, prm: &Params, bufs: &[(&Buf<R>, usize)]) {
     let outs: Vec<(Out<R>, usize)> = bufs.iter().map(|(b, count)| (b.writer(), *count)).collect();
-    par_rows(0, l.h, |j| {
-        for i in 0..l.w {
-            if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
-                let (c, s) = (l.idx(i, j), l.idx(si, sj));
-                for (o, count) in &outs {
-                    for m in 0..*count {
-                        o.set(m * l.n + c, o.get(m * l.n + s));
-                    }
+    par_frame(l, |i, j| {
+        if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
+            let (c, s) = (l.idx(i, j), l.idx(si, sj));
+            for (o, count) in &outs {
+                for m in 0..*count {
+                    o.set(m * l.n + c, o.get(m * l.n + s));
                 }
             }
         }
@@ -73,8 +109,8 @@ pub fn halo_cells<R: Real>(l: &Layout, prm: &Params, bufs: &[(&Buf<R>, usize)]) 
 pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, ux: &Buf<R>, uy: &Buf<R>, t: f32) {
     let (ox, oy) = (ux.writer(), uy.writer());
     let two = R::of(2.0);
-    par_rows(0, l.h, |j| {
-        for i in 0..l.w {
+    par_frame(l, |i, j| {
+        {
             if let Some((si, sj, mx, my)) = ghost_source(l, prm, true, true, i, j) {
                 let (n, s) = (l.idx(i, j), l.idx(si, sj));
                 let mut vx = ox.get(s);
@@ -103,16 +139,14 @@ pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, ux: &Buf<R>, uy: &Buf<R>, t
 /// along `dir`) and the post-sweep cell masses (even) into the ghosts.
 pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usize) {
     let (mf, mp) = (f.mflux.writer(), f.mpost.writer());
-    par_rows(0, l.h, |j| {
-        for i in 0..l.w {
-            if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
-                mp.set(l.idx(i, j), mp.get(l.idx(si, sj)));
-            }
-            if let Some((si, sj, mx, my)) = ghost_source(l, prm, dir == 0, dir == 1, i, j) {
-                let odd = if dir == 0 { mx } else { my };
-                let v = mf.get(l.idx(si, sj));
-                mf.set(l.idx(i, j), if odd { -v } else { v });
-            }
+    par_frame(l, |i, j| {
+        if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
+            mp.set(l.idx(i, j), mp.get(l.idx(si, sj)));
+        }
+        if let Some((si, sj, mx, my)) = ghost_source(l, prm, dir == 0, dir == 1, i, j) {
+            let odd = if dir == 0 { mx } else { my };
+            let v = mf.get(l.idx(si, sj));
+            mf.set(l.idx(i, j), if odd { -v } else { v });
         }
     });
 }

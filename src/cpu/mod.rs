@@ -76,13 +76,13 @@ unsafe impl<R> Sync for Out<R> {}
 impl<R: Copy> Out<R> {
     #[inline(always)]
     pub fn set(&self, i: usize, v: R) {
-        assert!(i < self.1);
-        // SAFETY: in bounds (checked); distinct threads write distinct indices (see above).
+        debug_assert!(i < self.1);
+        // SAFETY: callers index within the field (checked in debug builds); distinct threads write distinct indices (see above).
         unsafe { *self.0.add(i) = v }
     }
     #[inline(always)]
     pub fn get(&self, i: usize) -> R {
-        assert!(i < self.1);
+        debug_assert!(i < self.1);
         // SAFETY: in bounds; only the owning thread reads back what it wrote.
         unsafe { *self.0.add(i) }
     }
@@ -91,7 +91,9 @@ impl<R: Copy> Out<R> {
 /// Run `f(j)` for rows j in [j0, j1) on the rayon pool.
 #[inline]
 pub fn par_rows(j0: usize, j1: usize, f: impl Fn(usize) + Sync + Send) {
-    (j0..j1).into_par_iter().for_each(f);
+    // A few chunks per thread: enough to balance, few enough that task overhead stays small.
+    let min_len = ((j1 - j0) / (4 * rayon::current_num_threads())).max(1);
+    (j0..j1).into_par_iter().with_min_len(min_len).for_each(f);
 }
 
 /// Control block of the CPU path (the `Control` struct of the GPU, in R).

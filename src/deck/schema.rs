@@ -987,7 +987,7 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             }
             Ok([v[0], v[1], v[2]])
         };
-        if !(r.gamma > 1.0) {
+        if r.gamma.is_nan() || r.gamma <= 1.0 {
             return Err(src.error("diagnostics.riemann.gamma", "expected gamma > 1"));
         }
         diagnostics.riemann = Some(RiemannSpec {

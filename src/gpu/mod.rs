@@ -268,7 +268,8 @@ impl GpuBackend {
         let l = self.layout.clone();
         let all_cells = Range::new(0, l.w - 1, 0, l.h - 1);
         let nodes = Range::new(GHOST, l.nx + 1, GHOST, l.ny + 1);
-        let whole = Range::new(0, l.w, 0, l.h);
+        // Halo passes dispatch the ghost frame only (frame_entry in common.wgsl).
+        let whole = Range::new(0, crate::cpu::halo::frame_len(&l), 0, 1);
         let bytes_nm = (l.n * l.nmat * 4) as u64;
         use Access::*;
         let cmn = || {
