@@ -8,7 +8,7 @@
 //! momentum sweep.
 
 use super::common::limited_face;
-use super::{par_rows, Fields};
+use super::{par_row_chunks, Fields, Out};
 use crate::deck::MAX_MATERIALS;
 use crate::real::Real;
 use crate::state::{Layout, GHOST, PURE_TOLERANCE};
@@ -93,78 +93,123 @@ pub fn face_flux<R: Real>(
     }
 }
 
-pub fn advect_cell<R: Real>(
+type FaceFlux<R> = [[R; 3]; MAX_MATERIALS];
+
+/// Update cell (i, j) from its low- and high-face material fluxes; returns nothing, writes
+/// the new state of copy `1 − src` and the post-sweep cell mass.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn update_cell<R: Real>(
     l: &Layout,
-    f: &mut Fields<R>,
+    f: &Fields<R>,
+    src: usize,
     dir: usize,
     first: bool,
-    src: usize,
     has_void: bool,
+    i: usize,
+    j: usize,
+    lo: &FaceFlux<R>,
+    hi: &FaceFlux<R>,
+    out: (Out<R>, Out<R>, Out<R>, Out<R>),
 ) {
+    let (vf_o, rho_o, e_o, mp) = out;
+    let c = l.idx(i, j);
+    let pre = pre_volume(l, f, i, j, dir, first);
+    let div = if dir == 0 {
+        f.vflux_x[c + 1] - f.vflux_x[c]
+    } else {
+        f.vflux_y[c + l.w] - f.vflux_y[c]
+    };
+    let post = pre - div;
+    let mut vol = [R::ZERO; MAX_MATERIALS];
+    let mut mass = [R::ZERO; MAX_MATERIALS];
+    let mut en = [R::ZERO; MAX_MATERIALS];
+    let mut vsum = R::ZERO;
+    for m in 0..l.nmat {
+        let k = m * l.n + c;
+        let v0 = f.vf[src][k] * pre;
+        let m0 = f.rho[src][k] * v0;
+        vol[m] = (v0 + lo[m][0] - hi[m][0]).max(R::ZERO);
+        mass[m] = m0 + lo[m][1] - hi[m][1];
+        en[m] = m0 * f.e[src][k] + lo[m][2] - hi[m][2];
+        vsum += vol[m];
+    }
+    // Without void the materials fill the cell exactly; with void they may not overfill
+    // it. Densities follow from the renormalised fractions, so mass is exact.
+    let norm = if !has_void || vsum > post { vsum } else { post };
+    let mut mcell = R::ZERO;
+    for m in 0..l.nmat {
+        let k = m * l.n + c;
+        if vol[m] > R::ZERO && mass[m] > R::ZERO && norm > R::ZERO {
+            let frac = vol[m] / norm;
+            vf_o.set(k, frac);
+            rho_o.set(k, mass[m] / (frac * post));
+            e_o.set(k, en[m] / mass[m]);
+            mcell += mass[m];
+        } else {
+            vf_o.set(k, R::ZERO);
+            rho_o.set(k, R::ZERO);
+            e_o.set(k, R::ZERO);
+        }
+    }
+    mp.set(c, mcell);
+}
+
+#[inline(always)]
+fn face_mass<R: Real>(l: &Layout, o: &FaceFlux<R>) -> R {
+    let mut s = R::ZERO;
+    for x in o.iter().take(l.nmat) {
+        s += x[1];
+    }
+    s
+}
+
+/// The sweep. The GPU kernel computes each face twice (once per neighbouring cell); the CPU
+/// computes each once per row chunk and keeps it in a local buffer (same arithmetic).
+pub fn advect_cell<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize, first: bool, src: usize, has_void: bool) {
     let ff: &Fields<R> = f;
     let dst = 1 - src;
     let (vf_o, rho_o, e_o) = ff.state_writers(dst);
     let (mf, mp) = (ff.mflux.writer(), ff.mpost.writer());
-    let (i1, j1) = if dir == 0 {
-        (GHOST + l.nx + 1, GHOST + l.ny)
-    } else {
-        (GHOST + l.nx, GHOST + l.ny + 1)
-    };
-    par_rows(GHOST, j1, |j| {
-        let mut lo = [[R::ZERO; 3]; MAX_MATERIALS];
-        let mut hi = [[R::ZERO; 3]; MAX_MATERIALS];
-        let mut vol = [R::ZERO; MAX_MATERIALS];
-        let mut mass = [R::ZERO; MAX_MATERIALS];
-        let mut en = [R::ZERO; MAX_MATERIALS];
-        for i in GHOST..i1 {
-            let c = l.idx(i, j);
-            face_flux(l, ff, src, dir, first, i, j, &mut lo);
-            let mut mface = R::ZERO;
-            for o in lo.iter().take(l.nmat) {
-                mface += o[1];
-            }
-            mf.set(c, mface);
-            if !l.interior_cell(i, j) {
-                continue;
-            }
-            let (hi_i, hi_j) = if dir == 0 { (i + 1, j) } else { (i, j + 1) };
-            face_flux(l, ff, src, dir, first, hi_i, hi_j, &mut hi);
-            let pre = pre_volume(l, ff, i, j, dir, first);
-            let div = if dir == 0 {
-                ff.vflux_x[c + 1] - ff.vflux_x[c]
-            } else {
-                ff.vflux_y[c + l.w] - ff.vflux_y[c]
-            };
-            let post = pre - div;
-            let mut vsum = R::ZERO;
-            for m in 0..l.nmat {
-                let k = m * l.n + c;
-                let v0 = ff.vf[src][k] * pre;
-                let m0 = ff.rho[src][k] * v0;
-                vol[m] = (v0 + lo[m][0] - hi[m][0]).max(R::ZERO);
-                mass[m] = m0 + lo[m][1] - hi[m][1];
-                en[m] = m0 * ff.e[src][k] + lo[m][2] - hi[m][2];
-                vsum += vol[m];
-            }
-            // Without void the materials fill the cell exactly; with void they may not
-            // overfill it. Densities follow from the renormalised fractions, so mass is exact.
-            let norm = if !has_void || vsum > post { vsum } else { post };
-            let mut mcell = R::ZERO;
-            for m in 0..l.nmat {
-                let k = m * l.n + c;
-                if vol[m] > R::ZERO && mass[m] > R::ZERO && norm > R::ZERO {
-                    let frac = vol[m] / norm;
-                    vf_o.set(k, frac);
-                    rho_o.set(k, mass[m] / (frac * post));
-                    e_o.set(k, en[m] / mass[m]);
-                    mcell += mass[m];
-                } else {
-                    vf_o.set(k, R::ZERO);
-                    rho_o.set(k, R::ZERO);
-                    e_o.set(k, R::ZERO);
+    let out = (vf_o, rho_o, e_o, mp);
+    let zero = [[R::ZERO; 3]; MAX_MATERIALS];
+    if dir == 0 {
+        par_row_chunks(GHOST, GHOST + l.ny, |rows| {
+            let mut faces = vec![zero; l.nx + 1];
+            for j in rows {
+                for (k, face) in faces.iter_mut().enumerate() {
+                    let i = GHOST + k;
+                    face_flux(l, ff, src, 0, first, i, j, face);
+                    mf.set(l.idx(i, j), face_mass(l, face));
+                }
+                for k in 0..l.nx {
+                    update_cell(l, ff, src, 0, first, has_void, GHOST + k, j, &faces[k], &faces[k + 1], out);
                 }
             }
-            mp.set(c, mcell);
-        }
-    });
+        });
+    } else {
+        par_row_chunks(GHOST, GHOST + l.ny, |rows| {
+            let mut lo = vec![zero; l.nx];
+            let mut hi = vec![zero; l.nx];
+            let j0 = rows.start;
+            for (k, face) in lo.iter_mut().enumerate() {
+                face_flux(l, ff, src, 1, first, GHOST + k, j0, face);
+                // The chunk above this one computed the same face row as its top: only the
+                // first chunk stores it, so every face row is written once.
+                if j0 == GHOST {
+                    mf.set(l.idx(GHOST + k, j0), face_mass(l, face));
+                }
+            }
+            for j in rows {
+                for (k, face) in hi.iter_mut().enumerate() {
+                    face_flux(l, ff, src, 1, first, GHOST + k, j + 1, face);
+                    mf.set(l.idx(GHOST + k, j + 1), face_mass(l, face));
+                }
+                for k in 0..l.nx {
+                    update_cell(l, ff, src, 1, first, has_void, GHOST + k, j, &lo[k], &hi[k], out);
+                }
+                std::mem::swap(&mut lo, &mut hi);
+            }
+        });
+    }
 }

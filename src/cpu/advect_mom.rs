@@ -7,7 +7,7 @@
 //!   conditions, KE defect.
 
 use super::common::{apply_node_bc, limited_face};
-use super::{par_rows, Fields};
+use super::{par_row_chunks, par_rows, Buf, Fields};
 use crate::real::Real;
 use crate::state::{Layout, Params, GHOST};
 
@@ -52,7 +52,7 @@ pub fn advect_mom_mass<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize) {
 /// Advected velocity component on the dual face between nodes k and k+s (flux nf ≥ 0 means
 /// mass moves towards k+s).
 #[inline(always)]
-fn face_velocity<R: Real>(u: &[R], pre: &[R], k: usize, s: usize, nf: R) -> R {
+fn face_velocity<R: Real>(u: &Buf<R>, pre: &Buf<R>, k: usize, s: usize, nf: R) -> R {
     let (d, up, w) = if nf >= R::ZERO {
         (k, k - s, k + s)
     } else {
@@ -66,51 +66,84 @@ fn face_velocity<R: Real>(u: &[R], pre: &[R], k: usize, s: usize, nf: R) -> R {
     limited_face(u[up], u[d], u[w], sigma)
 }
 
+/// One dual face: node mass flux and the advected velocity components.
+#[derive(Clone, Copy, Default)]
+struct DualFace<R> {
+    nf: R,
+    ux: R,
+    uy: R,
+}
+
+/// Dual face between node n = idx(i, j) and n + s (s = 1 along x, W along y).
+#[inline(always)]
+fn dual_face<R: Real>(l: &Layout, f: &Fields<R>, ux: &Buf<R>, uy: &Buf<R>, dir: usize, i: usize, j: usize) -> DualFace<R> {
+    let s = if dir == 0 { 1 } else { l.w };
+    let n = l.idx(i, j);
+    let nf = node_flux(l, f, dir, i, j);
+    DualFace {
+        nf,
+        ux: face_velocity(ux, &f.nm_pre, n, s, nf),
+        uy: face_velocity(uy, &f.nm_pre, n, s, nf),
+    }
+}
+
+/// The sweep. The GPU kernel evaluates each dual face for both of its nodes; the CPU
+/// evaluates it once per row chunk (same arithmetic).
 #[allow(clippy::too_many_arguments)]
-pub fn advect_mom<R: Real>(
-    l: &Layout,
-    prm: &Params,
-    f: &mut Fields<R>,
-    dir: usize,
-    src: usize,
-    dst: usize,
-    first: bool,
-    ke_fix: bool,
-) {
+pub fn advect_mom<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usize, src: usize, dst: usize, first: bool, ke_fix: bool) {
     let ff: &Fields<R> = f;
     let (ox, oy) = (ff.ux[dst].writer(), ff.uy[dst].writer());
     let dke = ff.dke.writer();
     let (ux, uy) = (&ff.ux[src], &ff.uy[src]);
     let t = ff.ctrl.t.f64() as f32;
     let m_min = R::of(prm.node_mass_min as f64);
-    let s = if dir == 0 { 1 } else { l.w };
     let half = R::of(0.5);
-    par_rows(GHOST, GHOST + l.ny + 1, |j| {
-        for i in GHOST..GHOST + l.nx + 1 {
-            let n = l.idx(i, j);
-            let (bi, bj) = if dir == 0 { (i - 1, j) } else { (i, j - 1) };
-            let nf_lo = node_flux(l, ff, dir, bi, bj);
-            let nf_hi = node_flux(l, ff, dir, i, j);
-            let ulx = face_velocity(ux, &ff.nm_pre, n - s, s, nf_lo);
-            let uly = face_velocity(uy, &ff.nm_pre, n - s, s, nf_lo);
-            let uhx = face_velocity(ux, &ff.nm_pre, n, s, nf_hi);
-            let uhy = face_velocity(uy, &ff.nm_pre, n, s, nf_hi);
-            let (m_pre, m_post) = (ff.nm_pre[n], ff.nm_post[n]);
-            let (mut vx, mut vy) = (R::ZERO, R::ZERO);
-            if m_post > m_min {
-                vx = (ux[n] * m_pre + ulx * nf_lo - uhx * nf_hi) / m_post;
-                vy = (uy[n] * m_pre + uly * nf_lo - uhy * nf_hi) / m_post;
-            }
-            apply_node_bc(l, prm, t, i, j, &mut vx, &mut vy);
-            ox.set(n, vx);
-            oy.set(n, vy);
-            if ke_fix {
-                let defect = half
-                    * (m_pre * (ux[n] * ux[n] + uy[n] * uy[n]) + nf_lo * (ulx * ulx + uly * uly)
-                        - nf_hi * (uhx * uhx + uhy * uhy)
-                        - m_post * (vx * vx + vy * vy));
-                dke.set(n, if first { defect } else { dke.get(n) + defect });
-            }
+    let node = |i: usize, j: usize, lo: &DualFace<R>, hi: &DualFace<R>| {
+        let n = l.idx(i, j);
+        let (m_pre, m_post) = (ff.nm_pre[n], ff.nm_post[n]);
+        let (mut vx, mut vy) = (R::ZERO, R::ZERO);
+        if m_post > m_min {
+            vx = (ux[n] * m_pre + lo.ux * lo.nf - hi.ux * hi.nf) / m_post;
+            vy = (uy[n] * m_pre + lo.uy * lo.nf - hi.uy * hi.nf) / m_post;
         }
-    });
+        apply_node_bc(l, prm, t, i, j, &mut vx, &mut vy);
+        ox.set(n, vx);
+        oy.set(n, vy);
+        if ke_fix {
+            let defect = half
+                * (m_pre * (ux[n] * ux[n] + uy[n] * uy[n]) + lo.nf * (lo.ux * lo.ux + lo.uy * lo.uy)
+                    - hi.nf * (hi.ux * hi.ux + hi.uy * hi.uy)
+                    - m_post * (vx * vx + vy * vy));
+            dke.set(n, if first { defect } else { dke.get(n) + defect });
+        }
+    };
+    let nodes_x = l.nx + 1;
+    if dir == 0 {
+        par_row_chunks(GHOST, GHOST + l.ny + 1, |rows| {
+            // Dual faces GHOST−1 … GHOST+nx: face k sits between nodes k and k+1.
+            let mut faces = vec![DualFace::default(); nodes_x + 1];
+            for j in rows {
+                for (k, face) in faces.iter_mut().enumerate() {
+                    *face = dual_face(l, ff, ux, uy, 0, GHOST - 1 + k, j);
+                }
+                for k in 0..nodes_x {
+                    node(GHOST + k, j, &faces[k], &faces[k + 1]);
+                }
+            }
+        });
+    } else {
+        par_row_chunks(GHOST, GHOST + l.ny + 1, |rows| {
+            let mut lo: Vec<DualFace<R>> = (0..nodes_x).map(|k| dual_face(l, ff, ux, uy, 1, GHOST + k, rows.start - 1)).collect();
+            let mut hi = lo.clone();
+            for j in rows {
+                for (k, face) in hi.iter_mut().enumerate() {
+                    *face = dual_face(l, ff, ux, uy, 1, GHOST + k, j);
+                }
+                for k in 0..nodes_x {
+                    node(GHOST + k, j, &lo[k], &hi[k]);
+                }
+                std::mem::swap(&mut lo, &mut hi);
+            }
+        });
+    }
 }

@@ -1,5 +1,6 @@
 //! Helpers shared by several passes (twins of the functions in `shaders/common.wgsl`).
 
+use super::Buf;
 use crate::real::Real;
 use crate::state::{Layout, Params, BC_TRANSMIT, BC_WALL};
 
@@ -71,7 +72,7 @@ pub fn volume_split<R: Real>(
 /// Cell volume change rate ΔV/(V dt) = Σ_faces ±A ū / V from node velocities: the flux form
 /// that equals tr D exactly (algorithms.md 1.6 (iii), 3.3), so q, ΔV and the work agree.
 #[inline(always)]
-pub fn divergence<R: Real>(l: &Layout, ux: &[R], uy: &[R], i: usize, j: usize) -> R {
+pub fn divergence<R: Real>(l: &Layout, ux: &Buf<R>, uy: &Buf<R>, i: usize, j: usize) -> R {
     let n00 = l.idx(i, j);
     let n10 = n00 + 1;
     let n01 = n00 + l.w;

@@ -25,20 +25,25 @@ use crate::state::Layout;
 /// A field array whose start is offset by a field-specific multiple of 64 bytes: equal-size
 /// page-aligned arrays alias in L1 and ran 2.6–6× slower in multi-array stencils (DESIGN.md 8).
 pub struct Buf<R> {
-    data: Vec<R>,
-    off: usize,
+    /// Owns the storage that `ptr` points into.
+    _data: Vec<R>,
     len: usize,
+    /// data[off..] — cached so that taking the slice costs nothing in hot loops.
+    ptr: *mut R,
 }
+
+// SAFETY: `ptr` points into `data`, which the Buf owns and never reallocates.
+unsafe impl<R: Send> Send for Buf<R> {}
+unsafe impl<R: Sync> Sync for Buf<R> {}
 
 impl<R: Real> Buf<R> {
     pub fn new(len: usize, slot: usize) -> Self {
         let per_line = 64 / std::mem::size_of::<R>();
         let off = (slot % 16) * per_line;
-        Buf {
-            data: vec![R::ZERO; len + off],
-            off,
-            len,
-        }
+        let mut data = vec![R::ZERO; len + off];
+        // SAFETY: off ≤ data.len().
+        let ptr = unsafe { data.as_mut_ptr().add(off) };
+        Buf { _data: data, len, ptr }
     }
     pub fn from_f32(v: &[f32], slot: usize) -> Self {
         let mut b = Self::new(v.len(), slot);
@@ -50,20 +55,36 @@ impl<R: Real> Buf<R> {
     /// Raw shared writer for disjoint parallel writes (each index is read, if at all, and
     /// then written by the one thread that owns it).
     pub fn writer(&self) -> Out<R> {
-        Out(self.data[self.off..].as_ptr() as *mut R, self.len)
+        Out(self.ptr, self.len)
+    }
+}
+
+/// Element access without the slice bounds check in release builds (checked in debug
+/// builds): every index a pass forms comes from the layout of `state.rs`, and the debug test
+/// run exercises all of them. This is what the hot loops use (`f.rho[0][k]`).
+impl<R> std::ops::Index<usize> for Buf<R> {
+    type Output = R;
+    #[inline(always)]
+    fn index(&self, i: usize) -> &R {
+        debug_assert!(i < self.len);
+        // SAFETY: i < len (debug-checked; release relies on the layout's index maths).
+        unsafe { &*self.ptr.add(i) }
     }
 }
 
 impl<R> Deref for Buf<R> {
     type Target = [R];
+    #[inline(always)]
     fn deref(&self) -> &[R] {
-        &self.data[self.off..self.off + self.len]
+        // SAFETY: ptr..ptr+len lies inside `data` (see `new`).
+        unsafe { std::slice::from_raw_parts(self.ptr, self.len) }
     }
 }
 impl<R> DerefMut for Buf<R> {
+    #[inline(always)]
     fn deref_mut(&mut self) -> &mut [R] {
-        let (o, l) = (self.off, self.len);
-        &mut self.data[o..o + l]
+        // SAFETY: as above, and &mut self is exclusive.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr, self.len) }
     }
 }
 
@@ -94,6 +115,18 @@ pub fn par_rows(j0: usize, j1: usize, f: impl Fn(usize) + Sync + Send) {
     // A few chunks per thread: enough to balance, few enough that task overhead stays small.
     let min_len = ((j1 - j0) / (4 * rayon::current_num_threads())).max(1);
     (j0..j1).into_par_iter().with_min_len(min_len).for_each(f);
+}
+
+/// Run `f(rows)` over [j0, j1) split into contiguous chunks of rows on the rayon pool, so
+/// a pass can keep the faces it shares between neighbouring rows in a local buffer.
+#[inline]
+pub fn par_row_chunks(j0: usize, j1: usize, f: impl Fn(std::ops::Range<usize>) + Sync + Send) {
+    let n = j1.saturating_sub(j0);
+    let chunk = (n / (4 * rayon::current_num_threads())).max(1);
+    (0..n.div_ceil(chunk)).into_par_iter().for_each(|k| {
+        let a = j0 + k * chunk;
+        f(a..(a + chunk).min(j1));
+    });
 }
 
 /// Control block of the CPU path (the `Control` struct of the GPU, in R).

@@ -8,7 +8,7 @@
 
 use super::common::{divergence, volume_split};
 use super::halo::ghost_source;
-use super::{par_rows, Fields};
+use super::{par_rows, Buf, Fields};
 use crate::deck::MAX_MATERIALS;
 use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
 use crate::materials::MaterialParams;
@@ -35,7 +35,7 @@ fn bulk_moduli<R: Real>(
 }
 
 #[inline(always)]
-fn gather<R: Real>(l: &Layout, buf: &[R], c: usize, out: &mut [R; MAX_MATERIALS]) {
+fn gather<R: Real>(l: &Layout, buf: &Buf<R>, c: usize, out: &mut [R; MAX_MATERIALS]) {
     for m in 0..l.nmat {
         out[m] = buf[m * l.n + c];
     }
