@@ -105,7 +105,10 @@ pub fn bench(size: usize, steps: u64, which: &[BackendChoice]) -> Result<(), Str
         let total: f64 = b.pass_seconds.values().sum();
         let mut passes: Vec<_> = b.pass_seconds.iter().collect();
         passes.sort_by(|a, b| b.1.partial_cmp(a.1).unwrap());
-        let line: Vec<String> = passes.iter().map(|(k, v)| format!("{k} {:.0}%", 100.0 * *v / total)).collect();
+        let line: Vec<String> = passes
+            .iter()
+            .map(|(k, v)| format!("{k} {:.0}%", 100.0 * *v / total))
+            .collect();
         println!("        time by pass: {}", line.join(", "));
     }
     if all || which.contains(&BackendChoice::Gpu) {

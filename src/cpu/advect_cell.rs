@@ -166,7 +166,14 @@ fn face_mass<R: Real>(l: &Layout, o: &FaceFlux<R>) -> R {
 
 /// The sweep. The GPU kernel computes each face twice (once per neighbouring cell); the CPU
 /// computes each once per row chunk and keeps it in a local buffer (same arithmetic).
-pub fn advect_cell<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize, first: bool, src: usize, has_void: bool) {
+pub fn advect_cell<R: Real>(
+    l: &Layout,
+    f: &mut Fields<R>,
+    dir: usize,
+    first: bool,
+    src: usize,
+    has_void: bool,
+) {
     let ff: &Fields<R> = f;
     let dst = 1 - src;
     let (vf_o, rho_o, e_o) = ff.state_writers(dst);
@@ -183,7 +190,19 @@ pub fn advect_cell<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize, first: bo
                     mf.set(l.idx(i, j), face_mass(l, face));
                 }
                 for k in 0..l.nx {
-                    update_cell(l, ff, src, 0, first, has_void, GHOST + k, j, &faces[k], &faces[k + 1], out);
+                    update_cell(
+                        l,
+                        ff,
+                        src,
+                        0,
+                        first,
+                        has_void,
+                        GHOST + k,
+                        j,
+                        &faces[k],
+                        &faces[k + 1],
+                        out,
+                    );
                 }
             }
         });
@@ -206,7 +225,19 @@ pub fn advect_cell<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize, first: bo
                     mf.set(l.idx(GHOST + k, j + 1), face_mass(l, face));
                 }
                 for k in 0..l.nx {
-                    update_cell(l, ff, src, 1, first, has_void, GHOST + k, j, &lo[k], &hi[k], out);
+                    update_cell(
+                        l,
+                        ff,
+                        src,
+                        1,
+                        first,
+                        has_void,
+                        GHOST + k,
+                        j,
+                        &lo[k],
+                        &hi[k],
+                        out,
+                    );
                 }
                 std::mem::swap(&mut lo, &mut hi);
             }

@@ -76,7 +76,15 @@ struct DualFace<R> {
 
 /// Dual face between node n = idx(i, j) and n + s (s = 1 along x, W along y).
 #[inline(always)]
-fn dual_face<R: Real>(l: &Layout, f: &Fields<R>, ux: &Buf<R>, uy: &Buf<R>, dir: usize, i: usize, j: usize) -> DualFace<R> {
+fn dual_face<R: Real>(
+    l: &Layout,
+    f: &Fields<R>,
+    ux: &Buf<R>,
+    uy: &Buf<R>,
+    dir: usize,
+    i: usize,
+    j: usize,
+) -> DualFace<R> {
     let s = if dir == 0 { 1 } else { l.w };
     let n = l.idx(i, j);
     let nf = node_flux(l, f, dir, i, j);
@@ -90,7 +98,16 @@ fn dual_face<R: Real>(l: &Layout, f: &Fields<R>, ux: &Buf<R>, uy: &Buf<R>, dir: 
 /// The sweep. The GPU kernel evaluates each dual face for both of its nodes; the CPU
 /// evaluates it once per row chunk (same arithmetic).
 #[allow(clippy::too_many_arguments)]
-pub fn advect_mom<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usize, src: usize, dst: usize, first: bool, ke_fix: bool) {
+pub fn advect_mom<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    f: &mut Fields<R>,
+    dir: usize,
+    src: usize,
+    dst: usize,
+    first: bool,
+    ke_fix: bool,
+) {
     let ff: &Fields<R> = f;
     let (ox, oy) = (ff.ux[dst].writer(), ff.uy[dst].writer());
     let dke = ff.dke.writer();
@@ -111,7 +128,8 @@ pub fn advect_mom<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usi
         oy.set(n, vy);
         if ke_fix {
             let defect = half
-                * (m_pre * (ux[n] * ux[n] + uy[n] * uy[n]) + lo.nf * (lo.ux * lo.ux + lo.uy * lo.uy)
+                * (m_pre * (ux[n] * ux[n] + uy[n] * uy[n])
+                    + lo.nf * (lo.ux * lo.ux + lo.uy * lo.uy)
                     - hi.nf * (hi.ux * hi.ux + hi.uy * hi.uy)
                     - m_post * (vx * vx + vy * vy));
             dke.set(n, if first { defect } else { dke.get(n) + defect });
@@ -133,7 +151,9 @@ pub fn advect_mom<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usi
         });
     } else {
         par_row_chunks(GHOST, GHOST + l.ny + 1, |rows| {
-            let mut lo: Vec<DualFace<R>> = (0..nodes_x).map(|k| dual_face(l, ff, ux, uy, 1, GHOST + k, rows.start - 1)).collect();
+            let mut lo: Vec<DualFace<R>> = (0..nodes_x)
+                .map(|k| dual_face(l, ff, ux, uy, 1, GHOST + k, rows.start - 1))
+                .collect();
             let mut hi = lo.clone();
             for j in rows {
                 for (k, face) in hi.iter_mut().enumerate() {

@@ -16,13 +16,7 @@ pub const DT_NONE: f32 = f32::MAX;
 
 /// Candidate dt of one interior cell; None if its state is not finite.
 #[inline(always)]
-pub fn dt_cell<R: Real>(
-    l: &Layout,
-    prm: &Params,
-    f: &Fields<R>,
-    i: usize,
-    j: usize,
-) -> Option<R> {
+pub fn dt_cell<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, i: usize, j: usize) -> Option<R> {
     let c = l.idx(i, j);
     let (ux, uy) = (&f.ux[0], &f.uy[0]);
     let mut rho_c = R::ZERO;

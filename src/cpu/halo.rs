@@ -73,7 +73,14 @@ pub fn frame_entry(l: &Layout, t: usize) -> (usize, usize) {
     } else {
         let t3 = t - nb - nt;
         let (r, k) = (t3 / side, t3 % side);
-        (if k < GHOST { k } else { GHOST + l.nx + (k - GHOST) }, GHOST + r)
+        (
+            if k < GHOST {
+                k
+            } else {
+                GHOST + l.nx + (k - GHOST)
+            },
+            GHOST + r,
+        )
     }
 }
 
@@ -110,27 +117,25 @@ pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, ux: &Buf<R>, uy: &Buf<R>, t
     let (ox, oy) = (ux.writer(), uy.writer());
     let two = R::of(2.0);
     par_frame(l, |i, j| {
-        {
-            if let Some((si, sj, mx, my)) = ghost_source(l, prm, true, true, i, j) {
-                let (n, s) = (l.idx(i, j), l.idx(si, sj));
-                let mut vx = ox.get(s);
-                let mut vy = oy.get(s);
-                if mx {
-                    let side = if i < GHOST { 0 } else { 1 };
-                    vx = two * R::of(prm.bc_normal_velocity(side, t) as f64) - vx;
-                }
-                if my {
-                    let side = if j < GHOST { 2 } else { 3 };
-                    let vb = if l.dim == 1 {
-                        0.0
-                    } else {
-                        prm.bc_normal_velocity(side, t)
-                    };
-                    vy = two * R::of(vb as f64) - vy;
-                }
-                ox.set(n, vx);
-                oy.set(n, vy);
+        if let Some((si, sj, mx, my)) = ghost_source(l, prm, true, true, i, j) {
+            let (n, s) = (l.idx(i, j), l.idx(si, sj));
+            let mut vx = ox.get(s);
+            let mut vy = oy.get(s);
+            if mx {
+                let side = if i < GHOST { 0 } else { 1 };
+                vx = two * R::of(prm.bc_normal_velocity(side, t) as f64) - vx;
             }
+            if my {
+                let side = if j < GHOST { 2 } else { 3 };
+                let vb = if l.dim == 1 {
+                    0.0
+                } else {
+                    prm.bc_normal_velocity(side, t)
+                };
+                vy = two * R::of(vb as f64) - vy;
+            }
+            ox.set(n, vx);
+            oy.set(n, vy);
         }
     });
 }

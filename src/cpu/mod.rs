@@ -43,7 +43,11 @@ impl<R: Real> Buf<R> {
         let mut data = vec![R::ZERO; len + off];
         // SAFETY: off ≤ data.len().
         let ptr = unsafe { data.as_mut_ptr().add(off) };
-        Buf { _data: data, len, ptr }
+        Buf {
+            _data: data,
+            len,
+            ptr,
+        }
     }
     pub fn from_f32(v: &[f32], slot: usize) -> Self {
         let mut b = Self::new(v.len(), slot);

@@ -643,19 +643,20 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
     for (i, r) in raw.regions.iter().enumerate() {
         let key = format!("region.{i}");
         let material = find_mat(&format!("{key}.material"), &r.material)?;
-        let allowed: &[&str] =
-            match r.shape.as_str() {
-                "all" => &[],
-                "box" => &["lower", "upper"],
-                "cylinder" => &["radius", "center", "z_range"],
-                "polyline" => &["points"],
-                other => return Err(src.error(
+        let allowed: &[&str] = match r.shape.as_str() {
+            "all" => &[],
+            "box" => &["lower", "upper"],
+            "cylinder" => &["radius", "center", "z_range"],
+            "polyline" => &["points"],
+            other => {
+                return Err(src.error(
                     &format!("{key}.shape"),
                     format!(
                         "expected \"all\", \"box\", \"cylinder\" or \"polyline\", got \"{other}\""
                     ),
-                )),
-            };
+                ))
+            }
+        };
         let given = [
             ("lower", r.lower.is_some()),
             ("upper", r.upper.is_some()),

@@ -7,8 +7,9 @@ use crate::materials::eos::eos_ab;
 use crate::materials::MaterialParams;
 use crate::state::{Layout, Params, GHOST};
 
-/// Sub-cell samples per axis for volume fractions.
-pub const SAMPLES_PER_AXIS: usize = 8;
+/// Sub-cell samples per axis in a cut cell (one whose corners and centre do not all lie in
+/// the same region): a surface is then placed to 1/64 of a cell width on average.
+pub const SAMPLES_PER_AXIS: usize = 32;
 
 pub struct Scene {
     pub deck: Deck,
@@ -129,6 +130,29 @@ impl Scene {
             for i in GHOST..GHOST + l.nx {
                 w.iter_mut().for_each(|x| *x = 0.0);
                 let mut wsum = 0.0;
+                // Corners and centre in one region: the whole cell is that region (features
+                // smaller than a cell that touch none of these 5 points are not resolved).
+                let owner = |x: f64, y: f64| {
+                    (0..nreg)
+                        .rev()
+                        .find(|&k| inside(&deck.regions[k].shape, x, y, l.dim))
+                };
+                let (xa, xb) = (l.x_node(i) as f64, l.x_node(i + 1) as f64);
+                let (ya, yb) = if l.dim > 1 {
+                    let y0 = l.y0 as f64 + (j - GHOST) as f64 * l.dy as f64;
+                    (y0, y0 + l.dy as f64)
+                } else {
+                    (0.0, 0.0)
+                };
+                let probe = [
+                    owner(xa, ya),
+                    owner(xb, ya),
+                    owner(xa, yb),
+                    owner(xb, yb),
+                    owner(0.5 * (xa + xb), 0.5 * (ya + yb)),
+                ];
+                let uniform = probe.iter().all(|p| *p == probe[0]);
+                let (s_x, s_y) = if uniform { (1, 1) } else { (s_x, s_y) };
                 for sy in 0..s_y {
                     for sx in 0..s_x {
                         let x = l.x_node(i) as f64 + (sx as f64 + 0.5) / s_x as f64 * l.dx as f64;
