@@ -59,6 +59,12 @@ fn interior_cell(i: u32, j: u32) -> bool {
 fn thread_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 { return gid.x + gid.y * nwg.x * WG; }
 fn finite(x: f32) -> bool { return (bitcast<u32>(x) & 0x7fffffffu) < 0x7f800000u; }
 
+// (η, capped ρ) of a Mie-Grüneisen material (eos.rs::mg_state; cap of seed 4.2.1).
+fn mg_state(m: u32, rho: f32) -> vec2<f32> {
+    let rho_c = min(rho, mats[m].rho_max);
+    return vec2<f32>(1.0 - mats[m].rho0 / rho_c, rho_c);
+}
+
 // p = A(ρ) + B(ρ) e (eos.rs::eos_ab).
 fn eos_ab(m: u32, rho: f32) -> vec2<f32> {
     let mp = mats[m];
@@ -69,8 +75,7 @@ fn eos_ab(m: u32, rho: f32) -> vec2<f32> {
         let s = mp.k[1];
         let g0 = mp.k[2];
         let k0 = mp.k[3];
-        let rho_c = min(rho, mp.rho_max);
-        let eta = 1.0 - rho0 / rho_c;
+        let eta = mg_state(m, rho).x;
         var xi: f32;
         if (eta > 0.0) {
             let den = 1.0 - s * eta;
@@ -105,8 +110,9 @@ fn eos_sound_speed2(m: u32, rho: f32, e: f32, p: f32) -> f32 {
         let s = mp.k[1];
         let g0 = mp.k[2];
         let k0 = mp.k[3];
-        let rho_c = min(rho, mp.rho_max);
-        let eta = 1.0 - rho0 / rho_c;
+        let st = mg_state(m, rho);
+        let eta = st.x;
+        let rho_c = st.y;
         var dxi: f32;
         if (eta > 0.0) {
             let den = 1.0 - s * eta;

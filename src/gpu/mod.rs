@@ -59,23 +59,53 @@ enum Access {
 /// One binding of a pass: the name the shader uses, the buffer it is bound to, access and
 /// the WGSL type.
 struct Bind {
-    name: &'static str,
+    name: String,
     key: String,
     access: Access,
     ty: &'static str,
 }
 
-fn b(name: &'static str, key: impl Into<String>, access: Access, ty: &'static str) -> Bind {
-    Bind {
-        name,
-        key: key.into(),
-        access,
-        ty,
+/// Bindings from a compact spec: `name:buffer:access[:type]` entries separated by spaces,
+/// access `r` or `rw`, type `f32s` (default), `u32s`, `u32`, `atomic` or `Control`.
+/// `params` (uniform) and `mats` come first in every pass.
+fn binds(spec: &str) -> Vec<Bind> {
+    let mut v = vec![
+        Bind {
+            name: "params".into(),
+            key: "params".into(),
+            access: Access::Uniform,
+            ty: "Params",
+        },
+        Bind {
+            name: "mats".into(),
+            key: "mats".into(),
+            access: Access::Read,
+            ty: "array<MaterialParams>",
+        },
+    ];
+    for item in spec.split_whitespace() {
+        let parts: Vec<&str> = item.split(':').collect();
+        let access = if parts[2] == "rw" {
+            Access::ReadWrite
+        } else {
+            Access::Read
+        };
+        let ty = match parts.get(3).copied().unwrap_or("f32s") {
+            "u32s" => "array<u32>",
+            "u32" => "u32",
+            "atomic" => "atomic<u32>",
+            "Control" => "Control",
+            _ => "array<f32>",
+        };
+        v.push(Bind {
+            name: parts[0].into(),
+            key: parts[1].into(),
+            access,
+            ty,
+        });
     }
+    v
 }
-
-const F32S: &str = "array<f32>";
-const U32S: &str = "array<u32>";
 
 enum Cmd {
     Dispatch {
@@ -187,7 +217,7 @@ impl GpuBackend {
             "reduce",
             &[],
             interior(&l),
-            reduce_binds(),
+            binds("ctrl:ctrl:r:Control vf:vf0:r rho:rho0:r e:e0:r ux:ux0:r uy:uy0:r part_sum:part_sum:rw"),
         )?;
         gb.n_sum_groups = {
             let (x, y) = groups_for((l.nx * l.ny) as u32);
@@ -269,346 +299,106 @@ impl GpuBackend {
         let all_cells = Range::new(0, l.w - 1, 0, l.h - 1);
         let nodes = Range::new(GHOST, l.nx + 1, GHOST, l.ny + 1);
         // Halo passes dispatch the ghost frame only (frame_entry in common.wgsl).
-        let whole = Range::new(0, crate::cpu::halo::frame_len(&l), 0, 1);
-        let bytes_nm = (l.n * l.nmat * 4) as u64;
-        use Access::*;
-        let cmn = || {
-            vec![
-                b("params", "params", Uniform, "Params"),
-                b("mats", "mats", Read, "array<MaterialParams>"),
-                b("ctrl", "ctrl", Read, "Control"),
-            ]
+        let frame = Range::new(0, crate::cpu::halo::frame_len(&l), 0, 1);
+        let one = Range::new(0, 1, 0, 1);
+        let sweep = |dir: usize, first: bool| {
+            let stride = if dir == 0 { 1 } else { l.w };
+            format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = {first};\nconst STRIDE: u32 = {stride}u;\n")
         };
-        let with = |mut v: Vec<Bind>, more: Vec<Bind>| {
-            v.extend(more);
-            v
-        };
-        Ok(match p {
-            Pass::Eos => self.build(
-                header,
-                "eos",
-                "eos",
-                &[],
-                all_cells,
-                with(
-                    cmn(),
-                    vec![
-                        b("vf", "vf0", Read, F32S),
-                        b("rho", "rho0", Read, F32S),
-                        b("e", "e0", Read, F32S),
-                        b("pm", "pm", ReadWrite, F32S),
-                        b("p", "p", ReadWrite, F32S),
-                        b("cs", "cs", ReadWrite, F32S),
-                    ],
-                ),
-            )?,
-            Pass::Viscosity => self.build(
-                header,
-                "viscosity",
-                "viscosity",
-                &[],
-                all_cells,
-                with(
-                    cmn(),
-                    vec![
-                        b("vf", "vf0", Read, F32S),
-                        b("rho", "rho0", Read, F32S),
-                        b("cs", "cs", Read, F32S),
-                        b("ux", "ux0", Read, F32S),
-                        b("uy", "uy0", Read, F32S),
-                        b("q", "q", ReadWrite, F32S),
-                    ],
-                ),
-            )?,
-            Pass::DtReduce => self.build(
-                header,
+        let none = String::new;
+        // Every pass binds params and mats (common.wgsl uses them) and ctrl, then its own.
+        let rc = "ctrl:ctrl:r:Control";
+        let wc = "ctrl:ctrl:rw:Control";
+        let dt_fields = "vf:vf0:r rho:rho0:r e:e0:r cs:cs:r q:q:r ux:ux0:r uy:uy0:r";
+        type Spec<'a> = (&'a str, &'a str, &'a [&'a str], String, Range, String);
+        let spec: Spec = match p {
+            Pass::Eos => ("eos", "eos", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:rw p:p:rw cs:cs:rw")),
+            Pass::Viscosity => {
+                ("viscosity", "viscosity", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r cs:cs:r ux:ux0:r uy:uy0:r q:q:rw"))
+            }
+            Pass::DtReduce => (
                 "dt",
                 "dt_reduce",
                 &["DT_REDUCE"],
+                none(),
                 interior(&l),
-                with(cmn(), dt_binds(false)),
-            )?,
-            Pass::DtFinalize => {
-                let mut v = vec![
-                    b("params", "params", Uniform, "Params"),
-                    b("mats", "mats", Read, "array<MaterialParams>"),
-                    b("ctrl", "ctrl", ReadWrite, "Control"),
-                ];
-                v.extend(dt_binds(true));
-                let mut cmd = self.build(
-                    header,
-                    "dt",
-                    "dt_finalize",
-                    &["DT_FINALIZE"],
-                    Range::new(0, 1, 0, 1),
-                    v,
-                )?;
-                if let Cmd::Dispatch { groups, .. } = &mut cmd {
-                    *groups = (1, 1);
-                }
-                cmd
+                format!("{rc} {dt_fields} part_dt:part_dt:rw part_cell:part_cell:rw:u32s part_nan:part_nan:rw:u32s err_cell:err:r:u32"),
+            ),
+            Pass::DtFinalize | Pass::Advance => {
+                let (entry, def): (&str, &[&str]) =
+                    if p == Pass::Advance { ("advance", &["ADVANCE"]) } else { ("dt_finalize", &["DT_FINALIZE"]) };
+                let b = format!("{wc} {dt_fields} part_dt:part_dt:r part_cell:part_cell:r:u32s part_nan:part_nan:r:u32s err_cell:err:r:u32");
+                ("dt", entry, def, none(), one, b)
             }
-            Pass::Advance => {
-                let v = vec![
-                    b("params", "params", Uniform, "Params"),
-                    b("mats", "mats", Read, "array<MaterialParams>"),
-                    b("ctrl", "ctrl", ReadWrite, "Control"),
-                ];
-                let mut v = v;
-                v.extend(dt_binds(true));
-                let mut cmd = self.build(
-                    header,
-                    "dt",
-                    "advance",
-                    &["ADVANCE"],
-                    Range::new(0, 1, 0, 1),
-                    v,
-                )?;
-                if let Cmd::Dispatch { groups, .. } = &mut cmd {
-                    *groups = (1, 1);
-                }
-                cmd
-            }
-            Pass::PdvPredict => self.build(
-                header,
+            Pass::PdvPredict => (
                 "pdv",
                 "pdv_predict",
                 &["PREDICT"],
+                none(),
                 all_cells,
-                with(
-                    cmn(),
-                    vec![
-                        b("vf", "vf0", Read, F32S),
-                        b("rho", "rho0", Read, F32S),
-                        b("e", "e0", Read, F32S),
-                        b("pm", "pm", Read, F32S),
-                        b("q", "q", Read, F32S),
-                        b("ux", "ux0", Read, F32S),
-                        b("uy", "uy0", Read, F32S),
-                        b("ph", "ph", ReadWrite, F32S),
-                        b("p_half", "p_half", ReadWrite, F32S),
-                    ],
-                ),
-            )?,
-            Pass::PdvCorrect => self.build(
-                header,
+                format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:r q:q:r ux:ux0:r uy:uy0:r ph:ph:rw p_half:p_half:rw"),
+            ),
+            Pass::PdvCorrect => (
                 "pdv",
                 "pdv_correct",
                 &[],
+                none(),
                 interior(&l),
-                with(
-                    cmn(),
-                    vec![
-                        b("vf", "vf0", ReadWrite, F32S),
-                        b("rho", "rho0", ReadWrite, F32S),
-                        b("e", "e0", ReadWrite, F32S),
-                        b("pm", "pm", Read, F32S),
-                        b("ph", "ph", Read, F32S),
-                        b("p_half", "p_half", Read, F32S),
-                        b("q", "q", Read, F32S),
-                        b("vflux_x", "vflux_x", Read, F32S),
-                        b("vflux_y", "vflux_y", Read, F32S),
-                        b("err_cell", "err", ReadWrite, "atomic<u32>"),
-                    ],
-                ),
-            )?,
-            Pass::Accelerate => self.build(
-                header,
+                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw pm:pm:r ph:ph:r p_half:p_half:r q:q:r vflux_x:vflux_x:r vflux_y:vflux_y:r err_cell:err:rw:atomic"),
+            ),
+            Pass::Accelerate => (
                 "accelerate",
                 "accelerate",
                 &[],
+                none(),
                 nodes,
-                with(
-                    cmn(),
-                    vec![
-                        b("vf", "vf0", Read, F32S),
-                        b("rho", "rho0", Read, F32S),
-                        b("p_half", "p_half", Read, F32S),
-                        b("q", "q", Read, F32S),
-                        b("ux", "ux0", Read, F32S),
-                        b("uy", "uy0", Read, F32S),
-                        b("ux1", "ux1", ReadWrite, F32S),
-                        b("uy1", "uy1", ReadWrite, F32S),
-                    ],
-                ),
-            )?,
-            Pass::HaloNodes(k) => self.build(
-                header,
-                "halo",
-                "halo_nodes",
-                &["HALO_NODES"],
-                whole,
-                with(
-                    cmn(),
-                    vec![
-                        b("ux", format!("ux{k}"), ReadWrite, F32S),
-                        b("uy", format!("uy{k}"), ReadWrite, F32S),
-                    ],
-                ),
-            )?,
-            Pass::FluxCalc => self.build(
-                header,
+                format!("{rc} vf:vf0:r rho:rho0:r p_half:p_half:r q:q:r ux:ux0:r uy:uy0:r ux1:ux1:rw uy1:uy1:rw"),
+            ),
+            Pass::HaloNodes(k) => ("halo", "halo_nodes", &["HALO_NODES"], none(), frame, format!("{rc} ux:ux{k}:rw uy:uy{k}:rw")),
+            Pass::FluxCalc => (
                 "flux_calc",
                 "flux_calc",
                 &[],
+                none(),
                 nodes,
-                with(
-                    cmn(),
-                    vec![
-                        b("ux", "ux0", Read, F32S),
-                        b("uy", "uy0", Read, F32S),
-                        b("ux1", "ux1", Read, F32S),
-                        b("uy1", "uy1", Read, F32S),
-                        b("vflux_x", "vflux_x", ReadWrite, F32S),
-                        b("vflux_y", "vflux_y", ReadWrite, F32S),
-                    ],
-                ),
-            )?,
-            Pass::HaloState(k) => self.build(
-                header,
-                "halo",
-                "halo_cells",
-                &["HALO_CELLS"],
-                whole,
-                with(
-                    cmn(),
-                    vec![
-                        b("vf", format!("vf{k}"), ReadWrite, F32S),
-                        b("rho", format!("rho{k}"), ReadWrite, F32S),
-                        b("e", format!("e{k}"), ReadWrite, F32S),
-                    ],
-                ),
-            )?,
+                format!("{rc} ux:ux0:r uy:uy0:r ux1:ux1:r uy1:uy1:r vflux_x:vflux_x:rw vflux_y:vflux_y:rw"),
+            ),
+            Pass::HaloState(k) => ("halo", "halo_cells", &["HALO_CELLS"], none(), frame, format!("{rc} vf:vf{k}:rw rho:rho{k}:rw e:e{k}:rw")),
             Pass::AdvectCell { dir, first, src } => {
-                let range = if dir == 0 {
-                    Range::new(GHOST, l.nx + 1, GHOST, l.ny)
-                } else {
-                    Range::new(GHOST, l.nx, GHOST, l.ny + 1)
-                };
-                let dst = 1 - src;
-                let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = {first};\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
-                self.build_with(
-                    header,
-                    "advect_cell",
-                    "advect_cell",
-                    &[],
-                    &consts,
-                    range,
-                    with(
-                        cmn(),
-                        vec![
-                            b("vf_in", format!("vf{src}"), Read, F32S),
-                            b("rho_in", format!("rho{src}"), Read, F32S),
-                            b("e_in", format!("e{src}"), Read, F32S),
-                            b("vf_out", format!("vf{dst}"), ReadWrite, F32S),
-                            b("rho_out", format!("rho{dst}"), ReadWrite, F32S),
-                            b("e_out", format!("e{dst}"), ReadWrite, F32S),
-                            b("vflux_x", "vflux_x", Read, F32S),
-                            b("vflux_y", "vflux_y", Read, F32S),
-                            b("mflux", "mflux", ReadWrite, F32S),
-                            b("mpost", "mpost", ReadWrite, F32S),
-                        ],
-                    ),
-                )?
+                let range = if dir == 0 { Range::new(GHOST, l.nx + 1, GHOST, l.ny) } else { Range::new(GHOST, l.nx, GHOST, l.ny + 1) };
+                let d = 1 - src;
+                let b = format!("{rc} vf_in:vf{src}:r rho_in:rho{src}:r e_in:e{src}:r vf_out:vf{d}:rw rho_out:rho{d}:rw e_out:e{d}:rw vflux_x:vflux_x:r vflux_y:vflux_y:r mflux:mflux:rw mpost:mpost:rw");
+                ("advect_cell", "advect_cell", &[], sweep(dir, first), range, b)
             }
-            Pass::HaloSweep { dir } => {
-                let consts = format!("const DIR: u32 = {dir}u;\n");
-                self.build_with(
-                    header,
-                    "halo",
-                    "halo_sweep",
-                    &["HALO_SWEEP"],
-                    &consts,
-                    whole,
-                    with(
-                        cmn(),
-                        vec![
-                            b("mflux", "mflux", ReadWrite, F32S),
-                            b("mpost", "mpost", ReadWrite, F32S),
-                        ],
-                    ),
-                )?
-            }
+            Pass::HaloSweep { dir } => ("halo", "halo_sweep", &["HALO_SWEEP"], sweep(dir, false), frame, format!("{rc} mflux:mflux:rw mpost:mpost:rw")),
             Pass::AdvectMomMass { dir } => {
-                let range = if dir == 0 {
-                    Range::new(GHOST - 1, l.nx + 3, GHOST, l.ny + 1)
-                } else {
-                    Range::new(GHOST, l.nx + 1, GHOST - 1, l.ny + 3)
-                };
-                let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = false;\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
-                self.build_with(
-                    header,
-                    "advect_mom",
-                    "advect_mom_mass",
-                    &["MOM_MASS"],
-                    &consts,
-                    range,
-                    with(
-                        cmn(),
-                        vec![
-                            b("mflux", "mflux", Read, F32S),
-                            b("mpost", "mpost", Read, F32S),
-                            b("nm_pre", "nm_pre", ReadWrite, F32S),
-                            b("nm_post", "nm_post", ReadWrite, F32S),
-                        ],
-                    ),
-                )?
+                let range =
+                    if dir == 0 { Range::new(GHOST - 1, l.nx + 3, GHOST, l.ny + 1) } else { Range::new(GHOST, l.nx + 1, GHOST - 1, l.ny + 3) };
+                let b = format!("{rc} mflux:mflux:r mpost:mpost:r nm_pre:nm_pre:rw nm_post:nm_post:rw");
+                ("advect_mom", "advect_mom_mass", &["MOM_MASS"], sweep(dir, false), range, b)
             }
-            Pass::AdvectMom {
-                dir,
-                src,
-                dst,
-                first,
-            } => {
-                let consts = format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = {first};\nconst STRIDE: u32 = {}u;\n", if dir == 0 { 1 } else { l.w });
-                self.build_with(
-                    header,
-                    "advect_mom",
-                    "advect_mom",
-                    &[],
-                    &consts,
-                    nodes,
-                    with(
-                        cmn(),
-                        vec![
-                            b("mflux", "mflux", Read, F32S),
-                            b("nm_pre", "nm_pre", Read, F32S),
-                            b("nm_post", "nm_post", Read, F32S),
-                            b("ux_in", format!("ux{src}"), Read, F32S),
-                            b("uy_in", format!("uy{src}"), Read, F32S),
-                            b("ux_out", format!("ux{dst}"), ReadWrite, F32S),
-                            b("uy_out", format!("uy{dst}"), ReadWrite, F32S),
-                            b("dke", "dke", ReadWrite, F32S),
-                        ],
-                    ),
-                )?
+            Pass::AdvectMom { dir, src, dst, first } => {
+                let b = format!("{rc} mflux:mflux:r nm_pre:nm_pre:r nm_post:nm_post:r ux_in:ux{src}:r uy_in:uy{src}:r ux_out:ux{dst}:rw uy_out:uy{dst}:rw dke:dke:rw");
+                ("advect_mom", "advect_mom", &[], sweep(dir, first), nodes, b)
             }
-            Pass::KeFix => self.build(
-                header,
-                "ke_fix",
-                "ke_fix",
-                &[],
-                interior(&l),
-                with(
-                    cmn(),
-                    vec![
-                        b("mpost", "mpost", Read, F32S),
-                        b("dke", "dke", Read, F32S),
-                        b("nm_post", "nm_post", Read, F32S),
-                        b("vf", "vf0", Read, F32S),
-                        b("e", "e0", ReadWrite, F32S),
-                    ],
-                ),
-            )?,
+            Pass::KeFix => ("ke_fix", "ke_fix", &[], none(), interior(&l), format!("{rc} mpost:mpost:r dke:dke:r nm_post:nm_post:r vf:vf0:r e:e0:rw")),
             Pass::CopyState => {
-                let _ = bytes_nm;
                 return Ok(Cmd::Copy {
                     src: "state1".into(),
                     dst: "state0".into(),
-                    bytes: bytes_nm,
-                });
+                    bytes: (l.n * l.nmat * 4) as u64,
+                })
             }
-        })
+        };
+        let (file, entry, defines, consts, range, b) = spec;
+        let mut cmd = self.build_with(header, file, entry, defines, &consts, range, binds(&b))?;
+        if matches!(p, Pass::DtFinalize | Pass::Advance) {
+            // One workgroup: dt_finalize reduces the partials itself; advance is one thread.
+            if let Cmd::Dispatch { groups, .. } = &mut cmd {
+                *groups = (1, 1);
+            }
+        }
+        Ok(cmd)
     }
 
     fn build(
@@ -885,54 +675,6 @@ impl Range {
 
 fn interior(l: &Layout) -> Range {
     Range::new(GHOST, l.nx, GHOST, l.ny)
-}
-
-fn dt_binds(finalize: bool) -> Vec<Bind> {
-    use Access::*;
-    if finalize {
-        vec![
-            b("part_dt", "part_dt", Read, F32S),
-            b("part_cell", "part_cell", Read, U32S),
-            b("part_nan", "part_nan", Read, U32S),
-            b("err_cell", "err", Read, "u32"),
-            b("vf", "vf0", Read, F32S),
-            b("rho", "rho0", Read, F32S),
-            b("e", "e0", Read, F32S),
-            b("cs", "cs", Read, F32S),
-            b("q", "q", Read, F32S),
-            b("ux", "ux0", Read, F32S),
-            b("uy", "uy0", Read, F32S),
-        ]
-    } else {
-        vec![
-            b("vf", "vf0", Read, F32S),
-            b("rho", "rho0", Read, F32S),
-            b("e", "e0", Read, F32S),
-            b("cs", "cs", Read, F32S),
-            b("q", "q", Read, F32S),
-            b("ux", "ux0", Read, F32S),
-            b("uy", "uy0", Read, F32S),
-            b("part_dt", "part_dt", ReadWrite, F32S),
-            b("part_cell", "part_cell", ReadWrite, U32S),
-            b("part_nan", "part_nan", ReadWrite, U32S),
-            b("err_cell", "err", Read, "u32"),
-        ]
-    }
-}
-
-fn reduce_binds() -> Vec<Bind> {
-    use Access::*;
-    vec![
-        b("params", "params", Uniform, "Params"),
-        b("mats", "mats", Read, "array<MaterialParams>"),
-        b("ctrl", "ctrl", Read, "Control"),
-        b("vf", "vf0", Read, F32S),
-        b("rho", "rho0", Read, F32S),
-        b("e", "e0", Read, F32S),
-        b("ux", "ux0", Read, F32S),
-        b("uy", "uy0", Read, F32S),
-        b("part_sum", "part_sum", ReadWrite, F32S),
-    ]
 }
 
 fn control_host(c: &Control) -> ControlHost {

@@ -4,6 +4,21 @@
 use super::{MaterialParams, EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN};
 use crate::real::Real;
 
+/// Mie-Grüneisen compression η = 1 − ρ0/ρ with ρ capped per seed 4.2.1; returns
+/// (η, capped ρ, s, Γ0, K0 = ρ0c0²).
+#[inline(always)]
+fn mg_state<R: Real>(m: &MaterialParams, rho: R) -> (R, R, R, R, R) {
+    let rho_c = rho.min(R::of(m.rho_max as f64));
+    let eta = R::ONE - R::of(m.rho0 as f64) / rho_c;
+    (
+        eta,
+        rho_c,
+        R::of(m.k[1] as f64),
+        R::of(m.k[2] as f64),
+        R::of(m.k[3] as f64),
+    )
+}
+
 /// The EOS written as p = A(ρ) + B(ρ)·e (algorithms.md 6.2), which every supported EOS is.
 /// Returns (A [Pa], B [Pa·kg/J]).
 ///
@@ -18,11 +33,7 @@ pub fn eos_ab<R: Real>(m: &MaterialParams, rho: R) -> (R, R) {
         let gamma = R::of(m.k[0] as f64);
         (R::ZERO, (gamma - R::ONE) * rho)
     } else if m.eos_kind == EOS_MIE_GRUNEISEN {
-        let s = R::of(m.k[1] as f64);
-        let g0 = R::of(m.k[2] as f64);
-        let k0 = R::of(m.k[3] as f64);
-        let rho_c = rho.min(R::of(m.rho_max as f64));
-        let eta = R::ONE - rho0 / rho_c;
+        let (eta, _, s, g0, k0) = mg_state(m, rho);
         let xi = if eta > R::ZERO {
             let den = R::ONE - s * eta;
             k0 * eta * (R::ONE - R::of(0.5) * g0 * eta) / (den * den)
@@ -62,11 +73,7 @@ pub fn eos_sound_speed2<R: Real>(m: &MaterialParams, rho: R, e: R, p: R) -> R {
         let gamma = R::of(m.k[0] as f64);
         gamma * p / rho
     } else if m.eos_kind == EOS_MIE_GRUNEISEN {
-        let s = R::of(m.k[1] as f64);
-        let g0 = R::of(m.k[2] as f64);
-        let k0 = R::of(m.k[3] as f64);
-        let rho_c = rho.min(R::of(m.rho_max as f64));
-        let eta = R::ONE - rho0 / rho_c;
+        let (eta, rho_c, s, g0, k0) = mg_state(m, rho);
         let dxi = if eta > R::ZERO {
             let den = R::ONE - s * eta;
             k0 * (R::ONE + (s - g0) * eta) / (den * den * den)
