@@ -58,6 +58,62 @@ fn time_tag(t: f64) -> String {
     format!("{:.4e}", t).replace('+', "")
 }
 
+/// The exact solution of the deck's diagnostic along x for a 1D plot, if it has one.
+fn exact_profile(scene: &Scene, field: &str, x: &[f64], t: f64) -> Option<(String, Vec<f64>)> {
+    let d = &scene.deck.diagnostics;
+    if let Some(r) = &d.riemann {
+        let st = crate::diagnostics::riemann::star(r.gamma, r.left, r.right);
+        let k = match field {
+            "density" => 0,
+            "velocity" => 1,
+            "pressure" => 2,
+            "energy" => 3,
+            _ => return None,
+        };
+        let v = x
+            .iter()
+            .map(|xx| {
+                let s = crate::diagnostics::riemann::sample(
+                    r.gamma,
+                    r.left,
+                    r.right,
+                    st,
+                    (xx - r.diaphragm_m) / t.max(1e-300),
+                );
+                if k == 3 {
+                    s[2] / ((r.gamma - 1.0) * s[0])
+                } else {
+                    s[k]
+                }
+            })
+            .collect();
+        return Some(("exact Riemann solution".into(), v));
+    }
+    if let Some(h) = &d.hugoniot {
+        let mat = &scene.mats[h.material];
+        let rho0 = scene.deck.materials[h.material].rho0_kg_m3;
+        let j = crate::diagnostics::hugoniot::jump(mat, rho0, 0.0, h.particle_velocity_m_s);
+        let xs = h.origin_m + (h.upstream_velocity_m_s + j.us_m_s) * (t - h.t_origin_s);
+        let p0 = crate::materials::eos::eos_pressure::<f64>(mat, rho0, 0.0);
+        let (behind, ahead) = match field {
+            "density" => (j.rho1_kg_m3, rho0),
+            "pressure" => (j.p1_pa, p0),
+            "velocity" => (
+                h.upstream_velocity_m_s + h.particle_velocity_m_s,
+                h.upstream_velocity_m_s,
+            ),
+            "energy" => (j.e1_j_kg, 0.0),
+            _ => return None,
+        };
+        let v = x
+            .iter()
+            .map(|xx| if *xx < xs { behind } else { ahead })
+            .collect();
+        return Some(("Rankine-Hugoniot jump".into(), v));
+    }
+    None
+}
+
 /// PNG slices (or 1D line plots) of the deck's fields at time t; returns the files written.
 pub fn write_pngs(
     scene: &Scene,
@@ -97,6 +153,7 @@ pub fn write_pngs(
             let title = format!("{label} at t = {t:.4e} s");
             if l.dim == 1 {
                 let x: Vec<f64> = (GHOST..GHOST + l.nx).map(|i| l.x_cell(i) as f64).collect();
+                let reference = exact_profile(scene, name, &x, t);
                 png::line_plot(
                     &path,
                     &title,
@@ -104,7 +161,7 @@ pub fn write_pngs(
                     &format!("{label} [{unit}]"),
                     &x,
                     &vals,
-                    None,
+                    reference.as_ref().map(|(n, v)| (n.as_str(), v.as_slice())),
                 )?;
             } else {
                 png::slice_plot(
