@@ -21,9 +21,12 @@ struct Control {
 };
 
 struct MaterialParams {
-    eos_kind: u32, _p0: u32, _p1: u32, _p2: u32,
+    eos_kind: u32, strength_kind: u32, damage_kind: u32, _p0: u32,
     rho0: f32, p_cut: f32, c2_min: f32, rho_max: f32,
     k: array<f32, 8>,
+    shear_g: f32, cv: f32, t_room: f32, t_melt: f32,
+    y: array<f32, 12>,
+    d: array<f32, 8>,
 };
 
 const EOS_IDEAL_GAS: u32 = 0u;

@@ -11,6 +11,7 @@ fn mat(eos: Eos, rho0: f64) -> Material {
         name: "m".into(),
         rho0_kg_m3: rho0,
         eos,
+        solid: None,
         p_cut_pa: -1e30,
         source: String::new(),
     }

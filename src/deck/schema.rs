@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use super::{DeckError, Source};
-use crate::materials::{library, Eos, Material};
+use crate::materials::{library, Damage, Eos, Material, Solid, Strength};
 
 // ------------------------------------------------------------------------------------------
 // Raw form (what the TOML says)
@@ -122,6 +122,104 @@ pub struct MaterialRaw {
     pub eos: Option<EosRaw>,
     pub p_cut: Option<f64>,
     pub source: Option<String>,
+    /// Shear modulus G [Pa]; needed with `strength`.
+    pub shear_modulus: Option<f64>,
+    pub strength: Option<StrengthRaw>,
+    pub thermal: Option<ThermalRaw>,
+    pub damage: Option<DamageRaw>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "snake_case")]
+pub enum StrengthRaw {
+    ElasticPlastic {
+        yield_stress: f64,
+        #[serde(default)]
+        hardening: f64,
+    },
+    JohnsonCook {
+        a: f64,
+        b: f64,
+        n: f64,
+        c: f64,
+        m: f64,
+        #[serde(default = "one")]
+        eps_dot0: f64,
+    },
+    SteinbergGuinan {
+        y0: f64,
+        y_max: f64,
+        beta: f64,
+        n: f64,
+        #[serde(default)]
+        eps_i: f64,
+        /// G'_p/G0 [1/Pa].
+        gp: f64,
+        /// G'_T/G0 [1/K].
+        gt: f64,
+        t_m0: f64,
+        gamma0: f64,
+        a: f64,
+    },
+    ZerilliArmstrongBcc {
+        c0: f64,
+        c1: f64,
+        c3: f64,
+        c4: f64,
+        c5: f64,
+        n: f64,
+    },
+    ZerilliArmstrongFcc {
+        c0: f64,
+        c2: f64,
+        c3: f64,
+        c4: f64,
+    },
+}
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ThermalRaw {
+    /// Specific heat [J/(kg K)].
+    pub cv: f64,
+    #[serde(default = "default_t_room")]
+    pub t_room: f64,
+    /// Melt temperature [K] (JC, EPP, ZA; SG uses its own melt curve).
+    pub t_melt: Option<f64>,
+}
+fn default_t_room() -> f64 {
+    294.0
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct DamageRaw {
+    /// Only "johnson_cook".
+    pub kind: String,
+    pub d1: f64,
+    pub d2: f64,
+    pub d3: f64,
+    #[serde(default)]
+    pub d4: f64,
+    #[serde(default)]
+    pub d5: f64,
+    #[serde(default = "one")]
+    pub eps_dot0: f64,
+    /// "softening" (operator split, default) or "discrete".
+    #[serde(default = "default_damage_mode")]
+    pub mode: String,
+    #[serde(default = "default_triax_max")]
+    pub triaxiality_max: f64,
+}
+fn default_damage_mode() -> String {
+    "softening".into()
+}
+/// Johnson & Cook (1985) fitted their failure data up to σ* ≈ 1.5 (algorithms.md 8.1).
+fn default_triax_max() -> f64 {
+    1.5
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -1095,14 +1193,139 @@ fn material_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Materia
         // No cutoff given: tension is unlimited (as LS-DYNA's default PC = 0 → no cutoff for EOS).
         (_, None) => NO_TENSION_CUTOFF_PA,
     };
+    let solid = solid_from_raw(src, key, m)?;
     Ok(Material {
         name: m.name.clone(),
         rho0_kg_m3: rho0,
         eos,
+        solid,
         p_cut_pa,
         source: m
             .source
             .clone()
             .unwrap_or_else(|| "given in the deck".into()),
     })
+}
+
+fn solid_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Option<Solid>, DeckError> {
+    let Some(st) = &m.strength else {
+        if m.damage.is_some() {
+            return Err(src.error(&format!("{key}.damage"), "damage needs a `strength` model"));
+        }
+        return Ok(None);
+    };
+    let g = m
+        .shear_modulus
+        .ok_or_else(|| src.error(&format!("{key}.shear_modulus"), "a material with strength needs shear_modulus [Pa]"))?;
+    let g = positive(src, &format!("{key}.shear_modulus"), g)?;
+    let th = m
+        .thermal
+        .as_ref()
+        .ok_or_else(|| src.error(&format!("{key}.thermal"), "a material with strength needs thermal = { cv = …, t_room = …, t_melt = … }"))?;
+    let cv = positive(src, &format!("{key}.thermal.cv"), th.cv)?;
+    let t_room = positive(src, &format!("{key}.thermal.t_room"), th.t_room)?;
+    let sk = format!("{key}.strength");
+    let fin = |name: &str, v: f64| -> Result<f64, DeckError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(src.error(&format!("{sk}.{name}"), "expected a finite number"))
+        }
+    };
+    let nonneg = |name: &str, v: f64| -> Result<f64, DeckError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(src.error(&format!("{sk}.{name}"), format!("expected a value ≥ 0, got {v}")))
+        }
+    };
+    let strength = match st {
+        StrengthRaw::ElasticPlastic { yield_stress, hardening } => Strength::ElasticPlastic {
+            yield_pa: positive(src, &format!("{sk}.yield_stress"), *yield_stress)?,
+            hardening_pa: nonneg("hardening", *hardening)?,
+        },
+        StrengthRaw::JohnsonCook { a, b, n, c, m, eps_dot0 } => Strength::JohnsonCook {
+            a: nonneg("a", *a)?,
+            b: nonneg("b", *b)?,
+            n: nonneg("n", *n)?,
+            c: nonneg("c", *c)?,
+            m: positive(src, &format!("{sk}.m"), *m)?,
+            eps_dot0: positive(src, &format!("{sk}.eps_dot0"), *eps_dot0)?,
+        },
+        StrengthRaw::SteinbergGuinan { y0, y_max, beta, n, eps_i, gp, gt, t_m0, gamma0, a } => {
+            if y_max < y0 {
+                return Err(src.error(&format!("{sk}.y_max"), format!("expected y_max ≥ y0 ({y_max} < {y0})")));
+            }
+            Strength::SteinbergGuinan {
+                y0: positive(src, &format!("{sk}.y0"), *y0)?,
+                y_max: *y_max,
+                beta: nonneg("beta", *beta)?,
+                n: nonneg("n", *n)?,
+                eps_i: nonneg("eps_i", *eps_i)?,
+                gp: fin("gp", *gp)?,
+                gt: fin("gt", *gt)?,
+                t_m0: positive(src, &format!("{sk}.t_m0"), *t_m0)?,
+                gamma0: fin("gamma0", *gamma0)?,
+                a: fin("a", *a)?,
+            }
+        }
+        StrengthRaw::ZerilliArmstrongBcc { c0, c1, c3, c4, c5, n } => Strength::ZerilliArmstrong {
+            bcc: true,
+            c0: nonneg("c0", *c0)?,
+            c1: nonneg("c1", *c1)?,
+            c2: 0.0,
+            c3: nonneg("c3", *c3)?,
+            c4: nonneg("c4", *c4)?,
+            c5: nonneg("c5", *c5)?,
+            n: nonneg("n", *n)?,
+        },
+        StrengthRaw::ZerilliArmstrongFcc { c0, c2, c3, c4 } => Strength::ZerilliArmstrong {
+            bcc: false,
+            c0: nonneg("c0", *c0)?,
+            c1: 0.0,
+            c2: nonneg("c2", *c2)?,
+            c3: nonneg("c3", *c3)?,
+            c4: nonneg("c4", *c4)?,
+            c5: 0.0,
+            n: 0.0,
+        },
+    };
+    let t_melt = match (&strength, th.t_melt) {
+        (_, Some(t)) if t.is_finite() && t > t_room => t,
+        (_, Some(t)) => return Err(src.error(&format!("{key}.thermal.t_melt"), format!("expected t_melt > t_room, got {t}"))),
+        (Strength::SteinbergGuinan { .. }, None) | (Strength::ElasticPlastic { .. }, None) => f32::MAX as f64,
+        (_, None) => return Err(src.error(&format!("{key}.thermal.t_melt"), "this yield model needs t_melt [K]")),
+    };
+    let damage = match &m.damage {
+        None => None,
+        Some(d) => {
+            let dk = format!("{key}.damage");
+            if d.kind != "johnson_cook" {
+                return Err(src.error(&format!("{dk}.kind"), format!("expected \"johnson_cook\", got \"{}\"", d.kind)));
+            }
+            let discrete = match d.mode.as_str() {
+                "softening" => false,
+                "discrete" => true,
+                o => return Err(src.error(&format!("{dk}.mode"), format!("expected \"softening\" or \"discrete\", got \"{o}\""))),
+            };
+            let ds = [d.d1, d.d2, d.d3, d.d4, d.d5];
+            if ds.iter().any(|x| !x.is_finite()) {
+                return Err(src.error(&dk, "expected finite d1 … d5"));
+            }
+            Some(Damage {
+                d: ds,
+                eps_dot0: positive(src, &format!("{dk}.eps_dot0"), d.eps_dot0)?,
+                discrete,
+                triaxiality_max: finite(src, &format!("{dk}.triaxiality_max"), d.triaxiality_max)?,
+            })
+        }
+    };
+    Ok(Some(Solid {
+        shear_modulus_pa: g,
+        strength,
+        cv,
+        t_room,
+        t_melt,
+        damage,
+    }))
 }

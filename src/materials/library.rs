@@ -15,6 +15,10 @@ pub struct LibraryEntry {
     pub rho0: f64,
     pub eos: crate::deck::EosRaw,
     pub p_cut: Option<f64>,
+    pub shear_modulus: Option<f64>,
+    pub strength: Option<crate::deck::StrengthRaw>,
+    pub thermal: Option<crate::deck::ThermalRaw>,
+    pub damage: Option<crate::deck::DamageRaw>,
     pub source: String,
     /// True where a number is provisional (literature value not re-read, or a stand-in).
     #[serde(default)]
@@ -48,6 +52,10 @@ pub fn lookup(name: &str, _deck_dir: Option<&Path>) -> Result<MaterialRaw, Strin
         rho0: Some(e.rho0),
         eos: Some(e.eos.clone()),
         p_cut: e.p_cut,
+        shear_modulus: e.shear_modulus,
+        strength: e.strength.clone(),
+        thermal: e.thermal.clone(),
+        damage: e.damage.clone(),
         source: Some(format!(
             "{}{}",
             e.source,
@@ -67,6 +75,10 @@ pub fn merge(base: Option<MaterialRaw>, over: MaterialRaw) -> MaterialRaw {
             eos: over.eos.or(b.eos),
             p_cut: over.p_cut.or(b.p_cut),
             source: over.source.or(b.source),
+            shear_modulus: over.shear_modulus.or(b.shear_modulus),
+            strength: over.strength.or(b.strength),
+            thermal: over.thermal.or(b.thermal),
+            damage: over.damage.or(b.damage),
         },
     }
 }

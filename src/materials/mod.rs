@@ -3,6 +3,7 @@
 
 pub mod eos;
 pub mod library;
+pub mod strength;
 
 use bytemuck::{Pod, Zeroable};
 
@@ -23,6 +24,42 @@ pub enum Eos {
     MieGruneisen { c0: f64, s: f64, gamma0: f64 },
 }
 
+/// Yield model, in deck terms (all stresses in Pa, temperatures in K).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Strength {
+    /// Y = yield + hardening · ε_p.
+    ElasticPlastic { yield_pa: f64, hardening_pa: f64 },
+    /// Seed eq 3.22.
+    JohnsonCook { a: f64, b: f64, n: f64, c: f64, m: f64, eps_dot0: f64 },
+    /// Seed eq 3.25. `gp` = G'_p/G0 [1/Pa], `gt` = G'_T/G0 [1/K].
+    SteinbergGuinan { y0: f64, y_max: f64, beta: f64, n: f64, eps_i: f64, gp: f64, gt: f64, t_m0: f64, gamma0: f64, a: f64 },
+    /// Seed eqs 3.23 (bcc: c0, c1, c3, c4, c5, n) and 3.24 (fcc: c0, c2, c3, c4).
+    ZerilliArmstrong { bcc: bool, c0: f64, c1: f64, c2: f64, c3: f64, c4: f64, c5: f64, n: f64 },
+}
+
+/// Johnson-Cook failure (seed eqs 3.32–3.33).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Damage {
+    pub d: [f64; 5],
+    pub eps_dot0: f64,
+    /// Operator-split softening (1 − D)σy (seed 4.4.1, default) or discrete failure at D = 1.
+    pub discrete: bool,
+    /// Upper clamp on the triaxiality σ* used in ε_f.
+    pub triaxiality_max: f64,
+}
+
+/// Shear response and thermal constants of a solid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solid {
+    pub shear_modulus_pa: f64,
+    pub strength: Strength,
+    /// Specific heat c_v [J/(kg K)], room and melt temperature [K].
+    pub cv: f64,
+    pub t_room: f64,
+    pub t_melt: f64,
+    pub damage: Option<Damage>,
+}
+
 /// One material as the solver sees it.
 #[derive(Clone, Debug)]
 pub struct Material {
@@ -30,6 +67,8 @@ pub struct Material {
     /// Reference density ρ0 [kg/m³].
     pub rho0_kg_m3: f64,
     pub eos: Eos,
+    /// Strength (None: a fluid).
+    pub solid: Option<Solid>,
     /// Tension cutoff p_min [Pa] (≤ 0); pressures below are clamped to it.
     pub p_cut_pa: f64,
     /// Where the numbers come from (printed by `ballista materials`).
@@ -45,9 +84,9 @@ pub const SOUND_SPEED_FLOOR_FRACTION: f64 = 0.1;
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct MaterialParams {
     pub eos_kind: u32,
+    pub strength_kind: u32,
+    pub damage_kind: u32,
     pub _pad0: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
     pub rho0: f32,
     pub p_cut: f32,
     /// c_min² [m²/s²]
@@ -56,6 +95,15 @@ pub struct MaterialParams {
     pub rho_max: f32,
     /// Ideal gas: [γ]. Polynomial: C0..C6. MG: [c0, s, Γ0, K0 = ρ0 c0²].
     pub k: [f32; 8],
+    /// Shear modulus G0 [Pa], c_v [J/(kg K)], room and melt temperature [K].
+    pub shear_g: f32,
+    pub cv: f32,
+    pub t_room: f32,
+    pub t_melt: f32,
+    /// Yield model parameters (see strength.rs::yield_stress for the order per model).
+    pub y: [f32; 12],
+    /// Damage: D1..D5, ε̇0, σ*_max, unused.
+    pub d: [f32; 8],
 }
 
 impl Material {
@@ -102,8 +150,62 @@ impl Material {
                 EOS_MIE_GRUNEISEN
             }
         };
+        let mut y = [0f32; 12];
+        let mut d = [0f32; 8];
+        let (mut strength_kind, mut damage_kind) = (strength::STRENGTH_NONE, strength::DAMAGE_NONE);
+        let (mut shear_g, mut cv, mut t_room, mut t_melt) = (0.0, 1.0, 294.0, f32::MAX);
+        if let Some(sd) = &self.solid {
+            shear_g = sd.shear_modulus_pa as f32;
+            cv = sd.cv as f32;
+            t_room = sd.t_room as f32;
+            t_melt = sd.t_melt as f32;
+            let mut put = |v: &[f64]| {
+                for (i, x) in v.iter().enumerate() {
+                    y[i] = *x as f32;
+                }
+            };
+            strength_kind = match &sd.strength {
+                Strength::ElasticPlastic { yield_pa, hardening_pa } => {
+                    put(&[*yield_pa, *hardening_pa]);
+                    strength::STRENGTH_ELASTIC_PLASTIC
+                }
+                Strength::JohnsonCook { a, b, n, c, m, eps_dot0 } => {
+                    put(&[*a, *b, *n, *c, *m, 0.0, 0.0, *eps_dot0]);
+                    strength::STRENGTH_JOHNSON_COOK
+                }
+                Strength::SteinbergGuinan { y0, y_max, beta, n, eps_i, gp, gt, t_m0, gamma0, a } => {
+                    put(&[*y0, *y_max, *beta, *n, *eps_i, *gp, *gt, *t_m0, *gamma0, *a]);
+                    strength::STRENGTH_STEINBERG_GUINAN
+                }
+                Strength::ZerilliArmstrong { bcc, c0, c1, c2, c3, c4, c5, n } => {
+                    if *bcc {
+                        put(&[*c0, *c1, *c3, *c4, *c5, *n]);
+                        strength::STRENGTH_ZERILLI_ARMSTRONG_BCC
+                    } else {
+                        put(&[*c0, *c2, *c3, *c4]);
+                        strength::STRENGTH_ZERILLI_ARMSTRONG_FCC
+                    }
+                }
+            };
+            if let Some(dm) = &sd.damage {
+                for i in 0..5 {
+                    d[i] = dm.d[i] as f32;
+                }
+                d[5] = dm.eps_dot0 as f32;
+                d[6] = dm.triaxiality_max as f32;
+                damage_kind = if dm.discrete { strength::DAMAGE_JC_DISCRETE } else { strength::DAMAGE_JC_SOFTENING };
+            }
+        }
         MaterialParams {
             eos_kind,
+            strength_kind,
+            damage_kind,
+            shear_g,
+            cv,
+            t_room,
+            t_melt,
+            y,
+            d,
             rho0: self.rho0_kg_m3 as f32,
             // A gas carries no tension whatever the caller asked (algorithms.md 6.4 floor).
             p_cut: if eos_kind == EOS_IDEAL_GAS {

@@ -1,0 +1,140 @@
+//! Strength, temperature and failure laws (twins of the functions in shaders/plasticity.wgsl
+//! and shaders/damage.wgsl): yield models, shear modulus, temperature from internal energy,
+//! Johnson-Cook failure strain.
+
+use super::MaterialParams;
+use crate::real::Real;
+
+pub const STRENGTH_NONE: u32 = 0;
+/// Elastic–plastic with linear hardening: Y = Y0 + H ε_p (H = 0: perfectly plastic).
+pub const STRENGTH_ELASTIC_PLASTIC: u32 = 1;
+/// Seed eq 3.22.
+pub const STRENGTH_JOHNSON_COOK: u32 = 2;
+/// Seed eq 3.25.
+pub const STRENGTH_STEINBERG_GUINAN: u32 = 3;
+/// Seed eq 3.23 (bcc) and 3.24 (fcc).
+pub const STRENGTH_ZERILLI_ARMSTRONG_BCC: u32 = 4;
+pub const STRENGTH_ZERILLI_ARMSTRONG_FCC: u32 = 5;
+
+pub const DAMAGE_NONE: u32 = 0;
+/// Johnson-Cook failure (seed eqs 3.32–3.33), operator-split softening (1 − D) σy (seed 4.4.1).
+pub const DAMAGE_JC_SOFTENING: u32 = 1;
+/// Johnson-Cook failure, discrete: no effect until D = 1, then failure.
+pub const DAMAGE_JC_DISCRETE: u32 = 2;
+
+/// Rates below this are clamped before taking a logarithm (Zerilli-Armstrong has no
+/// reference rate; JC clamps ε̇* ≥ 1 itself): algorithms.md 7.5.
+pub const ZA_RATE_MIN: f64 = 1.0;
+/// ε_f floor: a failure strain below this is treated as this (algorithms.md 8.1).
+pub const FAILURE_STRAIN_MIN: f64 = 1e-4;
+/// Below this equivalent stress the triaxiality is undefined and no damage accrues [Pa].
+pub const SIGMA_EQ_TINY: f64 = 1.0;
+/// Steinberg-Guinan's model is written for a 300 K reference.
+pub const SG_T_REF_K: f64 = 300.0;
+
+/// Temperature from specific internal energy (algorithms.md 7.4, simple closure):
+/// T = T_room + e / c_v, with e = 0 at room temperature. Taylor–Quinney χ = 1 implicitly:
+/// all the deviatoric work stays in e and heats.
+#[inline(always)]
+pub fn temperature<R: Real>(m: &MaterialParams, e: R) -> R {
+    R::of(m.t_room as f64) + e / R::of(m.cv as f64)
+}
+
+/// Homologous temperature T* = clamp((T − T_r)/(T_m − T_r), 0, 1).
+#[inline(always)]
+pub fn homologous<R: Real>(m: &MaterialParams, t: R) -> R {
+    let tr = R::of(m.t_room as f64);
+    ((t - tr) / (R::of(m.t_melt as f64) - tr)).clamp_to(R::ZERO, R::ONE)
+}
+
+/// Shear modulus [Pa]. Constant G for all models but Steinberg-Guinan (seed eq 3.25):
+/// G = G0 [1 + (G'_p/G0) p / η^{1/3} + (G'_T/G0)(T − 300 K)], p ≥ 0, η = ρ/ρ0; 0 at or
+/// above melt (T_m from Steinberg's melt curve).
+#[inline(always)]
+pub fn shear_modulus<R: Real>(m: &MaterialParams, rho: R, p: R, t: R) -> R {
+    let g0 = R::of(m.shear_g as f64);
+    if m.strength_kind == STRENGTH_STEINBERG_GUINAN {
+        let y = |i: usize| R::of(m.y[i] as f64);
+        let eta = rho / R::of(m.rho0 as f64);
+        let tm = sg_melt(m, eta);
+        if t >= tm {
+            return R::ZERO;
+        }
+        let g = g0 * (R::ONE + y(5) * p.max(R::ZERO) / eta.powf(R::of(1.0 / 3.0)) + y(6) * (t - R::of(SG_T_REF_K)));
+        return g.max(R::ZERO);
+    }
+    if t >= R::of(m.t_melt as f64) {
+        R::ZERO
+    } else {
+        g0
+    }
+}
+
+/// Steinberg-Guinan melt temperature T_m = T_m0 exp(2a(1 − 1/η)) η^{2(Γ0 − a − 1/3)}.
+#[inline(always)]
+pub fn sg_melt<R: Real>(m: &MaterialParams, eta: R) -> R {
+    let y = |i: usize| R::of(m.y[i] as f64);
+    let (tm0, g0, a) = (y(7), y(8), y(9));
+    tm0 * (R::of(2.0) * a * (R::ONE - R::ONE / eta)).exp() * eta.powf(R::of(2.0) * (g0 - a - R::of(1.0 / 3.0)))
+}
+
+/// Flow stress Y [Pa] at plastic strain ε_p, equivalent strain rate ε̇ [1/s], temperature
+/// T [K], density and pressure; 0 at or above melt.
+/// - Elastic–plastic: Y = Y0 + H ε_p.
+/// - Johnson-Cook (seed eq 3.22): (A + B ε_p^n)(1 + C ln ε̇*)(1 − T*^m), ε̇* = max(ε̇/ε̇0, 1).
+/// - Steinberg-Guinan (seed eq 3.25): Y0 [1 + β(ε_p + ε_i)]^n ≤ Y_max, times G/G0.
+/// - Zerilli-Armstrong bcc (eq 3.23): C0 + C1 exp(−C3 T + C4 T ln ε̇) + C5 ε_p^n;
+///   fcc (eq 3.24): C0 + C2 ε_p^{1/2} exp(−C3 T + C4 T ln ε̇); ε̇ ≥ 1/s.
+#[inline(always)]
+pub fn yield_stress<R: Real>(m: &MaterialParams, eps_p: R, rate: R, t: R, rho: R, p: R) -> R {
+    let y = |i: usize| R::of(m.y[i] as f64);
+    let eps = eps_p.max(R::ZERO);
+    let yv = match m.strength_kind {
+        STRENGTH_ELASTIC_PLASTIC => {
+            if t >= R::of(m.t_melt as f64) {
+                R::ZERO
+            } else {
+                y(0) + y(1) * eps
+            }
+        }
+        STRENGTH_JOHNSON_COOK => {
+            let ts = homologous(m, t);
+            let rs = (rate / y(7)).max(R::ONE);
+            let hard = if eps > R::ZERO { y(0) + y(1) * eps.powf(y(2)) } else { y(0) };
+            let soft = if ts >= R::ONE { R::ZERO } else if ts > R::ZERO { R::ONE - ts.powf(y(4)) } else { R::ONE };
+            hard * (R::ONE + y(3) * rs.ln()) * soft
+        }
+        STRENGTH_STEINBERG_GUINAN => {
+            let g = shear_modulus(m, rho, p, t);
+            let work = y(0) * (R::ONE + y(2) * (eps + y(4))).powf(y(3));
+            work.min(y(1)) * g / R::of(m.shear_g as f64)
+        }
+        STRENGTH_ZERILLI_ARMSTRONG_BCC | STRENGTH_ZERILLI_ARMSTRONG_FCC => {
+            if t >= R::of(m.t_melt as f64) {
+                R::ZERO
+            } else {
+                let lr = rate.max(R::of(ZA_RATE_MIN)).ln();
+                let th = (-y(2) * t + y(3) * t * lr).exp();
+                if m.strength_kind == STRENGTH_ZERILLI_ARMSTRONG_BCC {
+                    let ep = if eps > R::ZERO { eps.powf(y(5)) } else { R::ZERO };
+                    y(0) + y(1) * th + y(4) * ep
+                } else {
+                    y(0) + y(1) * eps.sqrt() * th
+                }
+            }
+        }
+        _ => R::ZERO,
+    };
+    yv.max(R::ZERO)
+}
+
+/// Johnson-Cook failure strain (seed eq 3.32): ε_f = [D1 + D2 exp(D3 σ*)][1 + D4 ln ε̇*][1 + D5 T*]
+/// with σ* = −p/σ_eq clamped to ≤ σ*_max, floored at FAILURE_STRAIN_MIN.
+#[inline(always)]
+pub fn failure_strain<R: Real>(m: &MaterialParams, triaxiality: R, rate: R, t_star: R) -> R {
+    let d = |i: usize| R::of(m.d[i] as f64);
+    let sig = triaxiality.min(d(6));
+    let rs = (rate / d(5)).max(R::ONE);
+    let ef = (d(0) + d(1) * (d(2) * sig).exp()) * (R::ONE + d(3) * rs.ln()) * (R::ONE + d(4) * t_star);
+    ef.max(R::of(FAILURE_STRAIN_MIN))
+}
