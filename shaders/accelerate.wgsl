@@ -1,12 +1,34 @@
 // accelerate pass: twin of src/cpu/accelerate.rs (compatible corner forces, algorithms.md
 // 1.4 and 3.3; u^{n+1} = u^n + dt ΣF/m_n; velocity boundary conditions).
 
-// (p + q, |mass|) of cell (i, j).
-fn cell_load(i: u32, j: u32) -> vec2<f32> {
+// [p + q, |mass|, s_xx, s_yy, s_xy] of cell (i, j) (accelerate.rs::cell_load).
+struct Load { pq: f32, mass: f32, s: vec3<f32>, };
+fn cell_load(i: u32, j: u32) -> Load {
     let c = idx(i, j);
+    var r: Load;
     var rho_c = 0.0;
-    for (var m = 0u; m < NMAT; m++) { rho_c += vf[m * N + c] * rho[m * N + c]; }
-    return vec2<f32>(p_half[c] + q[c], rho_c * mass_volume(i));
+    r.s = vec3<f32>(0.0);
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        rho_c += vf[k] * rho[k];
+        if (HAS_STRENGTH) {
+            r.s += vf[k] * vec3<f32>(sv[sidx(S_XX, m, c)], sv[sidx(S_YY, m, c)], sv[sidx(S_XY, m, c)]);
+        }
+    }
+    r.pq = p_half[c] + q[c];
+    r.mass = rho_c * mass_volume(i);
+    return r;
+}
+
+// accelerate.rs::corner_force
+fn corner_force(ld: Load, v: f32, a_v: f32, a: f32, b: f32, inv2dx: f32, inv2dy: f32, hoop: f32) -> vec2<f32> {
+    let sxx = ld.s.x - ld.pq;
+    let syy = ld.s.y - ld.pq;
+    let sxy = ld.s.z;
+    let stt = -(ld.s.x + ld.s.y) - ld.pq;
+    let fx = -v * (sxx * a * inv2dx + sxy * b * inv2dy) - hoop * stt;
+    let fy = -a_v * (syy * b * inv2dy + sxy * a * inv2dx);
+    return vec2<f32>(fx, fy);
 }
 
 @compute @workgroup_size(256)
@@ -28,12 +50,15 @@ fn accelerate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let l11 = cell_load(i, j);
     let v_lo = volume(i - 1u);
     let v_hi = volume(i);
-    let fx = (l00.x + l01.x) * (v_lo * inv2dx + hoop) + (l10.x + l11.x) * (hoop - v_hi * inv2dx);
-    // Axial force even under the axis mirror (|V|), radial force odd (signed V).
     let a_lo = mass_volume(i - 1u);
     let a_hi = mass_volume(i);
-    let fy = (l00.x * a_lo + l10.x * a_hi - l01.x * a_lo - l11.x * a_hi) * inv2dy;
-    let mass = 0.25 * (l00.y + l10.y + l01.y + l11.y);
+    let f = corner_force(l00, v_lo, a_lo, 1.0, 1.0, inv2dx, inv2dy, hoop)
+          + corner_force(l10, v_hi, a_hi, -1.0, 1.0, inv2dx, inv2dy, hoop)
+          + corner_force(l01, v_lo, a_lo, 1.0, -1.0, inv2dx, inv2dy, hoop)
+          + corner_force(l11, v_hi, a_hi, -1.0, -1.0, inv2dx, inv2dy, hoop);
+    let fx = f.x;
+    let fy = f.y;
+    let mass = 0.25 * (l00.mass + l10.mass + l01.mass + l11.mass);
     var u = vec2<f32>(0.0, 0.0);
     if (mass > params.node_mass_min) {
         u = vec2<f32>(ux[n] + dt * fx / mass, uy[n] + dt * fy / mass);

@@ -13,7 +13,7 @@ fn pre_volume(i: u32, j: u32) -> f32 {
     return v + div_y;
 }
 
-struct Flux { dv: array<f32, NMAT>, dm: array<f32, NMAT>, de: array<f32, NMAT>, };
+struct Flux { dv: array<f32, NMAT>, dm: array<f32, NMAT>, de: array<f32, NMAT>, ds: array<vec3<f32>, NMAT>, dq: array<vec2<f32>, NMAT>, };
 
 // Material fluxes through the low face of cell (i, j), signed along +DIR.
 fn face_flux(i: u32, j: u32) -> Flux {
@@ -53,6 +53,10 @@ fn face_flux(i: u32, j: u32) -> Flux {
         o.dv[m] = sgn * dv;
         o.dm[m] = sgn * dm;
         o.de[m] = sgn * dm * e_f;
+        if (HAS_STRENGTH) {
+            o.ds[m] = sgn * dv * vec3<f32>(sv_in[sidx(S_XX, m, d)], sv_in[sidx(S_YY, m, d)], sv_in[sidx(S_XY, m, d)]);
+            o.dq[m] = sgn * dm * vec2<f32>(sv_in[sidx(S_EPS, m, d)], sv_in[sidx(S_DMG, m, d)]);
+        }
     }
     return o;
 }
@@ -94,7 +98,8 @@ fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
     var mcell = 0.0;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        if (vol[m] > 0.0 && mass[m] > 0.0 && norm > 0.0) {
+        let alive = vol[m] > 0.0 && mass[m] > 0.0 && norm > 0.0;
+        if (alive) {
             let frac = vol[m] / norm;
             vf_out[k] = frac;
             rho_out[k] = mass[m] / (frac * post);
@@ -104,6 +109,21 @@ fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
             vf_out[k] = 0.0;
             rho_out[k] = 0.0;
             e_out[k] = 0.0;
+        }
+        if (HAS_STRENGTH) {
+            let v0 = vf_in[k] * pre;
+            let m0 = rho_in[k] * v0;
+            var s = vec3<f32>(0.0);
+            var qq = vec2<f32>(0.0);
+            if (alive) {
+                s = (vec3<f32>(sv_in[sidx(S_XX, m, c)], sv_in[sidx(S_YY, m, c)], sv_in[sidx(S_XY, m, c)]) * v0 + lo.ds[m] - hi.ds[m]) / vol[m];
+                qq = (vec2<f32>(sv_in[sidx(S_EPS, m, c)], sv_in[sidx(S_DMG, m, c)]) * m0 + lo.dq[m] - hi.dq[m]) / mass[m];
+            }
+            sv_out[sidx(S_XX, m, c)] = s.x;
+            sv_out[sidx(S_YY, m, c)] = s.y;
+            sv_out[sidx(S_XY, m, c)] = s.z;
+            sv_out[sidx(S_EPS, m, c)] = qq.x;
+            sv_out[sidx(S_DMG, m, c)] = qq.y;
         }
     }
     mpost[c] = mcell;

@@ -14,7 +14,15 @@ fn eos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) n
         var pk = 0.0;
         if (vf[k] > params.vf_min) {
             pk = eos_pressure(m, rho[k], e[k]);
-            let c2 = eos_sound_speed2(m, rho[k], e[k], pk);
+            var c2 = eos_sound_speed2(m, rho[k], e[k], pk);
+            if (HAS_STRENGTH && mats[m].strength_kind != STRENGTH_NONE) {
+                if (sv[sidx(S_DMG, m, c)] >= 1.0) {
+                    pk = max(pk, 0.0);
+                } else {
+                    let g = shear_modulus(m, rho[k], pk, temperature(m, e[k]));
+                    c2 += 4.0 / 3.0 * g / rho[k];
+                }
+            }
             c2_max = max(c2_max, c2);
             p_cell += vf[k] * pk;
         }

@@ -18,6 +18,13 @@ fn halo_cells(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         vf[m * N + c] = vf[m * N + s];
         rho[m * N + c] = rho[m * N + s];
         e[m * N + c] = e[m * N + s];
+        if (HAS_STRENGTH) {
+            for (var q = 0u; q < NS; q++) {
+                let v = sv[sidx(q, m, s)];
+                // s_xy is odd under a mirror in x or in y, even under both.
+                if (q == S_XY && (gs.mx != gs.my)) { sv[sidx(q, m, c)] = -v; } else { sv[sidx(q, m, c)] = v; }
+            }
+        }
     }
 }
 #endif

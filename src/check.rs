@@ -127,13 +127,48 @@ fn conserved(l: &Layout, f: &HostFields) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f
 pub fn compare(l: &Layout, a: &HostFields, b: &HostFields) -> Vec<FieldDiff> {
     let (pa, ea, xa, ya, es, ps) = conserved(l, a);
     let (pb, eb, xb, yb, _, _) = conserved(l, b);
-    vec![
+    let mut v = vec![
         diff(l, "volume_fraction", &a.vf, &b.vf, l.nmat, false, None),
         diff(l, "partial_density", &pa, &pb, l.nmat, false, None),
         diff(l, "energy_density", &ea, &eb, l.nmat, false, Some(es)),
         diff(l, "momentum_x", &xa, &xb, 1, true, Some(ps)),
         diff(l, "momentum_y", &ya, &yb, 1, true, Some(ps)),
-    ]
+    ];
+    if l.strength {
+        // Stresses against the largest stress, plastic strain and damage as they are.
+        let n = l.nmat * l.n;
+        let smax = a.sv[..3 * n]
+            .iter()
+            .fold(0f64, |m, x| m.max((*x as f64).abs()));
+        v.push(diff(
+            l,
+            "deviatoric_stress",
+            &a.sv[..3 * n],
+            &b.sv[..3 * n],
+            3 * l.nmat,
+            false,
+            Some(smax),
+        ));
+        v.push(diff(
+            l,
+            "plastic_strain",
+            &a.sv[3 * n..4 * n],
+            &b.sv[3 * n..4 * n],
+            l.nmat,
+            false,
+            None,
+        ));
+        v.push(diff(
+            l,
+            "damage",
+            &a.sv[4 * n..],
+            &b.sv[4 * n..],
+            l.nmat,
+            false,
+            None,
+        ));
+    }
+    v
 }
 
 /// Run `steps` steps on the CPU (f32) and on every GPU adapter found.

@@ -17,6 +17,8 @@ pub enum Pass {
     HaloNodes(usize),
     FluxCalc,
     PdvCorrect,
+    Plasticity,
+    Damage,
     /// Ghost cells of state copy k.
     HaloState(usize),
     AdvectCell {
@@ -54,6 +56,8 @@ impl Pass {
             Pass::HaloNodes(_) => "halo_nodes",
             Pass::FluxCalc => "flux_calc",
             Pass::PdvCorrect => "pdv_correct",
+            Pass::Plasticity => "plasticity",
+            Pass::Damage => "damage",
             Pass::HaloState(_) => "halo_cells",
             Pass::AdvectCell { .. } => "advect_cell",
             Pass::HaloSweep { .. } => "halo_sweep",
@@ -89,8 +93,16 @@ impl Schedule {
                 Pass::Accelerate,
                 Pass::HaloNodes(1),
                 Pass::FluxCalc,
-                Pass::PdvCorrect,
             ]);
+            // Plasticity adds the deviatoric work with sⁿ, then updates s; it reads the
+            // state at tⁿ, so it runs before pdv_correct.
+            if scene.layout.strength {
+                p.push(Pass::Plasticity);
+            }
+            if scene.layout.damage {
+                p.push(Pass::Damage);
+            }
+            p.push(Pass::PdvCorrect);
             let dirs: Vec<usize> = if dim == 1 {
                 vec![0]
             } else if parity == 0 {

@@ -30,6 +30,8 @@ pub struct HostFields {
     pub e: Vec<f32>,
     pub ux: Vec<f32>,
     pub uy: Vec<f32>,
+    /// Strength state (state.rs NS components per material; one entry without strength).
+    pub sv: Vec<f32>,
 }
 
 pub trait Backend {
@@ -144,6 +146,8 @@ impl<R: Real> CpuBackend<R> {
             Pass::PdvCorrect => {
                 cpu::pdv::pdv_correct(l, prm, &self.mats, f, self.has_void);
             }
+            Pass::Plasticity => cpu::plasticity::plasticity(l, prm, &self.mats, f),
+            Pass::Damage => cpu::damage::damage(l, prm, &self.mats, f),
             Pass::HaloState(k) => cpu::halo::halo_state(l, prm, f, k),
             Pass::AdvectCell { dir, first, src } => {
                 cpu::advect_cell::advect_cell(l, f, dir, first, src, self.has_void)
@@ -160,6 +164,7 @@ impl<R: Real> CpuBackend<R> {
                 f.vf.swap(0, 1);
                 f.rho.swap(0, 1);
                 f.e.swap(0, 1);
+                f.sv.swap(0, 1);
             }
             Pass::KeFix => cpu::ke_fix::ke_fix(l, prm, f),
             Pass::Advance => cpu::dt::advance(&mut f.ctrl),
@@ -229,6 +234,7 @@ impl<R: Real> Backend for CpuBackend<R> {
             e: cv(&self.f.e[0]),
             ux: cv(&self.f.ux[0]),
             uy: cv(&self.f.uy[0]),
+            sv: cv(&self.f.sv[0]),
         }
     }
 }

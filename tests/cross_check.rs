@@ -78,6 +78,11 @@ fn void_block_cpu_matches_gpu() {
     );
 }
 
+#[test]
+fn hel_strength_cpu_matches_gpu() {
+    cross_check("hel_al6061.toml");
+}
+
 /// The bench scene (2D planar ideal gas) at a reduced size.
 #[test]
 fn bench_scene_cpu_matches_gpu() {

@@ -6,17 +6,56 @@
 use super::common::apply_node_bc;
 use super::{par_rows, Fields};
 use crate::real::Real;
-use crate::state::{Layout, Params, GHOST};
+use crate::state::{Layout, Params, GHOST, S_XX, S_XY, S_YY};
 
-/// Cell (p+q) and |mass| for the corner force and the nodal mass.
+/// Cell load for the corner forces and the nodal mass: [p + q, |mass|, s_xx, s_yy, s_xy]
+/// with the cell deviatoric stress s = Σ f_m s_m (void and failed material add nothing).
 #[inline(always)]
-pub fn cell_load<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> (R, R) {
+pub fn cell_load<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> [R; 5] {
     let c = l.idx(i, j);
     let mut rho_c = R::ZERO;
+    let (mut sxx, mut syy, mut sxy) = (R::ZERO, R::ZERO, R::ZERO);
     for m in 0..l.nmat {
-        rho_c += f.vf[0][m * l.n + c] * f.rho[0][m * l.n + c];
+        let k = m * l.n + c;
+        rho_c += f.vf[0][k] * f.rho[0][k];
+        if l.strength {
+            sxx += f.vf[0][k] * f.sv[0][l.sidx(S_XX, m, c)];
+            syy += f.vf[0][k] * f.sv[0][l.sidx(S_YY, m, c)];
+            sxy += f.vf[0][k] * f.sv[0][l.sidx(S_XY, m, c)];
+        }
     }
-    (f.p_half[c] + f.q[c], rho_c * R::of(l.mass_volume(i) as f64))
+    [
+        f.p_half[c] + f.q[c],
+        rho_c * R::of(l.mass_volume(i) as f64),
+        sxx,
+        syy,
+        sxy,
+    ]
+}
+
+/// Corner force of a cell on the node at its corner (a, b) = (±1, ±1) (algorithms.md 1.4,
+/// 3.3): F_x = −V[σ_xx a/(2Δx) + σ_xy b/(2Δy)] − V/(4 r_c) σ_θθ,
+/// F_y = −|V|[σ_yy b/(2Δy) + σ_xy a/(2Δx)], σ = −(p+q) I + s. The radial force takes the
+/// signed volume (odd under the axis mirror), the axial one the mirror cell's |V| (even).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn corner_force<R: Real>(
+    load: &[R; 5],
+    v: R,
+    a_v: R,
+    a: R,
+    b: R,
+    inv2dx: R,
+    inv2dy: R,
+    hoop: R,
+) -> (R, R) {
+    let sxx = load[2] - load[0];
+    let syy = load[3] - load[0];
+    let sxy = load[4];
+    let stt = -(load[2] + load[3]) - load[0];
+    let fx = -v * (sxx * a * inv2dx + sxy * b * inv2dy) - hoop * stt;
+    let fy = -a_v * (syy * b * inv2dy + sxy * a * inv2dx);
+    (fx, fy)
 }
 
 pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
@@ -38,22 +77,24 @@ pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
         for i in GHOST..GHOST + l.nx + 1 {
             let n = l.idx(i, j);
             // The 4 cells, with the node's offsets a (x) and b (y) as seen from each cell.
-            let (p00, m00) = cell_load(l, ff, i - 1, j - 1); // a = +1, b = +1
-            let (p10, m10) = cell_load(l, ff, i, j - 1); // a = −1, b = +1
-            let (p01, m01) = cell_load(l, ff, i - 1, j); // a = +1, b = −1
-            let (p11, m11) = cell_load(l, ff, i, j); // a = −1, b = −1
+            let l00 = cell_load(l, ff, i - 1, j - 1); // a = +1, b = +1
+            let l10 = cell_load(l, ff, i, j - 1); // a = −1, b = +1
+            let l01 = cell_load(l, ff, i - 1, j); // a = +1, b = −1
+            let l11 = cell_load(l, ff, i, j); // a = −1, b = −1
             let v_lo = R::of(l.volume(i - 1) as f64);
             let v_hi = R::of(l.volume(i) as f64);
-            let fx = (p00 + p01) * (v_lo * inv2dx + hoop) + (p10 + p11) * (hoop - v_hi * inv2dx);
-            // The axial force is even under the axis mirror, so it takes |V| (ghost cells
-            // across the axis have negative signed volume); the radial force is odd and
-            // keeps the sign, which makes it vanish on the axis.
             let (a_lo, a_hi) = (
                 R::of(l.mass_volume(i - 1) as f64),
                 R::of(l.mass_volume(i) as f64),
             );
-            let fy = (p00 * a_lo + p10 * a_hi - p01 * a_lo - p11 * a_hi) * inv2dy;
-            let mass = R::of(0.25) * (m00 + m10 + m01 + m11);
+            let (one, mone) = (R::ONE, -R::ONE);
+            let f00 = corner_force(&l00, v_lo, a_lo, one, one, inv2dx, inv2dy, hoop);
+            let f10 = corner_force(&l10, v_hi, a_hi, mone, one, inv2dx, inv2dy, hoop);
+            let f01 = corner_force(&l01, v_lo, a_lo, one, mone, inv2dx, inv2dy, hoop);
+            let f11 = corner_force(&l11, v_hi, a_hi, mone, mone, inv2dx, inv2dy, hoop);
+            let fx = f00.0 + f10.0 + f01.0 + f11.0;
+            let fy = f00.1 + f10.1 + f01.1 + f11.1;
+            let mass = R::of(0.25) * (l00[1] + l10[1] + l01[1] + l11[1]);
             let (mut ux, mut uy) = (R::ZERO, R::ZERO);
             if mass > m_min {
                 ux = ff.ux[0][n] + dt * fx / mass;

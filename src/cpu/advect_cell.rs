@@ -11,7 +11,7 @@ use super::common::limited_face;
 use super::{par_row_chunks, Fields, Out};
 use crate::deck::MAX_MATERIALS;
 use crate::real::Real;
-use crate::state::{Layout, GHOST, PURE_TOLERANCE};
+use crate::state::{Layout, GHOST, PURE_TOLERANCE, S_DMG, S_EPS};
 
 /// Volume of cell (i, j) entering this sweep: V + the divergences not yet remapped
 /// (first sweep: both directions; second: the current one). Ghosts keep their Eulerian V.
@@ -55,7 +55,7 @@ pub fn face_flux<R: Real>(
     first: bool,
     i: usize,
     j: usize,
-    out: &mut [[R; 3]; MAX_MATERIALS],
+    out: &mut FaceFlux<R>,
 ) {
     let s = if dir == 0 { 1 } else { l.w };
     let c = l.idx(i, j);
@@ -90,10 +90,24 @@ pub fn face_flux<R: Real>(
         o[0] = sign * dv;
         o[1] = sign * dm;
         o[2] = sign * dm * e_f;
+        if l.strength {
+            // Stress by material volume, plastic strain and damage by mass; donor values
+            // (algorithms.md 2.5, 10.5).
+            let sv = &f.sv[src];
+            for q in 0..3 {
+                o[3 + q] = sign * dv * sv[l.sidx(q, m, d)];
+            }
+            o[6] = sign * dm * sv[l.sidx(S_EPS, m, d)];
+            o[7] = sign * dm * sv[l.sidx(S_DMG, m, d)];
+        }
     }
 }
 
-type FaceFlux<R> = [[R; 3]; MAX_MATERIALS];
+/// Writers of the sweep's outputs: vf, ρ, e, post-sweep cell mass, strength state.
+type CellOut<R> = (Out<R>, Out<R>, Out<R>, Out<R>, Out<R>);
+
+/// Per material: volume, mass, energy, 3 stress, plastic-strain and damage fluxes.
+type FaceFlux<R> = [[R; 8]; MAX_MATERIALS];
 
 /// Update cell (i, j) from its low- and high-face material fluxes; returns nothing, writes
 /// the new state of copy `1 − src` and the post-sweep cell mass.
@@ -110,9 +124,9 @@ fn update_cell<R: Real>(
     j: usize,
     lo: &FaceFlux<R>,
     hi: &FaceFlux<R>,
-    out: (Out<R>, Out<R>, Out<R>, Out<R>),
+    out: CellOut<R>,
 ) {
-    let (vf_o, rho_o, e_o, mp) = out;
+    let (vf_o, rho_o, e_o, mp, sv_o) = out;
     let c = l.idx(i, j);
     let pre = pre_volume(l, f, i, j, dir, first);
     let div = if dir == 0 {
@@ -140,7 +154,8 @@ fn update_cell<R: Real>(
     let mut mcell = R::ZERO;
     for m in 0..l.nmat {
         let k = m * l.n + c;
-        if vol[m] > R::ZERO && mass[m] > R::ZERO && norm > R::ZERO {
+        let alive = vol[m] > R::ZERO && mass[m] > R::ZERO && norm > R::ZERO;
+        if alive {
             let frac = vol[m] / norm;
             vf_o.set(k, frac);
             rho_o.set(k, mass[m] / (frac * post));
@@ -150,6 +165,27 @@ fn update_cell<R: Real>(
             vf_o.set(k, R::ZERO);
             rho_o.set(k, R::ZERO);
             e_o.set(k, R::ZERO);
+        }
+        if l.strength {
+            let sv = &f.sv[src];
+            let v0 = f.vf[src][k] * pre;
+            let m0 = f.rho[src][k] * v0;
+            for q in 0..3 {
+                let s = if alive {
+                    (sv[l.sidx(q, m, c)] * v0 + lo[m][3 + q] - hi[m][3 + q]) / vol[m]
+                } else {
+                    R::ZERO
+                };
+                sv_o.set(l.sidx(q, m, c), s);
+            }
+            for (q, slot) in [(S_EPS, 6), (S_DMG, 7)] {
+                let x = if alive {
+                    (sv[l.sidx(q, m, c)] * m0 + lo[m][slot] - hi[m][slot]) / mass[m]
+                } else {
+                    R::ZERO
+                };
+                sv_o.set(l.sidx(q, m, c), x);
+            }
         }
     }
     mp.set(c, mcell);
@@ -178,8 +214,8 @@ pub fn advect_cell<R: Real>(
     let dst = 1 - src;
     let (vf_o, rho_o, e_o) = ff.state_writers(dst);
     let (mf, mp) = (ff.mflux.writer(), ff.mpost.writer());
-    let out = (vf_o, rho_o, e_o, mp);
-    let zero = [[R::ZERO; 3]; MAX_MATERIALS];
+    let out = (vf_o, rho_o, e_o, mp, ff.sv[dst].writer());
+    let zero = [[R::ZERO; 8]; MAX_MATERIALS];
     if dir == 0 {
         par_row_chunks(GHOST, GHOST + l.ny, |rows| {
             let mut faces = vec![zero; l.nx + 1];

@@ -120,3 +120,44 @@ pub fn apply_node_bc<R: Real>(
     }
     let _ = BC_WALL;
 }
+
+/// Velocity gradient of cell (i, j) at the cell centre from its 4 corner velocities of
+/// (ux, uy) (algorithms.md 1.4 / 3.3): [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y, D_θθ] with
+/// D_θθ = ū_r / r_c in axisymmetry (0 in plane strain).
+#[inline(always)]
+pub fn velocity_gradient<R: Real>(l: &Layout, ux: &[R; 4], uy: &[R; 4], i: usize) -> [R; 5] {
+    // corners: 0 = (i, j), 1 = (i+1, j), 2 = (i, j+1), 3 = (i+1, j+1)
+    let half = R::of(0.5);
+    let inv2dx = half / R::of(l.dx as f64);
+    let inv2dy = half / R::of(l.dy as f64);
+    let dudx = (ux[1] + ux[3] - ux[0] - ux[2]) * inv2dx;
+    let dudy = (ux[2] + ux[3] - ux[0] - ux[1]) * inv2dy;
+    let dvdx = (uy[1] + uy[3] - uy[0] - uy[2]) * inv2dx;
+    let dvdy = (uy[2] + uy[3] - uy[0] - uy[1]) * inv2dy;
+    let hoop = if l.axisymmetric {
+        R::of(0.25) * (ux[0] + ux[1] + ux[2] + ux[3]) / R::of(l.x_cell(i) as f64)
+    } else {
+        R::ZERO
+    };
+    [dudx, dudy, dvdx, dvdy, hoop]
+}
+
+/// Corner velocities of cell c as the time-centred ū = (uⁿ + uⁿ⁺¹)/2.
+#[inline(always)]
+pub fn corners_mid<R: Real>(l: &Layout, u0: &Buf<R>, u1: &Buf<R>, c: usize) -> [R; 4] {
+    let half = R::of(0.5);
+    let n = [c, c + 1, c + l.w, c + l.w + 1];
+    [
+        half * (u0[n[0]] + u1[n[0]]),
+        half * (u0[n[1]] + u1[n[1]]),
+        half * (u0[n[2]] + u1[n[2]]),
+        half * (u0[n[3]] + u1[n[3]]),
+    ]
+}
+
+/// Deviatoric power s:D per unit volume, s_zz (hoop) = −(s_xx + s_yy).
+#[inline(always)]
+pub fn deviatoric_power<R: Real>(sxx: R, syy: R, sxy: R, g: &[R; 5]) -> R {
+    let szz = -(sxx + syy);
+    sxx * g[0] + syy * g[3] + szz * g[4] + sxy * (g[1] + g[2])
+}

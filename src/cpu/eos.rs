@@ -3,8 +3,10 @@
 
 use super::{par_rows, Buf, Fields};
 use crate::materials::eos::{eos_pressure, eos_sound_speed2};
+use crate::materials::strength::{shear_modulus, temperature, STRENGTH_NONE};
 use crate::materials::MaterialParams;
 use crate::real::Real;
+use crate::state::S_DMG;
 use crate::state::{Layout, Params};
 
 pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>) {
@@ -21,7 +23,18 @@ pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut F
                 let mut pk = R::ZERO;
                 if vf[k] > vf_min {
                     pk = eos_pressure(mat, rho[k], e[k]);
-                    let c2 = eos_sound_speed2(mat, rho[k], e[k], pk);
+                    let mut c2 = eos_sound_speed2(mat, rho[k], e[k], pk);
+                    if l.strength && mat.strength_kind != STRENGTH_NONE {
+                        // Failed material carries no tension; an intact solid adds its shear
+                        // stiffness to the CFL speed: c_L² = c² + 4G/(3ρ) (algorithms.md 5).
+                        if f.sv[0][l.sidx(S_DMG, m, c)] >= R::ONE {
+                            pk = pk.max(R::ZERO);
+                        } else {
+                            let t = temperature(mat, e[k]);
+                            let g = shear_modulus(mat, rho[k], pk, t);
+                            c2 += R::of(4.0 / 3.0) * g / rho[k];
+                        }
+                    }
                     c2_max = c2_max.max(c2);
                     p_cell += vf[k] * pk;
                 }

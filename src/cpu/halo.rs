@@ -5,7 +5,7 @@
 
 use super::{Buf, Fields, Out};
 use crate::real::Real;
-use crate::state::{Layout, Params, BC_TRANSMIT, GHOST};
+use crate::state::{Layout, Params, BC_TRANSMIT, GHOST, NS, S_XY};
 
 /// Source of ghost entry (i, j) for a field staggered like cells (false) or nodes (true) on
 /// each axis, and whether it is mirrored in x / y. None for non-ghost entries.
@@ -156,11 +156,29 @@ pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usi
     });
 }
 
-/// Ghosts of the cell state copy k.
+/// Ghosts of the cell state copy k (and its strength state: the shear stress s_xy is odd
+/// under a mirror in x or in y, even under both).
 pub fn halo_state<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, k: usize) {
     halo_cells(
         l,
         prm,
         &[(&f.vf[k], l.nmat), (&f.rho[k], l.nmat), (&f.e[k], l.nmat)],
     );
+    if l.strength {
+        let o = f.sv[k].writer();
+        par_frame(l, |i, j| {
+            if let Some((si, sj, mx, my)) = ghost_source(l, prm, false, false, i, j) {
+                let (c, s) = (l.idx(i, j), l.idx(si, sj));
+                for q in 0..NS {
+                    for m in 0..l.nmat {
+                        let v = o.get(l.sidx(q, m, s));
+                        o.set(
+                            l.sidx(q, m, c),
+                            if q == S_XY && (mx != my) { -v } else { v },
+                        );
+                    }
+                }
+            }
+        });
+    }
 }

@@ -6,12 +6,14 @@ pub mod accelerate;
 pub mod advect_cell;
 pub mod advect_mom;
 pub mod common;
+pub mod damage;
 pub mod dt;
 pub mod eos;
 pub mod flux_calc;
 pub mod halo;
 pub mod ke_fix;
 pub mod pdv;
+pub mod plasticity;
 pub mod reduce;
 pub mod viscosity;
 
@@ -173,6 +175,10 @@ pub struct Fields<R> {
     pub vflux_y: Buf<R>,
     pub mflux: Buf<R>,
     pub mpost: Buf<R>,
+    /// Strength state (state.rs::NS components per material), two copies like vf/ρ/e,
+    /// and this step's plastic strain increment per material (for the damage pass).
+    pub sv: [Buf<R>; 2],
+    pub dep: Buf<R>,
     /// Node masses before/after a momentum sweep, and the KE defect of the remap.
     pub nm_pre: Buf<R>,
     pub nm_post: Buf<R>,
@@ -183,6 +189,7 @@ pub struct Fields<R> {
 impl<R: Real> Fields<R> {
     /// Writers for (vf, ρ, e) of state copy k.
     pub fn state_writers(&self, k: usize) -> (Out<R>, Out<R>, Out<R>) {
+        // (The strength copy of the same state is `sv[k]`.)
         (
             self.vf[k].writer(),
             self.rho[k].writer(),
@@ -210,6 +217,8 @@ impl<R: Real> Fields<R> {
             p_half: b(n),
             ux: [b(n), b(n), b(n)],
             uy: [b(n), b(n), b(n)],
+            sv: [b(l.strength_len()), b(l.strength_len())],
+            dep: b(if l.strength { nm } else { 1 }),
             vflux_x: b(n),
             vflux_y: b(n),
             mflux: b(n),

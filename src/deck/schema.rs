@@ -1214,14 +1214,19 @@ fn solid_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Option<Sol
         }
         return Ok(None);
     };
-    let g = m
-        .shear_modulus
-        .ok_or_else(|| src.error(&format!("{key}.shear_modulus"), "a material with strength needs shear_modulus [Pa]"))?;
+    let g = m.shear_modulus.ok_or_else(|| {
+        src.error(
+            &format!("{key}.shear_modulus"),
+            "a material with strength needs shear_modulus [Pa]",
+        )
+    })?;
     let g = positive(src, &format!("{key}.shear_modulus"), g)?;
-    let th = m
-        .thermal
-        .as_ref()
-        .ok_or_else(|| src.error(&format!("{key}.thermal"), "a material with strength needs thermal = { cv = …, t_room = …, t_melt = … }"))?;
+    let th = m.thermal.as_ref().ok_or_else(|| {
+        src.error(
+            &format!("{key}.thermal"),
+            "a material with strength needs thermal = { cv = …, t_room = …, t_melt = … }",
+        )
+    })?;
     let cv = positive(src, &format!("{key}.thermal.cv"), th.cv)?;
     let t_room = positive(src, &format!("{key}.thermal.t_room"), th.t_room)?;
     let sk = format!("{key}.strength");
@@ -1236,15 +1241,28 @@ fn solid_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Option<Sol
         if v.is_finite() && v >= 0.0 {
             Ok(v)
         } else {
-            Err(src.error(&format!("{sk}.{name}"), format!("expected a value ≥ 0, got {v}")))
+            Err(src.error(
+                &format!("{sk}.{name}"),
+                format!("expected a value ≥ 0, got {v}"),
+            ))
         }
     };
     let strength = match st {
-        StrengthRaw::ElasticPlastic { yield_stress, hardening } => Strength::ElasticPlastic {
+        StrengthRaw::ElasticPlastic {
+            yield_stress,
+            hardening,
+        } => Strength::ElasticPlastic {
             yield_pa: positive(src, &format!("{sk}.yield_stress"), *yield_stress)?,
             hardening_pa: nonneg("hardening", *hardening)?,
         },
-        StrengthRaw::JohnsonCook { a, b, n, c, m, eps_dot0 } => Strength::JohnsonCook {
+        StrengthRaw::JohnsonCook {
+            a,
+            b,
+            n,
+            c,
+            m,
+            eps_dot0,
+        } => Strength::JohnsonCook {
             a: nonneg("a", *a)?,
             b: nonneg("b", *b)?,
             n: nonneg("n", *n)?,
@@ -1252,9 +1270,23 @@ fn solid_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Option<Sol
             m: positive(src, &format!("{sk}.m"), *m)?,
             eps_dot0: positive(src, &format!("{sk}.eps_dot0"), *eps_dot0)?,
         },
-        StrengthRaw::SteinbergGuinan { y0, y_max, beta, n, eps_i, gp, gt, t_m0, gamma0, a } => {
+        StrengthRaw::SteinbergGuinan {
+            y0,
+            y_max,
+            beta,
+            n,
+            eps_i,
+            gp,
+            gt,
+            t_m0,
+            gamma0,
+            a,
+        } => {
             if y_max < y0 {
-                return Err(src.error(&format!("{sk}.y_max"), format!("expected y_max ≥ y0 ({y_max} < {y0})")));
+                return Err(src.error(
+                    &format!("{sk}.y_max"),
+                    format!("expected y_max ≥ y0 ({y_max} < {y0})"),
+                ));
             }
             Strength::SteinbergGuinan {
                 y0: positive(src, &format!("{sk}.y0"), *y0)?,
@@ -1269,7 +1301,14 @@ fn solid_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Option<Sol
                 a: fin("a", *a)?,
             }
         }
-        StrengthRaw::ZerilliArmstrongBcc { c0, c1, c3, c4, c5, n } => Strength::ZerilliArmstrong {
+        StrengthRaw::ZerilliArmstrongBcc {
+            c0,
+            c1,
+            c3,
+            c4,
+            c5,
+            n,
+        } => Strength::ZerilliArmstrong {
             bcc: true,
             c0: nonneg("c0", *c0)?,
             c1: nonneg("c1", *c1)?,
@@ -1292,21 +1331,41 @@ fn solid_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Option<Sol
     };
     let t_melt = match (&strength, th.t_melt) {
         (_, Some(t)) if t.is_finite() && t > t_room => t,
-        (_, Some(t)) => return Err(src.error(&format!("{key}.thermal.t_melt"), format!("expected t_melt > t_room, got {t}"))),
-        (Strength::SteinbergGuinan { .. }, None) | (Strength::ElasticPlastic { .. }, None) => f32::MAX as f64,
-        (_, None) => return Err(src.error(&format!("{key}.thermal.t_melt"), "this yield model needs t_melt [K]")),
+        (_, Some(t)) => {
+            return Err(src.error(
+                &format!("{key}.thermal.t_melt"),
+                format!("expected t_melt > t_room, got {t}"),
+            ))
+        }
+        (Strength::SteinbergGuinan { .. }, None) | (Strength::ElasticPlastic { .. }, None) => {
+            f32::MAX as f64
+        }
+        (_, None) => {
+            return Err(src.error(
+                &format!("{key}.thermal.t_melt"),
+                "this yield model needs t_melt [K]",
+            ))
+        }
     };
     let damage = match &m.damage {
         None => None,
         Some(d) => {
             let dk = format!("{key}.damage");
             if d.kind != "johnson_cook" {
-                return Err(src.error(&format!("{dk}.kind"), format!("expected \"johnson_cook\", got \"{}\"", d.kind)));
+                return Err(src.error(
+                    &format!("{dk}.kind"),
+                    format!("expected \"johnson_cook\", got \"{}\"", d.kind),
+                ));
             }
             let discrete = match d.mode.as_str() {
                 "softening" => false,
                 "discrete" => true,
-                o => return Err(src.error(&format!("{dk}.mode"), format!("expected \"softening\" or \"discrete\", got \"{o}\""))),
+                o => {
+                    return Err(src.error(
+                        &format!("{dk}.mode"),
+                        format!("expected \"softening\" or \"discrete\", got \"{o}\""),
+                    ))
+                }
             };
             let ds = [d.d1, d.d2, d.d3, d.d4, d.d5];
             if ds.iter().any(|x| !x.is_finite()) {

@@ -280,6 +280,10 @@ impl GpuBackend {
         for key in ["pm", "ph"] {
             self.storage(key, &zeros(nm));
         }
+        // Strength state (zero: stress-free, no plastic strain, no damage) and Δε_p.
+        self.storage("sv0", &zeros(l.strength_len()));
+        self.storage("sv1", &zeros(l.strength_len()));
+        self.storage("dep", &zeros(if l.strength { nm } else { 1 }));
         for key in [
             "p", "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post",
             "dke",
@@ -312,7 +316,7 @@ impl GpuBackend {
         let dt_fields = "vf:vf0:r rho:rho0:r e:e0:r cs:cs:r q:q:r ux:ux0:r uy:uy0:r";
         type Spec<'a> = (&'a str, &'a str, &'a [&'a str], String, Range, String);
         let spec: Spec = match p {
-            Pass::Eos => ("eos", "eos", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:rw p:p:rw cs:cs:rw")),
+            Pass::Eos => ("eos", "eos", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:rw p:p:rw cs:cs:rw sv:sv0:r")),
             Pass::Viscosity => {
                 ("viscosity", "viscosity", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r cs:cs:r ux:ux0:r uy:uy0:r q:q:rw"))
             }
@@ -352,7 +356,7 @@ impl GpuBackend {
                 &[],
                 none(),
                 nodes,
-                format!("{rc} vf:vf0:r rho:rho0:r p_half:p_half:r q:q:r ux:ux0:r uy:uy0:r ux1:ux1:rw uy1:uy1:rw"),
+                format!("{rc} vf:vf0:r rho:rho0:r p_half:p_half:r q:q:r ux:ux0:r uy:uy0:r ux1:ux1:rw uy1:uy1:rw sv:sv0:r"),
             ),
             Pass::HaloNodes(k) => ("halo", "halo_nodes", &["HALO_NODES"], none(), frame, format!("{rc} ux:ux{k}:rw uy:uy{k}:rw")),
             Pass::FluxCalc => (
@@ -363,11 +367,11 @@ impl GpuBackend {
                 nodes,
                 format!("{rc} ux:ux0:r uy:uy0:r ux1:ux1:r uy1:uy1:r vflux_x:vflux_x:rw vflux_y:vflux_y:rw"),
             ),
-            Pass::HaloState(k) => ("halo", "halo_cells", &["HALO_CELLS"], none(), frame, format!("{rc} vf:vf{k}:rw rho:rho{k}:rw e:e{k}:rw")),
+            Pass::HaloState(k) => ("halo", "halo_cells", &["HALO_CELLS"], none(), frame, format!("{rc} vf:vf{k}:rw rho:rho{k}:rw e:e{k}:rw sv:sv{k}:rw")),
             Pass::AdvectCell { dir, first, src } => {
                 let range = if dir == 0 { Range::new(GHOST, l.nx + 1, GHOST, l.ny) } else { Range::new(GHOST, l.nx, GHOST, l.ny + 1) };
                 let d = 1 - src;
-                let b = format!("{rc} vf_in:vf{src}:r rho_in:rho{src}:r e_in:e{src}:r vf_out:vf{d}:rw rho_out:rho{d}:rw e_out:e{d}:rw vflux_x:vflux_x:r vflux_y:vflux_y:r mflux:mflux:rw mpost:mpost:rw");
+                let b = format!("{rc} vf_in:vf{src}:r rho_in:rho{src}:r e_in:e{src}:r vf_out:vf{d}:rw rho_out:rho{d}:rw e_out:e{d}:rw vflux_x:vflux_x:r vflux_y:vflux_y:r mflux:mflux:rw mpost:mpost:rw sv_in:sv{src}:r sv_out:sv{d}:rw");
                 ("advect_cell", "advect_cell", &[], sweep(dir, first), range, b)
             }
             Pass::HaloSweep { dir } => ("halo", "halo_sweep", &["HALO_SWEEP"], sweep(dir, false), frame, format!("{rc} mflux:mflux:rw mpost:mpost:rw")),
@@ -381,6 +385,15 @@ impl GpuBackend {
                 let b = format!("{rc} mflux:mflux:r nm_pre:nm_pre:r nm_post:nm_post:r ux_in:ux{src}:r uy_in:uy{src}:r ux_out:ux{dst}:rw uy_out:uy{dst}:rw dke:dke:rw");
                 ("advect_mom", "advect_mom", &[], sweep(dir, first), nodes, b)
             }
+            Pass::Plasticity => (
+                "plasticity",
+                "plasticity",
+                &[],
+                none(),
+                interior(&l),
+                format!("{rc} vf:vf0:r rho:rho0:r e:e0:rw pm:pm:r ux:ux0:r uy:uy0:r ux1:ux1:r uy1:uy1:r sv:sv0:rw dep:dep:rw"),
+            ),
+            Pass::Damage => ("damage", "damage", &[], none(), interior(&l), format!("{rc} vf:vf0:r e:e0:r pm:pm:r sv:sv0:rw dep:dep:r")),
             Pass::KeFix => ("ke_fix", "ke_fix", &[], none(), interior(&l), format!("{rc} mpost:mpost:r dke:dke:r nm_post:nm_post:r vf:vf0:r e:e0:rw")),
             Pass::CopyState => {
                 return Ok(Cmd::Copy {
@@ -549,6 +562,14 @@ impl GpuBackend {
                                 *bytes,
                             );
                         }
+                        let sv = self.buffers["sv0"].size();
+                        enc.copy_buffer_to_buffer(
+                            &self.buffers["sv1"],
+                            0,
+                            &self.buffers["sv0"],
+                            0,
+                            sv,
+                        );
                     } else {
                         enc.copy_buffer_to_buffer(
                             &self.buffers[src],
@@ -753,6 +774,7 @@ impl Backend for GpuBackend {
             e: self.read_f32("e0", l.n * l.nmat),
             ux: self.read_f32("ux0", l.n),
             uy: self.read_f32("uy0", l.n),
+            sv: self.read_f32("sv0", l.strength_len()),
         }
     }
 }

@@ -18,6 +18,8 @@ pub fn source(file: &str) -> Option<&'static str> {
         "advect_mom" => include_str!("../../shaders/advect_mom.wgsl"),
         "ke_fix" => include_str!("../../shaders/ke_fix.wgsl"),
         "reduce" => include_str!("../../shaders/reduce.wgsl"),
+        "plasticity" => include_str!("../../shaders/plasticity.wgsl"),
+        "damage" => include_str!("../../shaders/damage.wgsl"),
         _ => return None,
     })
 }

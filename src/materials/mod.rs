@@ -30,11 +30,38 @@ pub enum Strength {
     /// Y = yield + hardening · ε_p.
     ElasticPlastic { yield_pa: f64, hardening_pa: f64 },
     /// Seed eq 3.22.
-    JohnsonCook { a: f64, b: f64, n: f64, c: f64, m: f64, eps_dot0: f64 },
+    JohnsonCook {
+        a: f64,
+        b: f64,
+        n: f64,
+        c: f64,
+        m: f64,
+        eps_dot0: f64,
+    },
     /// Seed eq 3.25. `gp` = G'_p/G0 [1/Pa], `gt` = G'_T/G0 [1/K].
-    SteinbergGuinan { y0: f64, y_max: f64, beta: f64, n: f64, eps_i: f64, gp: f64, gt: f64, t_m0: f64, gamma0: f64, a: f64 },
+    SteinbergGuinan {
+        y0: f64,
+        y_max: f64,
+        beta: f64,
+        n: f64,
+        eps_i: f64,
+        gp: f64,
+        gt: f64,
+        t_m0: f64,
+        gamma0: f64,
+        a: f64,
+    },
     /// Seed eqs 3.23 (bcc: c0, c1, c3, c4, c5, n) and 3.24 (fcc: c0, c2, c3, c4).
-    ZerilliArmstrong { bcc: bool, c0: f64, c1: f64, c2: f64, c3: f64, c4: f64, c5: f64, n: f64 },
+    ZerilliArmstrong {
+        bcc: bool,
+        c0: f64,
+        c1: f64,
+        c2: f64,
+        c3: f64,
+        c4: f64,
+        c5: f64,
+        n: f64,
+    },
 }
 
 /// Johnson-Cook failure (seed eqs 3.32–3.33).
@@ -165,19 +192,49 @@ impl Material {
                 }
             };
             strength_kind = match &sd.strength {
-                Strength::ElasticPlastic { yield_pa, hardening_pa } => {
+                Strength::ElasticPlastic {
+                    yield_pa,
+                    hardening_pa,
+                } => {
                     put(&[*yield_pa, *hardening_pa]);
                     strength::STRENGTH_ELASTIC_PLASTIC
                 }
-                Strength::JohnsonCook { a, b, n, c, m, eps_dot0 } => {
+                Strength::JohnsonCook {
+                    a,
+                    b,
+                    n,
+                    c,
+                    m,
+                    eps_dot0,
+                } => {
                     put(&[*a, *b, *n, *c, *m, 0.0, 0.0, *eps_dot0]);
                     strength::STRENGTH_JOHNSON_COOK
                 }
-                Strength::SteinbergGuinan { y0, y_max, beta, n, eps_i, gp, gt, t_m0, gamma0, a } => {
+                Strength::SteinbergGuinan {
+                    y0,
+                    y_max,
+                    beta,
+                    n,
+                    eps_i,
+                    gp,
+                    gt,
+                    t_m0,
+                    gamma0,
+                    a,
+                } => {
                     put(&[*y0, *y_max, *beta, *n, *eps_i, *gp, *gt, *t_m0, *gamma0, *a]);
                     strength::STRENGTH_STEINBERG_GUINAN
                 }
-                Strength::ZerilliArmstrong { bcc, c0, c1, c2, c3, c4, c5, n } => {
+                Strength::ZerilliArmstrong {
+                    bcc,
+                    c0,
+                    c1,
+                    c2,
+                    c3,
+                    c4,
+                    c5,
+                    n,
+                } => {
                     if *bcc {
                         put(&[*c0, *c1, *c3, *c4, *c5, *n]);
                         strength::STRENGTH_ZERILLI_ARMSTRONG_BCC
@@ -193,7 +250,11 @@ impl Material {
                 }
                 d[5] = dm.eps_dot0 as f32;
                 d[6] = dm.triaxiality_max as f32;
-                damage_kind = if dm.discrete { strength::DAMAGE_JC_DISCRETE } else { strength::DAMAGE_JC_SOFTENING };
+                damage_kind = if dm.discrete {
+                    strength::DAMAGE_JC_DISCRETE
+                } else {
+                    strength::DAMAGE_JC_SOFTENING
+                };
             }
         }
         MaterialParams {

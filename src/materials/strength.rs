@@ -60,7 +60,10 @@ pub fn shear_modulus<R: Real>(m: &MaterialParams, rho: R, p: R, t: R) -> R {
         if t >= tm {
             return R::ZERO;
         }
-        let g = g0 * (R::ONE + y(5) * p.max(R::ZERO) / eta.powf(R::of(1.0 / 3.0)) + y(6) * (t - R::of(SG_T_REF_K)));
+        let g = g0
+            * (R::ONE
+                + y(5) * p.max(R::ZERO) / eta.powf(R::of(1.0 / 3.0))
+                + y(6) * (t - R::of(SG_T_REF_K)));
         return g.max(R::ZERO);
     }
     if t >= R::of(m.t_melt as f64) {
@@ -75,7 +78,8 @@ pub fn shear_modulus<R: Real>(m: &MaterialParams, rho: R, p: R, t: R) -> R {
 pub fn sg_melt<R: Real>(m: &MaterialParams, eta: R) -> R {
     let y = |i: usize| R::of(m.y[i] as f64);
     let (tm0, g0, a) = (y(7), y(8), y(9));
-    tm0 * (R::of(2.0) * a * (R::ONE - R::ONE / eta)).exp() * eta.powf(R::of(2.0) * (g0 - a - R::of(1.0 / 3.0)))
+    tm0 * (R::of(2.0) * a * (R::ONE - R::ONE / eta)).exp()
+        * eta.powf(R::of(2.0) * (g0 - a - R::of(1.0 / 3.0)))
 }
 
 /// Flow stress Y [Pa] at plastic strain ε_p, equivalent strain rate ε̇ [1/s], temperature
@@ -100,8 +104,18 @@ pub fn yield_stress<R: Real>(m: &MaterialParams, eps_p: R, rate: R, t: R, rho: R
         STRENGTH_JOHNSON_COOK => {
             let ts = homologous(m, t);
             let rs = (rate / y(7)).max(R::ONE);
-            let hard = if eps > R::ZERO { y(0) + y(1) * eps.powf(y(2)) } else { y(0) };
-            let soft = if ts >= R::ONE { R::ZERO } else if ts > R::ZERO { R::ONE - ts.powf(y(4)) } else { R::ONE };
+            let hard = if eps > R::ZERO {
+                y(0) + y(1) * eps.powf(y(2))
+            } else {
+                y(0)
+            };
+            let soft = if ts >= R::ONE {
+                R::ZERO
+            } else if ts > R::ZERO {
+                R::ONE - ts.powf(y(4))
+            } else {
+                R::ONE
+            };
             hard * (R::ONE + y(3) * rs.ln()) * soft
         }
         STRENGTH_STEINBERG_GUINAN => {
@@ -116,7 +130,11 @@ pub fn yield_stress<R: Real>(m: &MaterialParams, eps_p: R, rate: R, t: R, rho: R
                 let lr = rate.max(R::of(ZA_RATE_MIN)).ln();
                 let th = (-y(2) * t + y(3) * t * lr).exp();
                 if m.strength_kind == STRENGTH_ZERILLI_ARMSTRONG_BCC {
-                    let ep = if eps > R::ZERO { eps.powf(y(5)) } else { R::ZERO };
+                    let ep = if eps > R::ZERO {
+                        eps.powf(y(5))
+                    } else {
+                        R::ZERO
+                    };
                     y(0) + y(1) * th + y(4) * ep
                 } else {
                     y(0) + y(1) * eps.sqrt() * th
@@ -135,6 +153,7 @@ pub fn failure_strain<R: Real>(m: &MaterialParams, triaxiality: R, rate: R, t_st
     let d = |i: usize| R::of(m.d[i] as f64);
     let sig = triaxiality.min(d(6));
     let rs = (rate / d(5)).max(R::ONE);
-    let ef = (d(0) + d(1) * (d(2) * sig).exp()) * (R::ONE + d(3) * rs.ln()) * (R::ONE + d(4) * t_star);
+    let ef =
+        (d(0) + d(1) * (d(2) * sig).exp()) * (R::ONE + d(3) * rs.ln()) * (R::ONE + d(4) * t_star);
     ef.max(R::of(FAILURE_STRAIN_MIN))
 }

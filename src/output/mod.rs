@@ -10,7 +10,13 @@ use crate::deck::Geometry;
 use crate::diagnostics::{cell_density_energy, cell_pressure};
 use crate::scene::Scene;
 use crate::solver::HostFields;
-use crate::state::GHOST;
+use crate::state::{GHOST, S_DMG, S_EPS, S_XX, S_XY, S_YY};
+
+/// Von Mises equivalent stress sqrt(3/2 s:s) (seed eq 3.18), s_zz = −(s_xx + s_yy).
+pub fn von_mises(sxx: f64, syy: f64, sxy: f64) -> f64 {
+    let szz = -(sxx + syy);
+    (1.5 * (sxx * sxx + syy * syy + szz * szz + 2.0 * sxy * sxy)).sqrt()
+}
 
 /// Field name, label, unit.
 pub fn field_label(name: &str) -> (&'static str, &'static str) {
@@ -199,6 +205,12 @@ pub fn write_lineouts(
         for m in &scene.deck.materials {
             s += &format!(",vf_{}", m.name);
         }
+        if l.strength {
+            for m in &scene.deck.materials {
+                let n = &m.name;
+                s += &format!(",sxx_{n}_pa,syy_{n}_pa,sxy_{n}_pa,von_mises_{n}_pa,plastic_strain_{n},damage_{n}");
+            }
+        }
         s.push('\n');
         let (n_along, other) = if lo.along == 0 {
             (l.nx, l.ny)
@@ -231,6 +243,18 @@ pub fn write_lineouts(
             s += &format!("{pos:.9e},{rho:.9e},{p:.9e},{ux:.9e},{uy:.9e},{e:.9e}");
             for m in 0..l.nmat {
                 s += &format!(",{:.6e}", f.vf[m * l.n + c]);
+            }
+            if l.strength {
+                for m in 0..l.nmat {
+                    let q = |k: usize| f.sv[l.sidx(k, m, c)] as f64;
+                    let (sxx, syy, sxy) = (q(S_XX), q(S_YY), q(S_XY));
+                    s += &format!(
+                        ",{sxx:.6e},{syy:.6e},{sxy:.6e},{:.6e},{:.6e},{:.6e}",
+                        von_mises(sxx, syy, sxy),
+                        q(S_EPS),
+                        q(S_DMG)
+                    );
+                }
             }
             s.push('\n');
         }

@@ -1,0 +1,66 @@
+//! `damage` pass (shaders/damage.wgsl): Johnson-Cook damage (seed eqs 3.32–3.33,
+//! algorithms.md 8.1): ΔD = Δε_p / ε_f(σ*, ε̇_p, T*), σ* = −p/σ_eq from the post-return
+//! stress, ε̇_p = Δε_p/dt; D ≤ 1. At D = 1 the material has failed: no deviatoric stress
+//! from then on, and no tension (the eos pass clamps p ≥ 0).
+
+use super::{par_rows, Fields};
+use crate::materials::strength::{
+    failure_strain, homologous, temperature, DAMAGE_NONE, SIGMA_EQ_TINY,
+};
+use crate::materials::MaterialParams;
+use crate::real::Real;
+use crate::state::{Layout, Params, GHOST, S_DMG, S_XX, S_XY, S_YY};
+
+/// New damage of one material point.
+#[inline(always)]
+pub fn damage_increment<R: Real>(
+    mat: &MaterialParams,
+    s: [R; 3],
+    dmg: R,
+    dep: R,
+    dt: R,
+    p: R,
+    e: R,
+) -> R {
+    let szz = -(s[0] + s[1]);
+    let seq =
+        (R::of(1.5) * (s[0] * s[0] + s[1] * s[1] + szz * szz + R::of(2.0) * s[2] * s[2])).sqrt();
+    if dep <= R::ZERO || seq <= R::of(SIGMA_EQ_TINY) || dmg >= R::ONE {
+        return dmg;
+    }
+    let ts = homologous(mat, temperature(mat, e));
+    let ef = failure_strain(mat, -p / seq, dep / dt, ts);
+    (dmg + dep / ef).min(R::ONE)
+}
+
+pub fn damage<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>) {
+    let ff: &Fields<R> = f;
+    let sv = ff.sv[0].writer();
+    let dt = ff.ctrl.dt;
+    let vf_min = R::of(prm.vf_min as f64);
+    par_rows(GHOST, GHOST + l.ny, |j| {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            for (m, mat) in mats.iter().enumerate() {
+                let k = m * l.n + c;
+                if mat.damage_kind == DAMAGE_NONE || ff.vf[0][k] <= vf_min {
+                    continue;
+                }
+                let (ixx, iyy, ixy, idm) = (
+                    l.sidx(S_XX, m, c),
+                    l.sidx(S_YY, m, c),
+                    l.sidx(S_XY, m, c),
+                    l.sidx(S_DMG, m, c),
+                );
+                let s = [sv.get(ixx), sv.get(iyy), sv.get(ixy)];
+                let d = damage_increment(mat, s, sv.get(idm), ff.dep[k], dt, ff.pm[k], ff.e[0][k]);
+                sv.set(idm, d);
+                if d >= R::ONE {
+                    sv.set(ixx, R::ZERO);
+                    sv.set(iyy, R::ZERO);
+                    sv.set(ixy, R::ZERO);
+                }
+            }
+        }
+    });
+}

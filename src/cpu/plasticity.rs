@@ -1,0 +1,159 @@
+//! `plasticity` pass (shaders/plasticity.wgsl): deviatoric stress update per material.
+//! Elastic predictor with the Jaumann rate, s* = sⁿ + dt [2G D' + W s − s W], then von
+//! Mises radial return (seed eqs 3.17–3.21) to the current yield (1 − D) σ_y (seed eq 4.19;
+//! D from the previous step, the operator split of seed 4.4.1), Δε_p = (σ_eq* − Y)/(3G)
+//! (algorithms.md 7.2–7.3). Y is evaluated explicitly from ε_pⁿ, Tⁿ⁺ and the total
+//! equivalent strain rate sqrt(2/3 D':D') of this step (no start-up problem at ε̇_p = 0).
+//! Kinematics from ū = (uⁿ + uⁿ⁺¹)/2, the same ū as the PdV work. Runs before
+//! `pdv_correct`, on the state at tⁿ: it first adds the deviatoric work dt sⁿ:D(ū) to e
+//! (the sⁿ the forces used, so the step conserves total energy; a cell holding void shares
+//! the cell's work by mass, as pdv_correct does), then updates s.
+
+use super::common::{corners_mid, deviatoric_power, velocity_gradient};
+use super::{par_rows, Fields};
+use crate::deck::MAX_MATERIALS;
+use crate::materials::strength::{
+    shear_modulus, temperature, yield_stress, DAMAGE_JC_SOFTENING, STRENGTH_NONE,
+};
+use crate::materials::MaterialParams;
+use crate::real::Real;
+use crate::state::{Layout, Params, GHOST, S_DMG, S_EPS, S_XX, S_XY, S_YY};
+
+/// Deviatoric rate of deformation and spin: [D'_xx, D'_yy, D'_zz, D_xy, ω, ε̇_eq].
+#[inline(always)]
+pub fn deformation<R: Real>(g: &[R; 5]) -> [R; 6] {
+    let half = R::of(0.5);
+    let (dxx, dyy, dzz) = (g[0], g[3], g[4]);
+    let dxy = half * (g[1] + g[2]);
+    let third = (dxx + dyy + dzz) / R::of(3.0);
+    let (pxx, pyy, pzz) = (dxx - third, dyy - third, dzz - third);
+    let omega = half * (g[1] - g[2]);
+    let rate =
+        (R::of(2.0 / 3.0) * (pxx * pxx + pyy * pyy + pzz * pzz + R::of(2.0) * dxy * dxy)).sqrt();
+    [pxx, pyy, pzz, dxy, omega, rate]
+}
+
+/// One material point: returns (s_xx, s_yy, s_xy, Δε_p).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn radial_return<R: Real>(
+    mat: &MaterialParams,
+    s: [R; 3],
+    eps: R,
+    dmg: R,
+    d: &[R; 6],
+    dt: R,
+    rho: R,
+    e: R,
+    p: R,
+) -> [R; 4] {
+    let t = temperature(mat, e);
+    let g = shear_modulus(mat, rho, p, t);
+    if dmg >= R::ONE || g <= R::ZERO {
+        // Failed or molten: no deviatoric stress (algorithms.md 7.5, 8.3).
+        return [R::ZERO; 4];
+    }
+    let two = R::of(2.0);
+    let (sxx, syy, sxy) = (s[0], s[1], s[2]);
+    let txx = sxx + dt * (two * g * d[0] + two * d[4] * sxy);
+    let tyy = syy + dt * (two * g * d[1] - two * d[4] * sxy);
+    let txy = sxy + dt * (two * g * d[3] + d[4] * (syy - sxx));
+    let tzz = -(txx + tyy);
+    let seq = (R::of(1.5) * (txx * txx + tyy * tyy + tzz * tzz + two * txy * txy)).sqrt();
+    let mut y = yield_stress(mat, eps, d[5], t, rho, p);
+    if mat.damage_kind == DAMAGE_JC_SOFTENING {
+        y = (R::ONE - dmg) * y;
+    }
+    if seq > y {
+        let scale = if seq > R::ZERO { y / seq } else { R::ZERO };
+        [
+            txx * scale,
+            tyy * scale,
+            txy * scale,
+            (seq - y) / (R::of(3.0) * g),
+        ]
+    } else {
+        [txx, tyy, txy, R::ZERO]
+    }
+}
+
+pub fn plasticity<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>) {
+    let ff: &Fields<R> = f;
+    let (sv, dep) = (ff.sv[0].writer(), ff.dep.writer());
+    let e_o = ff.e[0].writer();
+    let dt = ff.ctrl.dt;
+    let vf_min = R::of(prm.vf_min as f64);
+    par_rows(GHOST, GHOST + l.ny, |j| {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            let cx = corners_mid(l, &ff.ux[0], &ff.ux[1], c);
+            let cy = corners_mid(l, &ff.uy[0], &ff.uy[1], c);
+            let grad = velocity_gradient(l, &cx, &cy, i);
+            let d = deformation(&grad);
+            // Deviatoric work with sⁿ (algorithms.md 1.5): per material, or by mass where
+            // void shares the cell.
+            let (mut fmat, mut rho_c, mut dev_cell) = (R::ZERO, R::ZERO, R::ZERO);
+            let mut dev = [R::ZERO; MAX_MATERIALS];
+            for m in 0..l.nmat {
+                let k = m * l.n + c;
+                let s = &ff.sv[0];
+                dev[m] = dt
+                    * deviatoric_power(
+                        s[l.sidx(S_XX, m, c)],
+                        s[l.sidx(S_YY, m, c)],
+                        s[l.sidx(S_XY, m, c)],
+                        &grad,
+                    );
+                fmat += ff.vf[0][k];
+                rho_c += ff.vf[0][k] * ff.rho[0][k];
+                dev_cell += ff.vf[0][k] * dev[m];
+            }
+            let void_cell = R::ONE - fmat > vf_min && fmat > R::ZERO;
+            for m in 0..l.nmat {
+                let k = m * l.n + c;
+                if ff.vf[0][k] > vf_min {
+                    let de = if void_cell {
+                        dev_cell / rho_c
+                    } else {
+                        dev[m] / ff.rho[0][k]
+                    };
+                    e_o.set(k, e_o.get(k) + de);
+                }
+            }
+            for (m, mat) in mats.iter().enumerate() {
+                if mat.strength_kind == STRENGTH_NONE {
+                    continue;
+                }
+                let k = m * l.n + c;
+                let (ixx, iyy, ixy, ie, idm) = (
+                    l.sidx(S_XX, m, c),
+                    l.sidx(S_YY, m, c),
+                    l.sidx(S_XY, m, c),
+                    l.sidx(S_EPS, m, c),
+                    l.sidx(S_DMG, m, c),
+                );
+                let r = if ff.vf[0][k] > vf_min {
+                    let s = [sv.get(ixx), sv.get(iyy), sv.get(ixy)];
+                    radial_return(
+                        mat,
+                        s,
+                        sv.get(ie),
+                        sv.get(idm),
+                        &d,
+                        dt,
+                        ff.rho[0][k],
+                        e_o.get(k),
+                        ff.pm[k],
+                    )
+                } else {
+                    [R::ZERO; 4]
+                };
+                sv.set(ixx, r[0]);
+                sv.set(iyy, r[1]);
+                sv.set(ixy, r[2]);
+                sv.set(ie, sv.get(ie) + r[3]);
+                dep.set(k, r[3]);
+            }
+        }
+    });
+}

@@ -1,0 +1,382 @@
+//! Strength: the yield, temperature and failure laws against values computed by hand
+//! (edge cases included), the radial return and Jaumann rate on single material points, and
+//! the elastic-precursor wave (algorithms.md 12.4).
+
+mod common;
+
+use approx::assert_relative_eq;
+use ballista::cpu::plasticity::radial_return;
+use ballista::materials::strength::*;
+use ballista::materials::{Damage, Eos, Material, MaterialParams, Solid, Strength};
+
+fn solid(strength: Strength, g: f64, t_melt: f64, damage: Option<Damage>) -> MaterialParams {
+    Material {
+        name: "m".into(),
+        rho0_kg_m3: 7830.0,
+        eos: Eos::Polynomial {
+            c: [0.0, 173.3e9, 0.0, 0.0, 0.0, 0.0, 0.0],
+        },
+        solid: Some(Solid {
+            shear_modulus_pa: g,
+            strength,
+            cv: 477.0,
+            t_room: 294.0,
+            t_melt,
+            damage,
+        }),
+        p_cut_pa: -1e30,
+        source: String::new(),
+    }
+    .params()
+}
+
+/// AISI 4340 Johnson-Cook (materials.md: A 792, B 510 MPa, n 0.26, C 0.014, m 1.03, Tm 1793 K).
+fn jc_4340() -> MaterialParams {
+    solid(
+        Strength::JohnsonCook {
+            a: 792e6,
+            b: 510e6,
+            n: 0.26,
+            c: 0.014,
+            m: 1.03,
+            eps_dot0: 1.0,
+        },
+        80e9,
+        1793.0,
+        None,
+    )
+}
+
+#[test]
+fn johnson_cook_by_hand_with_edge_cases() {
+    let m = jc_4340();
+    // Zero strain, reference rate, room temperature: Y = A.
+    assert_relative_eq!(
+        yield_stress::<f64>(&m, 0.0, 1.0, 294.0, 7830.0, 0.0),
+        792e6,
+        max_relative = 1e-6
+    );
+    // Rate below the reference is clamped (ε̇* ≥ 1): still A.
+    assert_relative_eq!(
+        yield_stress::<f64>(&m, 0.0, 1e-3, 294.0, 7830.0, 0.0),
+        792e6,
+        max_relative = 1e-6
+    );
+    // ε_p = 0.1, ε̇ = 1e3, T = 800 K by hand.
+    let ts: f64 = (800.0 - 294.0) / (1793.0 - 294.0);
+    let by_hand =
+        (792e6 + 510e6 * 0.1f64.powf(0.26)) * (1.0 + 0.014 * 1e3f64.ln()) * (1.0 - ts.powf(1.03));
+    assert_relative_eq!(
+        yield_stress::<f64>(&m, 0.1, 1e3, 800.0, 7830.0, 0.0),
+        by_hand,
+        max_relative = 1e-6
+    );
+    // At and above melt: no strength, no shear modulus.
+    assert_eq!(yield_stress::<f64>(&m, 0.1, 1e3, 1793.0, 7830.0, 0.0), 0.0);
+    assert_eq!(yield_stress::<f64>(&m, 0.1, 1e3, 2500.0, 7830.0, 0.0), 0.0);
+    assert_eq!(shear_modulus::<f64>(&m, 7830.0, 0.0, 1800.0), 0.0);
+    // Below room temperature T* clamps at 0.
+    assert_relative_eq!(
+        yield_stress::<f64>(&m, 0.0, 1.0, 200.0, 7830.0, 0.0),
+        792e6,
+        max_relative = 1e-6
+    );
+}
+
+#[test]
+fn elastic_plastic_steinberg_guinan_and_zerilli_armstrong_by_hand() {
+    let epp = solid(
+        Strength::ElasticPlastic {
+            yield_pa: 400e6,
+            hardening_pa: 100e6,
+        },
+        43e9,
+        f32::MAX as f64,
+        None,
+    );
+    assert_relative_eq!(
+        yield_stress::<f64>(&epp, 0.5, 1e4, 1000.0, 8930.0, 0.0),
+        450e6,
+        max_relative = 1e-6
+    );
+    // Steinberg-Guinan, OFHC copper (materials.md): G0 47.7 GPa, Y0 0.12, Ymax 0.64 GPa, β 36,
+    // n 0.45, G'p/G0 2.83/Mbar, G'T/G0 −3.77e-4/K (G softens with T), Tm0 1790 K, Γ0 2.02,
+    // a 1.5. (The helper's ρ0 is 7830 kg/m³.)
+    let sg = solid(
+        Strength::SteinbergGuinan {
+            y0: 0.12e9,
+            y_max: 0.64e9,
+            beta: 36.0,
+            n: 0.45,
+            eps_i: 0.0,
+            gp: 2.83e-11,
+            gt: -3.77e-4,
+            t_m0: 1790.0,
+            gamma0: 2.02,
+            a: 1.5,
+        },
+        47.7e9,
+        f32::MAX as f64,
+        None,
+    );
+    let (rho, p, t) = (7830.0 * 1.05, 10e9, 400.0);
+    let eta: f64 = 1.05;
+    let g = 47.7e9 * (1.0 + 2.83e-11 * p / eta.powf(1.0 / 3.0) - 3.77e-4 * (t - 300.0));
+    assert_relative_eq!(shear_modulus::<f64>(&sg, rho, p, t), g, max_relative = 1e-5);
+    let y = (0.12e9 * (1.0 + 36.0 * 0.1f64).powf(0.45)).min(0.64e9) * g / 47.7e9;
+    assert_relative_eq!(
+        yield_stress::<f64>(&sg, 0.1, 1e3, t, rho, p),
+        y,
+        max_relative = 1e-5
+    );
+    // Work hardening saturates at Y_max.
+    let ysat = yield_stress::<f64>(&sg, 50.0, 1e3, 300.0, 7830.0, 0.0);
+    assert_relative_eq!(ysat, 0.64e9, max_relative = 1e-5);
+    // Tension does not soften G (p clamped at 0); above the melt curve G = Y = 0.
+    assert_relative_eq!(
+        shear_modulus::<f64>(&sg, 7830.0, -5e9, 300.0),
+        47.7e9,
+        max_relative = 1e-6
+    );
+    assert_eq!(yield_stress::<f64>(&sg, 0.1, 1e3, 5000.0, 7830.0, 0.0), 0.0);
+    // Zerilli-Armstrong fcc copper: C2 890 MPa, C3 0.0028, C4 1.15e-4 (materials.md).
+    let za = solid(
+        Strength::ZerilliArmstrong {
+            bcc: false,
+            c0: 65e6,
+            c1: 0.0,
+            c2: 890e6,
+            c3: 0.0028,
+            c4: 1.15e-4,
+            c5: 0.0,
+            n: 0.0,
+        },
+        46e9,
+        1356.0,
+        None,
+    );
+    let by_hand =
+        65e6 + 890e6 * 0.2f64.sqrt() * (-0.0028 * 400.0 + 1.15e-4 * 400.0 * 1e4f64.ln()).exp();
+    assert_relative_eq!(
+        yield_stress::<f64>(&za, 0.2, 1e4, 400.0, 8930.0, 0.0),
+        by_hand,
+        max_relative = 1e-6
+    );
+    // Rates below 1/s are clamped before the log; zero strain gives the athermal C0 only (fcc).
+    assert_relative_eq!(
+        yield_stress::<f64>(&za, 0.0, 1e-3, 400.0, 8930.0, 0.0),
+        65e6,
+        max_relative = 1e-6
+    );
+}
+
+#[test]
+fn johnson_cook_failure_strain_by_hand() {
+    let dmg = Damage {
+        d: [0.05, 3.44, -2.12, 0.002, 0.61],
+        eps_dot0: 1.0,
+        discrete: false,
+        triaxiality_max: 1.5,
+    };
+    let m = solid(
+        Strength::ElasticPlastic {
+            yield_pa: 1e9,
+            hardening_pa: 0.0,
+        },
+        80e9,
+        1793.0,
+        Some(dmg),
+    );
+    let ef = |s: f64, r: f64, t: f64| {
+        (0.05 + 3.44 * (-2.12 * s).exp()) * (1.0 + 0.002 * r.max(1.0).ln()) * (1.0 + 0.61 * t)
+    };
+    assert_relative_eq!(
+        failure_strain::<f64>(&m, 1.0 / 3.0, 1e3, 0.2),
+        ef(1.0 / 3.0, 1e3, 0.2),
+        max_relative = 1e-6
+    );
+    // Negative triaxiality (compression) raises ε_f; a rate below the reference is clamped.
+    assert!(failure_strain::<f64>(&m, -0.5, 1.0, 0.0) > failure_strain::<f64>(&m, 0.5, 1.0, 0.0));
+    assert_relative_eq!(
+        failure_strain::<f64>(&m, 0.0, 1e-6, 0.0),
+        ef(0.0, 1.0, 0.0),
+        max_relative = 1e-6
+    );
+    // Triaxiality is clamped at σ*_max.
+    assert_relative_eq!(
+        failure_strain::<f64>(&m, 5.0, 1.0, 0.0),
+        ef(1.5, 1.0, 0.0),
+        max_relative = 1e-6
+    );
+}
+
+#[test]
+fn temperature_follows_internal_energy() {
+    let m = jc_4340();
+    assert_relative_eq!(temperature::<f64>(&m, 0.0), 294.0, max_relative = 1e-6);
+    assert_relative_eq!(
+        temperature::<f64>(&m, 477.0 * 100.0),
+        394.0,
+        max_relative = 1e-6
+    );
+    assert_eq!(homologous::<f64>(&m, 100.0), 0.0);
+    assert_eq!(homologous::<f64>(&m, 3000.0), 1.0);
+}
+
+/// Strain-driven uniaxial loading of one point reaches the yield surface |σ_x − σ_y| = Y.
+#[test]
+fn radial_return_caps_uniaxial_loading_at_yield() {
+    let m = solid(
+        Strength::ElasticPlastic {
+            yield_pa: 290e6,
+            hardening_pa: 0.0,
+        },
+        27.6e9,
+        f32::MAX as f64,
+        None,
+    );
+    let (dt, rate) = (1e-8f64, -1e4f64); // 1D compression D_xx
+    let third = rate / 3.0;
+    let d = [
+        rate - third,
+        -third,
+        -third,
+        0.0,
+        0.0,
+        (2.0f64 / 3.0 * ((2.0 * third).powi(2) * 1.5)).sqrt(),
+    ];
+    let mut s = [0.0; 3];
+    let mut eps = 0.0;
+    for _ in 0..200 {
+        let r = radial_return(&m, s, eps, 0.0, &d, dt, 2703.0, 0.0, 0.0);
+        s = [r[0], r[1], r[2]];
+        eps += r[3];
+    }
+    // Uniaxial strain: s_yy = s_zz = −s_xx/2, so σ_x − σ_y = s_xx − s_yy = 1.5 s_xx.
+    assert_relative_eq!((s[0] - s[1]).abs(), 290e6, max_relative = 1e-6);
+    // Equivalent total strain (2/3)|ε_xx| = (2/3)·0.02; its elastic part at yield is Y/(3G).
+    let elastic = 290e6 / (3.0 * 27.6e9);
+    assert_relative_eq!(eps, 0.02 * 2.0 / 3.0 - elastic, max_relative = 2e-3);
+}
+
+/// Pure spin (D = 0) rotates s without changing s:s beyond O(dt²) per step (Jaumann rate).
+#[test]
+fn pure_spin_keeps_stress_magnitude() {
+    let m = solid(
+        Strength::ElasticPlastic {
+            yield_pa: 1e12,
+            hardening_pa: 0.0,
+        },
+        80e9,
+        f32::MAX as f64,
+        None,
+    );
+    let omega = 1e4f64; // rad/s
+    let dt = 1e-8;
+    let d = [0.0, 0.0, 0.0, 0.0, omega, 0.0];
+    let mut s = [100e6, -50e6, 30e6];
+    let norm = |s: &[f64; 3]| s[0] * s[0] + s[1] * s[1] + (s[0] + s[1]).powi(2) + 2.0 * s[2] * s[2];
+    let n0 = norm(&s);
+    let steps = 1000;
+    for _ in 0..steps {
+        let r = radial_return(&m, s, 0.0, 0.0, &d, dt, 7830.0, 0.0, 0.0);
+        s = [r[0], r[1], r[2]];
+    }
+    let growth = norm(&s) / n0 - 1.0;
+    // Forward Euler on a rotation grows |s|² by (ω dt)² each step: 1000 × 1e-8.
+    assert!(
+        growth.abs() < 2.0 * steps as f64 * (2.0 * omega * dt).powi(2),
+        "s:s changed by {growth}"
+    );
+    assert!((s[2] - 30e6).abs() > 1e4, "no rotation happened");
+}
+
+/// algorithms.md 12.4: elastic precursor speed and amplitude within 2 % of small-strain
+/// theory, the plastic plateau likewise.
+#[test]
+fn elastic_precursor_matches_theory() {
+    let (s, r) = common::run_cpu("hel_al6061.toml", &[]);
+    let l = &s.layout;
+    let f = &r.fields;
+    let (rho0, k, g, y, up) = (2703.0f64, 74.22e9f64, 27.6e9f64, 0.29e9f64, 200.0f64);
+    let cl = ((k + 4.0 * g / 3.0) / rho0).sqrt();
+    let cb = (k / rho0).sqrt();
+    let s_hel = (k + 4.0 * g / 3.0) * y / (2.0 * g);
+    let u_hel = s_hel / (rho0 * cl);
+    let s2 = s_hel + rho0 * cb * (up - u_hel);
+    let g0 = ballista::state::GHOST;
+    let (x, sx): (Vec<f64>, Vec<f64>) = (0..l.nx)
+        .map(|i| {
+            let c = l.idx(g0 + i, g0);
+            let p = ballista::diagnostics::cell_pressure(&s, f, c);
+            (
+                l.x_cell(g0 + i) as f64,
+                p - f.sv[l.sidx(ballista::state::S_XX, 0, c)] as f64,
+            )
+        })
+        .unzip();
+    let cross = |level: f64| -> f64 {
+        for i in (1..x.len()).rev() {
+            if sx[i - 1] >= level && sx[i] < level {
+                return x[i - 1] + (level - sx[i - 1]) / (sx[i] - sx[i - 1]) * (x[i] - x[i - 1]);
+            }
+        }
+        panic!("no front at {level}");
+    };
+    let t = r.t_s;
+    let (xe, xp) = (cross(0.5 * s_hel), cross(0.5 * (s_hel + s2)));
+    let mean = |a: f64, b: f64| {
+        let v: Vec<f64> = x
+            .iter()
+            .zip(&sx)
+            .filter(|(xx, _)| **xx >= a && **xx <= b)
+            .map(|(_, s)| *s)
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    let pre = mean(xp + 0.25 * (xe - xp), xp + 0.75 * (xe - xp));
+    let plastic = mean(0.25 * xp, 0.75 * xp);
+    let (e_speed, e_amp, e_pl) = (xe / t / cl - 1.0, pre / s_hel - 1.0, plastic / s2 - 1.0);
+    println!(
+        "HEL: precursor {:.1} m/s (theory {cl:.1}, {e_speed:+.2e}), amplitude {:.4} GPa (theory {:.4}, {e_amp:+.2e}); plastic plateau {:.4} GPa (theory {:.4}, {e_pl:+.2e}), plastic front {:.0} m/s (c_B {cb:.0}); {} steps in {:.3} s",
+        xe / t,
+        pre / 1e9,
+        s_hel / 1e9,
+        plastic / 1e9,
+        s2 / 1e9,
+        xp / t,
+        r.steps,
+        r.wall_s
+    );
+    assert!(e_speed.abs() < 0.02 && e_amp.abs() < 0.02 && e_pl.abs() < 0.02);
+}
+
+/// Taylor bar (seed table 4.1): the energy balance — initial kinetic energy = kinetic +
+/// internal (which holds the plastic work) — within 1 %. The final length is printed
+/// against Taylor's formula; it is not asserted yet (interfaces are first-order without
+/// interface reconstruction, which smears the free surface: see the closing notes).
+#[test]
+fn taylor_bar_energy_balance_within_one_percent() {
+    let (s, r) = common::run_cpu("taylor_4340.toml", &[]);
+    let de = r.summary["energy_error"].as_f64().unwrap();
+    let l = &s.layout;
+    let g = ballista::state::GHOST;
+    // Final length: highest z on the axis column where the steel fraction crosses 0.5.
+    let mut lf = 0.0;
+    for j in 0..l.ny {
+        let v = r.fields.vf[l.idx(g, g + j)];
+        if v >= 0.5 {
+            lf = l.y_cell(g + j) as f64 + 0.5 * l.dy as f64;
+        }
+    }
+    let l0 = 0.0081;
+    let taylor = (-7850.0 * 343.0f64.powi(2) / (2.0 * 792e6)).exp();
+    println!(
+        "Taylor 4340 at 343 m/s: energy balance {de:+.3e}, Lf/L0 = {:.3} (Taylor's formula with σy = A: {taylor:.3}); {} steps in {:.2} s",
+        lf / l0,
+        r.steps,
+        r.wall_s
+    );
+    assert!(de.abs() <= 0.01, "energy balance off by {de}");
+    assert!(lf > 0.3 * l0 && lf < l0, "implausible final length {lf}");
+}
