@@ -89,6 +89,9 @@ pub struct RunReport {
     pub wall_s: f64,
 }
 
+/// "At rest": kinetic energy below this fraction of its initial value.
+pub const REST_KE_FRACTION: f64 = 0.01;
+
 /// Run a scene on a backend to t_end.
 pub fn run(
     scene: &Scene,
@@ -132,6 +135,8 @@ pub fn run(
     let mut outputs = Vec::new();
     let mut ctrl = ctrl0;
     let mut stop_reason = "t_end";
+    // Time to rest: the first sampled time the kinetic energy is below 1 % of its start.
+    let mut t_rest: Option<f64> = None;
     for (t_stop, png_here) in stops {
         if stop_reason == "max_steps" {
             break;
@@ -159,6 +164,9 @@ pub fn run(
                 return Err(RunError::Unstable(inst));
             }
             let s = backend.sums();
+            if t_rest.is_none() && s0[2] > 0.0 && s[2] <= REST_KE_FRACTION * s0[2] {
+                t_rest = Some(ctrl.t);
+            }
             if let Some(h) = history.as_mut() {
                 h.row(ctrl.step, ctrl.t, ctrl.dt, &s)
                     .map_err(RunError::Output)?;
@@ -189,7 +197,14 @@ pub fn run(
     }
     let s1 = backend.sums();
     let fields = backend.fields();
-    let results = crate::diagnostics::results(scene, &fields, ctrl.t);
+    let mut results = crate::diagnostics::results(scene, &fields, ctrl.t);
+    if let Some(serde_json::Value::Object(t)) = results.get_mut("taylor") {
+        t.insert("time_to_rest_s".into(), json!(t_rest));
+        // Initial kinetic (+ internal) energy against kinetic + internal, which holds the
+        // plastic work.
+        let (e0, e1) = (s0[1] + s0[2], s1[1] + s1[2]);
+        t.insert("energy_balance".into(), json!(if e0 > 0.0 { (e1 - e0) / e0 } else { 0.0 }));
+    }
     let e0 = s0[1] + s0[2];
     let e1 = s1[1] + s1[2];
     let closed = !crate::state::has_open_boundary(&scene.params, scene.layout.dim);

@@ -380,3 +380,37 @@ fn taylor_bar_energy_balance_within_one_percent() {
     assert!(de.abs() <= 0.01, "energy balance off by {de}");
     assert!(lf > 0.3 * l0 && lf < l0, "implausible final length {lf}");
 }
+
+/// Seed fig 4.2: the Taylor bar at 150–350 m/s against Taylor's formula
+/// L_f/L0 = exp(−ρv²/(2σy)) (σy = A = 792 MPa), plotted (PNG) with the deviation printed.
+/// 0.2 mm cells keep the sweep quick. Bound: the formula is a rigid–perfectly-plastic
+/// estimate without hardening, rate or elastic effects (the seed's own simulations sit up to
+/// ~10 % off it); ±25 % catches a broken strength model, and L_f/L0 must fall with speed.
+#[test]
+fn taylor_sweep_follows_taylors_formula() {
+    let speeds = [150.0, 200.0, 250.0, 300.0, 350.0];
+    let (mut sim, mut formula) = (Vec::new(), Vec::new());
+    for v in speeds {
+        let sets = [
+            "grid.cells=[40, 43]".to_string(),
+            format!("region.1.velocity=[0.0, -{v}]"),
+            format!("diagnostics.taylor.velocity={v}"),
+        ];
+        let sets: Vec<&str> = sets.iter().map(|s| s.as_str()).collect();
+        let (_, r) = common::run_cpu("taylor_4340.toml", &sets);
+        let ratio = common::result(&r, "taylor", "lf_over_l0");
+        let f = common::result(&r, "taylor", "taylor_formula");
+        println!("Taylor 4340 at {v:3} m/s: Lf/L0 = {ratio:.3}, formula {f:.3}, deviation {:+.1} %, run time {:.2} s", 100.0 * (ratio / f - 1.0), r.wall_s);
+        sim.push(ratio);
+        formula.push(f);
+    }
+    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("taylor_sweep_4340.png");
+    ballista::output::png::line_plot(&path, "Taylor bar AISI 4340: Lf/L0 against impact speed", "impact speed [m/s]", "Lf/L0 [-]", &speeds, &sim, Some(("Taylor's formula exp(-ρv²/2σy)", &formula))).unwrap();
+    println!("plot: {}", path.display());
+    for k in 0..speeds.len() {
+        assert!((sim[k] / formula[k] - 1.0).abs() < 0.25, "{} m/s: {} vs {}", speeds[k], sim[k], formula[k]);
+        if k > 0 {
+            assert!(sim[k] < sim[k - 1], "L_f/L0 must fall with speed");
+        }
+    }
+}

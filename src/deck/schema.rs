@@ -320,6 +320,19 @@ pub struct LineoutRaw {
 pub struct DiagnosticsRaw {
     pub hugoniot: Option<HugoniotRaw>,
     pub riemann: Option<RiemannRaw>,
+    pub taylor: Option<TaylorRaw>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct TaylorRaw {
+    pub material: String,
+    /// Initial length L0 [m] and impact speed [m/s].
+    pub length: f64,
+    pub velocity: f64,
+    /// σy in Taylor's formula L_f/L0 = exp(−ρv²/(2σy)) [Pa]; default: the JC `a` or the
+    /// elastic-plastic yield of the material.
+    pub yield_stress: Option<f64>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -471,6 +484,15 @@ pub struct RiemannSpec {
 pub struct DiagnosticsSpec {
     pub hugoniot: Option<HugoniotSpec>,
     pub riemann: Option<RiemannSpec>,
+    pub taylor: Option<TaylorSpec>,
+}
+
+#[derive(Clone, Debug)]
+pub struct TaylorSpec {
+    pub material: usize,
+    pub length_m: f64,
+    pub velocity_m_s: f64,
+    pub yield_pa: f64,
 }
 
 /// A validated deck.
@@ -499,7 +521,14 @@ pub const FIELD_NAMES: &[&str] = &[
     "velocity",
     "energy",
     "volume_fraction",
+    "plastic_strain",
+    "von_mises",
+    "temperature",
+    "damage",
 ];
+
+/// The fields that need a material with strength.
+pub const STRENGTH_FIELDS: &[&str] = &["plastic_strain", "von_mises", "temperature", "damage"];
 
 /// Most materials per cell (the per-material arrays are sized by the scene's count).
 pub const MAX_MATERIALS: usize = 4;
@@ -999,7 +1028,7 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             }
             f.clone()
         }
-        None => FIELD_NAMES.iter().map(|s| s.to_string()).collect(),
+        None => FIELD_NAMES.iter().filter(|f| !STRENGTH_FIELDS.contains(f)).map(|s| s.to_string()).collect(),
     };
     let history_interval = match o.history_interval {
         Some(n) if n >= 1 => n as u32,
@@ -1097,6 +1126,35 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         });
     }
 
+    if let Some(t) = &raw.diagnostics.taylor {
+        let material = find_mat("diagnostics.taylor.material", &t.material)?
+            .ok_or_else(|| src.error("diagnostics.taylor.material", "void has no Taylor length"))?;
+        let default_yield = match materials[material].solid.as_ref().map(|s| &s.strength) {
+            Some(Strength::JohnsonCook { a, .. }) => Some(*a),
+            Some(Strength::ElasticPlastic { yield_pa, .. }) => Some(*yield_pa),
+            Some(Strength::SteinbergGuinan { y0, .. }) => Some(*y0),
+            _ => None,
+        };
+        let yield_pa = t.yield_stress.or(default_yield).ok_or_else(|| {
+            src.error("diagnostics.taylor.yield_stress", "expected yield_stress [Pa] (the material has no yield model to take it from)")
+        })?;
+        diagnostics.taylor = Some(TaylorSpec {
+            material,
+            length_m: positive(src, "diagnostics.taylor.length", t.length)?,
+            velocity_m_s: positive(src, "diagnostics.taylor.velocity", t.velocity)?,
+            yield_pa: positive(src, "diagnostics.taylor.yield_stress", yield_pa)?,
+        });
+    }
+    let has_strength = materials.iter().any(|m| m.solid.is_some());
+    let mut output = output;
+    if raw.output.fields.is_none() && has_strength {
+        output.fields.extend(STRENGTH_FIELDS.iter().map(|s| s.to_string()));
+    }
+    if !has_strength {
+        if let Some(f) = output.fields.iter().find(|f| STRENGTH_FIELDS.contains(&f.as_str())) {
+            return Err(src.error("output.fields", format!("\"{f}\" needs a material with strength")));
+        }
+    }
     Ok(Deck {
         title: raw.title.unwrap_or_else(|| src.file.clone()),
         file: src.file.clone(),

@@ -3,6 +3,7 @@
 
 pub mod hugoniot;
 pub mod riemann;
+pub mod taylor;
 
 use crate::materials::eos::eos_pressure;
 use crate::scene::Scene;
@@ -75,6 +76,9 @@ pub fn results(
         let pr = profile_x(scene, f, 0);
         let r = hugoniot::measure(scene, h, &pr, t_s);
         out.insert("hugoniot".into(), serde_json::to_value(r).unwrap());
+    }
+    if let Some(ts) = &d.taylor {
+        out.insert("taylor".into(), serde_json::to_value(taylor::measure(scene, ts, f)).unwrap());
     }
     if let Some(r) = &d.riemann {
         let pr = profile_x(scene, f, 0);

@@ -25,6 +25,10 @@ pub fn field_label(name: &str) -> (&'static str, &'static str) {
         "pressure" => ("pressure", "Pa"),
         "velocity" => ("velocity", "m/s"),
         "energy" => ("specific internal energy", "J/kg"),
+        "plastic_strain" => ("equivalent plastic strain", "-"),
+        "von_mises" => ("von Mises stress", "Pa"),
+        "temperature" => ("temperature", "K"),
+        "damage" => ("damage", "-"),
         _ => ("volume fraction", "-"),
     }
 }
@@ -52,12 +56,71 @@ pub fn field_values(scene: &Scene, f: &HostFields, name: &str, material: usize) 
                         (ux * ux + uy * uy).sqrt()
                     }
                 }
+                "plastic_strain" | "von_mises" | "temperature" | "damage" => strength_value(scene, f, name, c),
                 _ => f.vf[material * l.n + c] as f64,
             };
             v.push(x);
         }
     }
     v
+}
+
+/// Cell value of a strength field over the materials with strength: volume-weighted plastic
+/// strain, von Mises stress of the cell deviatoric stress Σ f s, mass-weighted temperature,
+/// largest damage.
+pub fn strength_value(scene: &Scene, f: &HostFields, name: &str, c: usize) -> f64 {
+    let l = &scene.layout;
+    let (mut w, mut acc, mut mass, mut dmax) = (0.0, 0.0, 0.0, 0.0f64);
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for (m, mat) in scene.mats.iter().enumerate() {
+        if mat.strength_kind == crate::materials::strength::STRENGTH_NONE {
+            continue;
+        }
+        let k = m * l.n + c;
+        let v = f.vf[k] as f64;
+        let q = |i: usize| f.sv[l.sidx(i, m, c)] as f64;
+        match name {
+            "plastic_strain" => {
+                acc += v * q(S_EPS);
+                w += v;
+            }
+            "temperature" => {
+                let mm = v * f.rho[k] as f64;
+                acc += mm * crate::materials::strength::temperature::<f64>(mat, f.e[k] as f64);
+                mass += mm;
+            }
+            "damage" => {
+                if v > scene.params.vf_min as f64 {
+                    dmax = dmax.max(q(S_DMG));
+                }
+            }
+            _ => {
+                sxx += v * q(S_XX);
+                syy += v * q(S_YY);
+                sxy += v * q(S_XY);
+            }
+        }
+    }
+    // Slivers below this total fraction carry meaningless strain values: shown as 0.
+    const DISPLAY_FRACTION_MIN: f64 = 0.05;
+    match name {
+        "plastic_strain" => {
+            if w > DISPLAY_FRACTION_MIN {
+                acc / w
+            } else {
+                0.0
+            }
+        }
+        "temperature" => {
+            if mass > 0.0 {
+                acc / mass
+            } else {
+                0.0
+            }
+        }
+        "damage" => dmax,
+        _ => von_mises(sxx, syy, sxy),
+    }
 }
 
 fn time_tag(t: f64) -> String {

@@ -1,0 +1,74 @@
+//! Taylor-bar measurements: final length on the axis, mushroom (impact-face) diameter,
+//! largest plastic strain, against Taylor's formula L_f/L0 = exp(−ρv²/(2σy)) (seed eq 2.10).
+
+use serde::Serialize;
+
+use crate::deck::TaylorSpec;
+use crate::scene::Scene;
+use crate::solver::HostFields;
+use crate::state::{GHOST, S_EPS};
+
+/// The material surface is where its volume fraction crosses one half.
+pub const SURFACE_FRACTION: f32 = 0.5;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Measured {
+    pub final_length_m: f64,
+    pub lf_over_l0: f64,
+    /// Taylor's formula with the deck's σy, and the relative deviation from it.
+    pub taylor_formula: f64,
+    pub deviation_from_formula: f64,
+    pub mushroom_diameter_m: f64,
+    pub max_plastic_strain: f64,
+}
+
+/// Position where `v` falls through SURFACE_FRACTION going outwards along a grid line.
+fn surface(values: &[(f64, f32)]) -> f64 {
+    let mut last = 0.0;
+    for k in 0..values.len() {
+        if values[k].1 >= SURFACE_FRACTION {
+            last = match values.get(k + 1) {
+                Some(&(x1, v1)) if v1 < SURFACE_FRACTION => {
+                    let (x0, v0) = values[k];
+                    x0 + (SURFACE_FRACTION - v0) as f64 / (v1 - v0) as f64 * (x1 - x0)
+                }
+                _ => values[k].0,
+            };
+        }
+    }
+    last
+}
+
+pub fn measure(scene: &Scene, t: &TaylorSpec, f: &HostFields) -> Measured {
+    let l = &scene.layout;
+    let m = t.material;
+    let axis: Vec<(f64, f32)> = (0..l.ny).map(|j| (l.y_cell(GHOST + j) as f64, f.vf[m * l.n + l.idx(GHOST, GHOST + j)])).collect();
+    let foot: Vec<(f64, f32)> = (0..l.nx).map(|i| (l.x_cell(GHOST + i) as f64, f.vf[m * l.n + l.idx(GHOST + i, GHOST)])).collect();
+    // Surfaces sit half a cell beyond the last cell centre above the fraction when the next
+    // cell is already empty; interpolating between centres gives that.
+    let z0 = l.y0 as f64;
+    let lf = surface(&axis) - z0;
+    let rf = surface(&foot);
+    let mut eps_max: f64 = 0.0;
+    if l.strength {
+        for j in GHOST..GHOST + l.ny {
+            for i in GHOST..GHOST + l.nx {
+                let c = l.idx(i, j);
+                if f.vf[m * l.n + c] >= SURFACE_FRACTION {
+                    eps_max = eps_max.max(f.sv[l.sidx(S_EPS, m, c)] as f64);
+                }
+            }
+        }
+    }
+    let rho = scene.deck.materials[m].rho0_kg_m3;
+    let formula = (-rho * t.velocity_m_s.powi(2) / (2.0 * t.yield_pa)).exp();
+    let ratio = lf / t.length_m;
+    Measured {
+        final_length_m: lf,
+        lf_over_l0: ratio,
+        taylor_formula: formula,
+        deviation_from_formula: ratio / formula - 1.0,
+        mushroom_diameter_m: 2.0 * rf,
+        max_plastic_strain: eps_max,
+    }
+}
