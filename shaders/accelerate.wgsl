@@ -1,7 +1,7 @@
 // accelerate pass: twin of src/cpu/accelerate.rs (compatible corner forces, algorithms.md
 // 1.4 and 3.3; u^{n+1} = u^n + dt ΣF/m_n; velocity boundary conditions).
 
-// [p + q, |mass|, s_xx, s_yy, s_xy] of cell (i, j) (accelerate.rs::cell_load).
+// [p + q, |mass|, s_xx, s_yy, s_xy] of cell (i, j), s the half-step stress (accelerate.rs::cell_load).
 struct Load { pq: f32, mass: f32, s: vec3<f32>, };
 fn cell_load(i: u32, j: u32) -> Load {
     let c = idx(i, j);
@@ -11,9 +11,9 @@ fn cell_load(i: u32, j: u32) -> Load {
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
         rho_c += vf[k] * rho[k];
-        if (HAS_STRENGTH) {
-            r.s += vf[k] * vec3<f32>(sv[sidx(S_XX, m, c)], sv[sidx(S_YY, m, c)], sv[sidx(S_XY, m, c)]);
-        }
+    }
+    if (HAS_STRENGTH) {
+        r.s = vec3<f32>(sh[c], sh[N + c], sh[2u * N + c]);
     }
     r.pq = p_half[c] + q[c];
     r.mass = rho_c * mass_volume(i);

@@ -93,8 +93,9 @@ fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
         en[m] = m0 * e_in[k] + lo.de[m] - hi.de[m];
         vsum += vol[m];
     }
+    // A void share below vf_min is round-off, not void (advect_cell.rs).
     var norm = post;
-    if (!HAS_VOID || vsum > post) { norm = vsum; }
+    if (!HAS_VOID || vsum > post || post - vsum < params.vf_min * post) { norm = vsum; }
     var mcell = 0.0;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;

@@ -34,6 +34,46 @@ fn radial_return(m: u32, s: vec3<f32>, eps: f32, dmg: f32, d: Deform, dt: f32, r
     return vec4<f32>(txx, tyy, txy, 0.0);
 }
 
+// Half-step stress of material m in cell c from s^n and u^n (plasticity.rs::half_step_stress).
+fn half_step_stress(m: u32, c: u32, d_n: Deform) -> vec3<f32> {
+    let k = m * N + c;
+    if (mats[m].strength_kind == STRENGTH_NONE || vf[k] <= params.vf_min) { return vec3<f32>(0.0); }
+    let s = vec3<f32>(sv[sidx(S_XX, m, c)], sv[sidx(S_YY, m, c)], sv[sidx(S_XY, m, c)]);
+    let r = radial_return(m, s, sv[sidx(S_EPS, m, c)], sv[sidx(S_DMG, m, c)], d_n, 0.5 * ctrl.dt, rho[k], e[k], pm[k]);
+    return r.xyz;
+}
+
+fn deformation_at(c: u32, i: u32) -> Deform {
+    return deformation(velocity_gradient(i, vec2<f32>(ux[c], uy[c]), vec2<f32>(ux[c + 1u], uy[c + 1u]),
+                                         vec2<f32>(ux[c + W], uy[c + W]), vec2<f32>(ux[c + W + 1u], uy[c + W + 1u])));
+}
+
+#ifdef PREDICT
+// stress_predict pass: the cell's half-step deviatoric stress for the corner forces.
+@compute @workgroup_size(256)
+fn stress_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    if (ctrl.running == 0u) { return; }
+    let t = thread_index(gid, nwg);
+    if (t >= R_NI * R_NJ) { return; }
+    let i0 = R_I0 + t % R_NI;
+    let j0 = R_J0 + t / R_NI;
+    let dst = idx(i0, j0);
+    let gs = ghost_source(false, false, i0, j0);
+    var i = i0;
+    var j = j0;
+    var flip = false;
+    if (gs.ghost) { i = gs.si; j = gs.sj; flip = gs.mx != gs.my; }
+    let c = idx(i, j);
+    let d = deformation_at(c, i);
+    var acc = vec3<f32>(0.0);
+    for (var m = 0u; m < NMAT; m++) {
+        acc += vf[m * N + c] * half_step_stress(m, c, d);
+    }
+    sh[dst] = acc.x;
+    sh[N + dst] = acc.y;
+    if (flip) { sh[2u * N + dst] = -acc.z; } else { sh[2u * N + dst] = acc.z; }
+}
+#else
 @compute @workgroup_size(256)
 fn plasticity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
@@ -51,14 +91,16 @@ fn plasticity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let gr = velocity_gradient(i, u[0], u[1], u[2], u[3]);
     let d = deformation(gr);
     let dt = ctrl.dt;
-    // Deviatoric work with s^n (plasticity.rs).
+    // Deviatoric work with the half-step stress the forces used (plasticity.rs).
+    let d_n = deformation_at(c, i);
     var fmat = 0.0;
     var rho_c = 0.0;
     var dev_cell = 0.0;
     var dev: array<f32, NMAT>;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        dev[m] = dt * deviatoric_power(sv[sidx(S_XX, m, c)], sv[sidx(S_YY, m, c)], sv[sidx(S_XY, m, c)], gr);
+        let h = half_step_stress(m, c, d_n);
+        dev[m] = dt * deviatoric_power(h.x, h.y, h.z, gr);
         fmat += vf[k];
         rho_c += vf[k] * rho[k];
         dev_cell += vf[k] * dev[m];
@@ -87,3 +129,4 @@ fn plasticity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         dep[k] = r.w;
     }
 }
+#endif

@@ -46,6 +46,38 @@ energy = 2.5
     )
 }
 
+/// The strength + damage case: the same grid filled with AISI 4340 (Johnson-Cook strength
+/// and failure, library entry `steel_4340_jc`) in which the corner region is driven at
+/// 500 m/s into the wall, so the plasticity and damage passes do real work.
+pub fn bench_strength_deck(size: usize, steps: u64) -> String {
+    format!(
+        r#"title = "bench: 2D strength + damage, {size}x{size}"
+[grid]
+cells = [{size}, {size}]
+lower = [0.0, 0.0]
+upper = [0.01, 0.01]
+[time]
+t_end = 1.0
+cfl = 0.5
+max_steps = {steps}
+[hydro]
+q_linear = 0.3
+[[material]]
+name = "steel"
+library = "steel_4340_jc"
+[[region]]
+material = "steel"
+shape = "all"
+[[region]]
+material = "steel"
+shape = "box"
+lower = [0.0, 0.0]
+upper = [0.005, 0.002]
+velocity = [-500.0, 0.0]
+"#
+    )
+}
+
 /// f32 words each pass reads plus writes per cell (nm = materials): the minimum traffic if
 /// every array a pass touches moves once. Halo passes touch only the ghost frame.
 pub fn words_per_cell(p: &Pass, nm: usize) -> usize {
@@ -61,6 +93,8 @@ pub fn words_per_cell(p: &Pass, nm: usize) -> usize {
         Pass::AdvectMomMass { .. } => 4,
         Pass::AdvectMom { .. } => 5 + 3,
         Pass::KeFix => 3 + 2 * nm + nm,
+        Pass::Plasticity => 4 * nm + 4 + 2 * 5 * nm + nm,
+        Pass::Damage => 3 * nm + 2 * 5 * nm + nm,
         Pass::CopyState => 6 * nm,
         _ => 0,
     }
@@ -84,12 +118,35 @@ fn measure(b: &mut dyn Backend, scene: &Scene, steps: u64) -> (f64, u64) {
 }
 
 pub fn bench(size: usize, steps: u64, which: &[BackendChoice]) -> Result<(), String> {
-    let text = bench_deck(size, steps + 1);
+    bench_case(
+        &bench_deck(size, steps + 1),
+        "hydro-only 2D ideal gas",
+        size,
+        steps,
+        which,
+    )?;
+    bench_case(
+        &bench_strength_deck(size, steps + 1),
+        "strength + damage 2D (AISI 4340, JC)",
+        size,
+        steps,
+        which,
+    )
+}
+
+fn bench_case(
+    text: &str,
+    what: &str,
+    size: usize,
+    steps: u64,
+    which: &[BackendChoice],
+) -> Result<(), String> {
+    let text = text.to_string();
     let (d, src) = deck::parse("bench", text, None).map_err(|e| e.to_string())?;
     let scene = Scene::build(d, &src).map_err(|e| e.to_string())?;
     let cells = scene.layout.cells() as f64;
     let bpc = bytes_per_cell_step(&scene);
-    println!("bench: hydro-only 2D ideal gas, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule)");
+    println!("bench: {what}, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule)");
     let all = which.is_empty();
     if all || which.contains(&BackendChoice::Cpu) || which.contains(&BackendChoice::Auto) {
         let mut b = CpuBackend::<f32>::new(&scene);

@@ -135,38 +135,52 @@ pub fn compare(l: &Layout, a: &HostFields, b: &HostFields) -> Vec<FieldDiff> {
         diff(l, "momentum_y", &ya, &yb, 1, true, Some(ps)),
     ];
     if l.strength {
-        // Stresses against the largest stress, plastic strain and damage as they are.
-        let n = l.nmat * l.n;
-        let smax = a.sv[..3 * n]
-            .iter()
-            .fold(0f64, |m, x| m.max((*x as f64).abs()));
+        // The stress, plastic strain and damage a cell carries, f_m q_m: in a sliver the
+        // material's own values are ratios of round-off and may legitimately differ.
+        let weighted = |f: &HostFields, q: usize| -> Vec<f32> {
+            let mut out = vec![0f32; l.nmat * l.n];
+            for m in 0..l.nmat {
+                for c in 0..l.n {
+                    out[m * l.n + c] = f.vf[m * l.n + c] * f.sv[l.sidx(q, m, c)];
+                }
+            }
+            out
+        };
+        let mut sa = Vec::new();
+        let mut sb = Vec::new();
+        for q in 0..3 {
+            sa.extend(weighted(a, q));
+            sb.extend(weighted(b, q));
+        }
+        let smax = sa.iter().fold(0f64, |m, x| m.max((*x as f64).abs()));
         v.push(diff(
             l,
             "deviatoric_stress",
-            &a.sv[..3 * n],
-            &b.sv[..3 * n],
+            &sa,
+            &sb,
             3 * l.nmat,
             false,
             Some(smax),
         ));
+        let (ea, eb) = (
+            weighted(a, crate::state::S_EPS),
+            weighted(b, crate::state::S_EPS),
+        );
+        let emax = ea.iter().fold(0f64, |m, x| m.max((*x as f64).abs()));
         v.push(diff(
             l,
             "plastic_strain",
-            &a.sv[3 * n..4 * n],
-            &b.sv[3 * n..4 * n],
+            &ea,
+            &eb,
             l.nmat,
             false,
-            None,
+            Some(emax),
         ));
-        v.push(diff(
-            l,
-            "damage",
-            &a.sv[4 * n..],
-            &b.sv[4 * n..],
-            l.nmat,
-            false,
-            None,
-        ));
+        let (da, db) = (
+            weighted(a, crate::state::S_DMG),
+            weighted(b, crate::state::S_DMG),
+        );
+        v.push(diff(l, "damage", &da, &db, l.nmat, false, Some(1.0)));
     }
     v
 }

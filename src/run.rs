@@ -203,7 +203,10 @@ pub fn run(
         // Initial kinetic (+ internal) energy against kinetic + internal, which holds the
         // plastic work.
         let (e0, e1) = (s0[1] + s0[2], s1[1] + s1[2]);
-        t.insert("energy_balance".into(), json!(if e0 > 0.0 { (e1 - e0) / e0 } else { 0.0 }));
+        t.insert(
+            "energy_balance".into(),
+            json!(if e0 > 0.0 { (e1 - e0) / e0 } else { 0.0 }),
+        );
     }
     let e0 = s0[1] + s0[2];
     let e1 = s1[1] + s1[2];

@@ -17,6 +17,7 @@ pub enum Pass {
     HaloNodes(usize),
     FluxCalc,
     PdvCorrect,
+    StressPredict,
     Plasticity,
     Damage,
     /// Ghost cells of state copy k.
@@ -56,6 +57,7 @@ impl Pass {
             Pass::HaloNodes(_) => "halo_nodes",
             Pass::FluxCalc => "flux_calc",
             Pass::PdvCorrect => "pdv_correct",
+            Pass::StressPredict => "stress_predict",
             Pass::Plasticity => "plasticity",
             Pass::Damage => "damage",
             Pass::HaloState(_) => "halo_cells",
@@ -86,14 +88,11 @@ impl Schedule {
             if with_q {
                 p.push(Pass::Viscosity);
             }
-            p.extend([
-                Pass::DtReduce,
-                Pass::DtFinalize,
-                Pass::PdvPredict,
-                Pass::Accelerate,
-                Pass::HaloNodes(1),
-                Pass::FluxCalc,
-            ]);
+            p.extend([Pass::DtReduce, Pass::DtFinalize, Pass::PdvPredict]);
+            if scene.layout.strength {
+                p.push(Pass::StressPredict);
+            }
+            p.extend([Pass::Accelerate, Pass::HaloNodes(1), Pass::FluxCalc]);
             // Plasticity adds the deviatoric work with sⁿ, then updates s; it reads the
             // state at tⁿ, so it runs before pdv_correct.
             if scene.layout.strength {

@@ -66,6 +66,7 @@ impl<R: Real> CpuBackend<R> {
     pub fn new(scene: &Scene) -> Self {
         let l = scene.layout.clone();
         let mut f = Fields::<R>::new(&l);
+        f.vf_min_cell = scene.params.vf_min;
         for k in 0..2 {
             f.vf[k].copy_from_slice(
                 &scene
@@ -146,6 +147,7 @@ impl<R: Real> CpuBackend<R> {
             Pass::PdvCorrect => {
                 cpu::pdv::pdv_correct(l, prm, &self.mats, f, self.has_void);
             }
+            Pass::StressPredict => cpu::plasticity::stress_predict(l, prm, &self.mats, f),
             Pass::Plasticity => cpu::plasticity::plasticity(l, prm, &self.mats, f),
             Pass::Damage => cpu::damage::damage(l, prm, &self.mats, f),
             Pass::HaloState(k) => cpu::halo::halo_state(l, prm, f, k),

@@ -83,6 +83,12 @@ fn hel_strength_cpu_matches_gpu() {
     cross_check("hel_al6061.toml");
 }
 
+/// Axisymmetric strength and damage (the Taylor bar with JC failure, coarse cells).
+#[test]
+fn taylor_bar_with_damage_cpu_matches_gpu() {
+    cross_check_with("taylor_4340_damage.toml", &["grid.cells=[40, 43]"]);
+}
+
 /// The bench scene (2D planar ideal gas) at a reduced size.
 #[test]
 fn bench_scene_cpu_matches_gpu() {

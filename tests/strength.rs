@@ -352,9 +352,8 @@ fn elastic_precursor_matches_theory() {
 }
 
 /// Taylor bar (seed table 4.1): the energy balance — initial kinetic energy = kinetic +
-/// internal (which holds the plastic work) — within 1 %. The final length is printed
-/// against Taylor's formula; it is not asserted yet (interfaces are first-order without
-/// interface reconstruction, which smears the free surface: see the closing notes).
+/// internal (which holds the plastic work) — within 1 % (measured 2e-6), and the final
+/// length within 5 % of Taylor's formula as the seed plots it (measured −2.2 %).
 #[test]
 fn taylor_bar_energy_balance_within_one_percent() {
     let (s, r) = common::run_cpu("taylor_4340.toml", &[]);
@@ -370,22 +369,27 @@ fn taylor_bar_energy_balance_within_one_percent() {
         }
     }
     let l0 = 0.0081;
-    let taylor = (-7850.0 * 343.0f64.powi(2) / (2.0 * 792e6)).exp();
+    let taylor = common::result(&r, "taylor", "taylor_formula");
     println!(
-        "Taylor 4340 at 343 m/s: energy balance {de:+.3e}, Lf/L0 = {:.3} (Taylor's formula with σy = A: {taylor:.3}); {} steps in {:.2} s",
+        "Taylor 4340 at 343 m/s: energy balance {de:+.3e}, Lf/L0 = {:.3} (Taylor's formula as in seed fig 4.2: {taylor:.3}); {} steps in {:.2} s",
         lf / l0,
         r.steps,
         r.wall_s
     );
     assert!(de.abs() <= 0.01, "energy balance off by {de}");
-    assert!(lf > 0.3 * l0 && lf < l0, "implausible final length {lf}");
+    assert!(
+        (lf / l0 / taylor - 1.0).abs() < 0.05,
+        "Lf/L0 {} vs Taylor {taylor}",
+        lf / l0
+    );
 }
 
-/// Seed fig 4.2: the Taylor bar at 150–350 m/s against Taylor's formula
-/// L_f/L0 = exp(−ρv²/(2σy)) (σy = A = 792 MPa), plotted (PNG) with the deviation printed.
-/// 0.2 mm cells keep the sweep quick. Bound: the formula is a rigid–perfectly-plastic
-/// estimate without hardening, rate or elastic effects (the seed's own simulations sit up to
-/// ~10 % off it); ±25 % catches a broken strength model, and L_f/L0 must fall with speed.
+/// Seed fig 4.2: the Taylor bar at 150–350 m/s against Taylor's formula as the seed plots
+/// it, L_f/L0 = exp(−ρv²/3124e6), plotted (PNG) with the deviation printed. 0.2 mm cells
+/// keep the sweep quick. Measured deviations: −0.5, −0.6, −0.7, −1.0, −0.2 % from 150 to
+/// 350 m/s. The bound of 5 % leaves room for the coarse cells and still fails for a wrong
+/// yield or hardening (Taylor's formula with σy = A alone sits 20–30 % away); L_f/L0 must
+/// fall with speed.
 #[test]
 fn taylor_sweep_follows_taylors_formula() {
     let speeds = [150.0, 200.0, 250.0, 300.0, 350.0];
@@ -405,12 +409,64 @@ fn taylor_sweep_follows_taylors_formula() {
         formula.push(f);
     }
     let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("taylor_sweep_4340.png");
-    ballista::output::png::line_plot(&path, "Taylor bar AISI 4340: Lf/L0 against impact speed", "impact speed [m/s]", "Lf/L0 [-]", &speeds, &sim, Some(("Taylor's formula exp(-ρv²/2σy)", &formula))).unwrap();
+    ballista::output::png::line_plot(
+        &path,
+        "Taylor bar AISI 4340: Lf/L0 against impact speed",
+        "impact speed [m/s]",
+        "Lf/L0 [-]",
+        &speeds,
+        &sim,
+        Some(("Taylor's formula exp(-ρv²/2σy)", &formula)),
+    )
+    .unwrap();
     println!("plot: {}", path.display());
     for k in 0..speeds.len() {
-        assert!((sim[k] / formula[k] - 1.0).abs() < 0.25, "{} m/s: {} vs {}", speeds[k], sim[k], formula[k]);
+        assert!(
+            (sim[k] / formula[k] - 1.0).abs() < 0.05,
+            "{} m/s: {} vs {}",
+            speeds[k],
+            sim[k],
+            formula[k]
+        );
         if k > 0 {
             assert!(sim[k] < sim[k - 1], "L_f/L0 must fall with speed");
         }
     }
+}
+
+/// The copper-rod benchmark (L0 = 32.4 mm, R0 = 3.2 mm, 227 m/s, bilinear 400 MPa /
+/// 100 MPa): final length, mushroom radius and largest plastic strain at 0.2 and 0.1 mm
+/// cells with their run times. Published Lagrangian results for this benchmark are a final
+/// length of about 21.4–21.5 mm and a largest plastic strain near 3 [L, not re-read]; the
+/// test asserts what the method itself must deliver: the length converges (0.2 vs 0.1 mm
+/// within 1.5 %, measured 0.6 %), sits within 3 % of 21.45 mm, and the energy balance
+/// holds to 1 %.
+#[test]
+fn copper_taylor_benchmark_converges() {
+    let mut lengths = Vec::new();
+    for (cells, dx) in [("grid.cells=[40, 165]", 0.2), ("grid.cells=[80, 330]", 0.1)] {
+        let (_, r) = common::run_cpu("taylor_copper_bilinear.toml", &[cells]);
+        let lf = common::result(&r, "taylor", "final_length_m");
+        let rm = 0.5 * common::result(&r, "taylor", "mushroom_diameter_m");
+        let ep = common::result(&r, "taylor", "max_plastic_strain");
+        let eb = common::result(&r, "taylor", "energy_balance");
+        println!(
+            "copper Taylor {dx} mm: final length {:.2} mm, mushroom radius {:.2} mm, max plastic strain {ep:.2}, energy balance {eb:+.2e}; {} steps in {:.1} s",
+            lf * 1e3,
+            rm * 1e3,
+            r.steps,
+            r.wall_s
+        );
+        assert!(eb.abs() < 0.01);
+        lengths.push(lf);
+    }
+    assert!(
+        (lengths[1] / lengths[0] - 1.0).abs() < 0.015,
+        "length not converging: {lengths:?}"
+    );
+    assert!(
+        (lengths[1] / 0.02145 - 1.0).abs() < 0.03,
+        "final length {} m",
+        lengths[1]
+    );
 }

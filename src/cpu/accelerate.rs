@@ -6,10 +6,10 @@
 use super::common::apply_node_bc;
 use super::{par_rows, Fields};
 use crate::real::Real;
-use crate::state::{Layout, Params, GHOST, S_XX, S_XY, S_YY};
+use crate::state::{Layout, Params, GHOST};
 
 /// Cell load for the corner forces and the nodal mass: [p + q, |mass|, s_xx, s_yy, s_xy]
-/// with the cell deviatoric stress s = Σ f_m s_m (void and failed material add nothing).
+/// with the cell's half-step deviatoric stress Σ f_m s_m^{n+1/2} (stress_predict).
 #[inline(always)]
 pub fn cell_load<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> [R; 5] {
     let c = l.idx(i, j);
@@ -18,11 +18,11 @@ pub fn cell_load<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> [R; 
     for m in 0..l.nmat {
         let k = m * l.n + c;
         rho_c += f.vf[0][k] * f.rho[0][k];
-        if l.strength {
-            sxx += f.vf[0][k] * f.sv[0][l.sidx(S_XX, m, c)];
-            syy += f.vf[0][k] * f.sv[0][l.sidx(S_YY, m, c)];
-            sxy += f.vf[0][k] * f.sv[0][l.sidx(S_XY, m, c)];
-        }
+    }
+    if l.strength {
+        sxx = f.sh[c];
+        syy = f.sh[l.n + c];
+        sxy = f.sh[2 * l.n + c];
     }
     [
         f.p_half[c] + f.q[c],

@@ -150,7 +150,14 @@ fn update_cell<R: Real>(
     }
     // Without void the materials fill the cell exactly; with void they may not overfill
     // it. Densities follow from the renormalised fractions, so mass is exact.
-    let norm = if !has_void || vsum > post { vsum } else { post };
+    // A void share below volume_fraction_min is round-off, not void: it is dropped (the
+    // materials fill the cell), so it cannot nucleate void in tension (algorithms.md 11.5).
+    let vf_min = R::of(f.vf_min_cell as f64);
+    let norm = if !has_void || vsum > post || post - vsum < vf_min * post {
+        vsum
+    } else {
+        post
+    };
     let mut mcell = R::ZERO;
     for m in 0..l.nmat {
         let k = m * l.n + c;

@@ -179,11 +179,15 @@ pub struct Fields<R> {
     /// and this step's plastic strain increment per material (for the damage pass).
     pub sv: [Buf<R>; 2],
     pub dep: Buf<R>,
+    /// Cell half-step deviatoric stress Σ f s^{n+1/2} (3 components) for the forces.
+    pub sh: Buf<R>,
     /// Node masses before/after a momentum sweep, and the KE defect of the remap.
     pub nm_pre: Buf<R>,
     pub nm_post: Buf<R>,
     pub dke: Buf<R>,
     pub ctrl: CpuControl<R>,
+    /// hydro.volume_fraction_min (the remap drops void shares below it).
+    pub vf_min_cell: f32,
 }
 
 impl<R: Real> Fields<R> {
@@ -219,6 +223,7 @@ impl<R: Real> Fields<R> {
             uy: [b(n), b(n), b(n)],
             sv: [b(l.strength_len()), b(l.strength_len())],
             dep: b(if l.strength { nm } else { 1 }),
+            sh: b(if l.strength { 3 * n } else { 1 }),
             vflux_x: b(n),
             vflux_y: b(n),
             mflux: b(n),
@@ -230,6 +235,7 @@ impl<R: Real> Fields<R> {
                 vol_err: u32::MAX,
                 ..CpuControl::default()
             },
+            vf_min_cell: 0.0,
         }
     }
 }

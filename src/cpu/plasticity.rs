@@ -5,9 +5,9 @@
 //! (algorithms.md 7.2–7.3). Y is evaluated explicitly from ε_pⁿ, Tⁿ⁺ and the total
 //! equivalent strain rate sqrt(2/3 D':D') of this step (no start-up problem at ε̇_p = 0).
 //! Kinematics from ū = (uⁿ + uⁿ⁺¹)/2, the same ū as the PdV work. Runs before
-//! `pdv_correct`, on the state at tⁿ: it first adds the deviatoric work dt sⁿ:D(ū) to e
-//! (the sⁿ the forces used, so the step conserves total energy; a cell holding void shares
-//! the cell's work by mass, as pdv_correct does), then updates s.
+//! `pdv_correct`, on the state at tⁿ: it first adds the deviatoric work dt s^{n+1/2}:D(ū)
+//! to e (the half-step stress the forces used, so the step conserves total energy; a cell
+//! holding void shares the cell's work by mass, as pdv_correct does), then updates s.
 
 use super::common::{corners_mid, deviatoric_power, velocity_gradient};
 use super::{par_rows, Fields};
@@ -77,6 +77,89 @@ pub fn radial_return<R: Real>(
     }
 }
 
+/// Half-step deviatoric stress s^{n+1/2} of material m in cell c: the same update over dt/2
+/// driven by uⁿ (returned to the yield surface). The corner forces use it, as they use
+/// p^{n+1/2}: with sⁿ in the forces and ū in the update the elastic step has the
+/// amplification sqrt(1 + (ω dt)²/2) > 1 and elastic waves grow without bound (measured: an
+/// elastic bar gained 15× its kinetic energy in 30 µs); the half step makes it neutral.
+#[inline(always)]
+pub fn half_step_stress<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    mat: &MaterialParams,
+    f: &Fields<R>,
+    m: usize,
+    c: usize,
+    d_n: &[R; 6],
+) -> [R; 3] {
+    let k = m * l.n + c;
+    if mat.strength_kind == STRENGTH_NONE || f.vf[0][k] <= R::of(prm.vf_min as f64) {
+        return [R::ZERO; 3];
+    }
+    let sv = &f.sv[0];
+    let s = [
+        sv[l.sidx(S_XX, m, c)],
+        sv[l.sidx(S_YY, m, c)],
+        sv[l.sidx(S_XY, m, c)],
+    ];
+    let r = radial_return(
+        mat,
+        s,
+        sv[l.sidx(S_EPS, m, c)],
+        sv[l.sidx(S_DMG, m, c)],
+        d_n,
+        R::of(0.5) * f.ctrl.dt,
+        f.rho[0][k],
+        f.e[0][k],
+        f.pm[k],
+    );
+    [r[0], r[1], r[2]]
+}
+
+/// Deformation of cell c from the corner velocities of copy k alone (uⁿ: k = 0).
+#[inline(always)]
+fn deformation_at<R: Real>(l: &Layout, f: &Fields<R>, c: usize, i: usize) -> [R; 6] {
+    let n = [c, c + 1, c + l.w, c + l.w + 1];
+    let cx = [f.ux[0][n[0]], f.ux[0][n[1]], f.ux[0][n[2]], f.ux[0][n[3]]];
+    let cy = [f.uy[0][n[0]], f.uy[0][n[1]], f.uy[0][n[2]], f.uy[0][n[3]]];
+    deformation(&velocity_gradient(l, &cx, &cy, i))
+}
+
+/// `stress_predict` pass: the cell's half-step deviatoric stress Σ f_m s_m^{n+1/2} for the
+/// corner forces, on every cell; a ghost takes its mirror cell's value (s_xy odd under a
+/// single mirror).
+pub fn stress_predict<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    mats: &[MaterialParams],
+    f: &mut Fields<R>,
+) {
+    let ff: &Fields<R> = f;
+    let sh = ff.sh.writer();
+    par_rows(0, l.h - 1, |j| {
+        for i0 in 0..l.w - 1 {
+            let dst = l.idx(i0, j);
+            let (i, sj, flip) = match crate::cpu::halo::ghost_source(l, prm, false, false, i0, j) {
+                Some((si, sj, mx, my)) => (si, sj, mx != my),
+                None => (i0, j, false),
+            };
+            let c = l.idx(i, sj);
+            let d = deformation_at(l, ff, c, i);
+            let mut acc = [R::ZERO; 3];
+            for (m, mat) in mats.iter().enumerate() {
+                let h = half_step_stress(l, prm, mat, ff, m, c, &d);
+                let v = ff.vf[0][m * l.n + c];
+                for q in 0..3 {
+                    acc[q] += v * h[q];
+                }
+            }
+            sh.set(dst, acc[0]);
+            sh.set(l.n + dst, acc[1]);
+            sh.set(2 * l.n + dst, if flip { -acc[2] } else { acc[2] });
+        }
+    });
+}
+
 pub fn plasticity<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>) {
     let ff: &Fields<R> = f;
     let (sv, dep) = (ff.sv[0].writer(), ff.dep.writer());
@@ -90,20 +173,15 @@ pub fn plasticity<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f:
             let cy = corners_mid(l, &ff.uy[0], &ff.uy[1], c);
             let grad = velocity_gradient(l, &cx, &cy, i);
             let d = deformation(&grad);
-            // Deviatoric work with sⁿ (algorithms.md 1.5): per material, or by mass where
-            // void shares the cell.
+            // Deviatoric work with the s^{n+1/2} the forces used (algorithms.md 1.5): per
+            // material, or by mass where void shares the cell.
+            let d_n = deformation_at(l, ff, c, i);
             let (mut fmat, mut rho_c, mut dev_cell) = (R::ZERO, R::ZERO, R::ZERO);
             let mut dev = [R::ZERO; MAX_MATERIALS];
-            for m in 0..l.nmat {
+            for (m, mat) in mats.iter().enumerate() {
                 let k = m * l.n + c;
-                let s = &ff.sv[0];
-                dev[m] = dt
-                    * deviatoric_power(
-                        s[l.sidx(S_XX, m, c)],
-                        s[l.sidx(S_YY, m, c)],
-                        s[l.sidx(S_XY, m, c)],
-                        &grad,
-                    );
+                let h = half_step_stress(l, prm, mat, ff, m, c, &d_n);
+                dev[m] = dt * deviatoric_power(h[0], h[1], h[2], &grad);
                 fmat += ff.vf[0][k];
                 rho_c += ff.vf[0][k] * ff.rho[0][k];
                 dev_cell += ff.vf[0][k] * dev[m];

@@ -1028,7 +1028,11 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             }
             f.clone()
         }
-        None => FIELD_NAMES.iter().filter(|f| !STRENGTH_FIELDS.contains(f)).map(|s| s.to_string()).collect(),
+        None => FIELD_NAMES
+            .iter()
+            .filter(|f| !STRENGTH_FIELDS.contains(f))
+            .map(|s| s.to_string())
+            .collect(),
     };
     let history_interval = match o.history_interval {
         Some(n) if n >= 1 => n as u32,
@@ -1136,7 +1140,10 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             _ => None,
         };
         let yield_pa = t.yield_stress.or(default_yield).ok_or_else(|| {
-            src.error("diagnostics.taylor.yield_stress", "expected yield_stress [Pa] (the material has no yield model to take it from)")
+            src.error(
+                "diagnostics.taylor.yield_stress",
+                "expected yield_stress [Pa] (the material has no yield model to take it from)",
+            )
         })?;
         diagnostics.taylor = Some(TaylorSpec {
             material,
@@ -1148,11 +1155,20 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
     let has_strength = materials.iter().any(|m| m.solid.is_some());
     let mut output = output;
     if raw.output.fields.is_none() && has_strength {
-        output.fields.extend(STRENGTH_FIELDS.iter().map(|s| s.to_string()));
+        output
+            .fields
+            .extend(STRENGTH_FIELDS.iter().map(|s| s.to_string()));
     }
     if !has_strength {
-        if let Some(f) = output.fields.iter().find(|f| STRENGTH_FIELDS.contains(&f.as_str())) {
-            return Err(src.error("output.fields", format!("\"{f}\" needs a material with strength")));
+        if let Some(f) = output
+            .fields
+            .iter()
+            .find(|f| STRENGTH_FIELDS.contains(&f.as_str()))
+        {
+            return Err(src.error(
+                "output.fields",
+                format!("\"{f}\" needs a material with strength"),
+            ));
         }
     }
     Ok(Deck {

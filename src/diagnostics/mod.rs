@@ -78,7 +78,10 @@ pub fn results(
         out.insert("hugoniot".into(), serde_json::to_value(r).unwrap());
     }
     if let Some(ts) = &d.taylor {
-        out.insert("taylor".into(), serde_json::to_value(taylor::measure(scene, ts, f)).unwrap());
+        out.insert(
+            "taylor".into(),
+            serde_json::to_value(taylor::measure(scene, ts, f)).unwrap(),
+        );
     }
     if let Some(r) = &d.riemann {
         let pr = profile_x(scene, f, 0);

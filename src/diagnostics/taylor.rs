@@ -42,8 +42,22 @@ fn surface(values: &[(f64, f32)]) -> f64 {
 pub fn measure(scene: &Scene, t: &TaylorSpec, f: &HostFields) -> Measured {
     let l = &scene.layout;
     let m = t.material;
-    let axis: Vec<(f64, f32)> = (0..l.ny).map(|j| (l.y_cell(GHOST + j) as f64, f.vf[m * l.n + l.idx(GHOST, GHOST + j)])).collect();
-    let foot: Vec<(f64, f32)> = (0..l.nx).map(|i| (l.x_cell(GHOST + i) as f64, f.vf[m * l.n + l.idx(GHOST + i, GHOST)])).collect();
+    let axis: Vec<(f64, f32)> = (0..l.ny)
+        .map(|j| {
+            (
+                l.y_cell(GHOST + j) as f64,
+                f.vf[m * l.n + l.idx(GHOST, GHOST + j)],
+            )
+        })
+        .collect();
+    let foot: Vec<(f64, f32)> = (0..l.nx)
+        .map(|i| {
+            (
+                l.x_cell(GHOST + i) as f64,
+                f.vf[m * l.n + l.idx(GHOST + i, GHOST)],
+            )
+        })
+        .collect();
     // Surfaces sit half a cell beyond the last cell centre above the fraction when the next
     // cell is already empty; interpolating between centres gives that.
     let z0 = l.y0 as f64;

@@ -284,6 +284,7 @@ impl GpuBackend {
         self.storage("sv0", &zeros(l.strength_len()));
         self.storage("sv1", &zeros(l.strength_len()));
         self.storage("dep", &zeros(if l.strength { nm } else { 1 }));
+        self.storage("sh", &zeros(if l.strength { 3 * n } else { 1 }));
         for key in [
             "p", "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post",
             "dke",
@@ -356,7 +357,7 @@ impl GpuBackend {
                 &[],
                 none(),
                 nodes,
-                format!("{rc} vf:vf0:r rho:rho0:r p_half:p_half:r q:q:r ux:ux0:r uy:uy0:r ux1:ux1:rw uy1:uy1:rw sv:sv0:r"),
+                format!("{rc} vf:vf0:r rho:rho0:r p_half:p_half:r q:q:r ux:ux0:r uy:uy0:r ux1:ux1:rw uy1:uy1:rw sh:sh:r"),
             ),
             Pass::HaloNodes(k) => ("halo", "halo_nodes", &["HALO_NODES"], none(), frame, format!("{rc} ux:ux{k}:rw uy:uy{k}:rw")),
             Pass::FluxCalc => (
@@ -385,6 +386,14 @@ impl GpuBackend {
                 let b = format!("{rc} mflux:mflux:r nm_pre:nm_pre:r nm_post:nm_post:r ux_in:ux{src}:r uy_in:uy{src}:r ux_out:ux{dst}:rw uy_out:uy{dst}:rw dke:dke:rw");
                 ("advect_mom", "advect_mom", &[], sweep(dir, first), nodes, b)
             }
+            Pass::StressPredict => (
+                "plasticity",
+                "stress_predict",
+                &["PREDICT"],
+                none(),
+                all_cells,
+                format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:r ux:ux0:r uy:uy0:r sv:sv0:r sh:sh:rw"),
+            ),
             Pass::Plasticity => (
                 "plasticity",
                 "plasticity",

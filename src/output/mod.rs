@@ -56,7 +56,9 @@ pub fn field_values(scene: &Scene, f: &HostFields, name: &str, material: usize) 
                         (ux * ux + uy * uy).sqrt()
                     }
                 }
-                "plastic_strain" | "von_mises" | "temperature" | "damage" => strength_value(scene, f, name, c),
+                "plastic_strain" | "von_mises" | "temperature" | "damage" => {
+                    strength_value(scene, f, name, c)
+                }
                 _ => f.vf[material * l.n + c] as f64,
             };
             v.push(x);

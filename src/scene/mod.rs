@@ -222,6 +222,17 @@ impl Scene {
                 }
             }
         }
+        // The initial velocity obeys the boundary conditions: no node on a wall or the axis
+        // starts with a normal velocity (a bar touching a wall is already stopped there).
+        for j in GHOST..=GHOST + l.ny {
+            for i in GHOST..=GHOST + l.nx {
+                let n = l.idx(i, j);
+                let (mut vx, mut vy) = (ux[n], uy[n]);
+                crate::cpu::common::apply_node_bc(l, &params, 0.0, i, j, &mut vx, &mut vy);
+                ux[n] = vx;
+                uy[n] = vy;
+            }
+        }
         let vf_min = deck.hydro.volume_fraction_min as f32;
         let mut has_void = false;
         for j in GHOST..GHOST + l.ny {
