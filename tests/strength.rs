@@ -470,3 +470,145 @@ fn copper_taylor_benchmark_converges() {
         lengths[1]
     );
 }
+
+/// Seed 4.4.2, damage mesh study: the Taylor bar with JC damage at 0.2, 0.1 and 0.05 mm
+/// cells; damage and von Mises stress on the centreline at t = 1.0 µs plotted together.
+/// Measured: peak damage 0.076 / 0.0915 / 0.0921; the 0.1 and 0.05 mm centreline profiles
+/// differ by 0.13 % of the peak in L1 — converged, no localisation at this time. Bound: peak
+/// within 5 % and L1 within 2 % of the peak between 0.1 and 0.05 mm; the 0.2 mm mesh is
+/// 17 % low in peak, so the bound separates a converged pair from an unconverged one.
+#[test]
+fn damage_mesh_study_converges() {
+    let mut profiles = Vec::new();
+    let mut dmg_series = Vec::new();
+    let mut vm_series = Vec::new();
+    for (cells, dx) in [
+        ("grid.cells=[40, 43]", 0.2),
+        ("grid.cells=[80, 85]", 0.1),
+        ("grid.cells=[160, 170]", 0.05),
+    ] {
+        let (s, r) = common::run_cpu(
+            "taylor_4340_damage.toml",
+            &[cells, "time.t_end=1.0e-6", "output.png_times=[1.0e-6]"],
+        );
+        let l = &s.layout;
+        let g = ballista::state::GHOST;
+        let (mut z, mut d, mut vm) = (Vec::new(), Vec::new(), Vec::new());
+        for j in 0..l.ny {
+            let c = l.idx(g, g + j);
+            z.push(l.y_cell(g + j) as f64);
+            d.push(ballista::output::strength_value(&s, &r.fields, "damage", c));
+            vm.push(ballista::output::strength_value(
+                &s,
+                &r.fields,
+                "von_mises",
+                c,
+            ));
+        }
+        let peak = d.iter().cloned().fold(0.0, f64::max);
+        println!(
+            "damage mesh study {dx} mm: peak centreline damage {peak:.4}, run time {:.2} s",
+            r.wall_s
+        );
+        dmg_series.push((format!("{dx} mm"), z.clone(), d.clone()));
+        vm_series.push((format!("{dx} mm"), z.clone(), vm));
+        profiles.push((z, d, peak));
+    }
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    ballista::output::png::multi_line_plot(
+        &dir.join("damage_mesh_study_damage.png"),
+        "Taylor 4340, centreline damage at 1.0 µs",
+        "z [m]",
+        "damage [-]",
+        &dmg_series,
+    )
+    .unwrap();
+    ballista::output::png::multi_line_plot(
+        &dir.join("damage_mesh_study_von_mises.png"),
+        "Taylor 4340, centreline von Mises stress at 1.0 µs",
+        "z [m]",
+        "von Mises stress [Pa]",
+        &vm_series,
+    )
+    .unwrap();
+    // L1 difference of the 0.1 mm profile against the 0.05 mm one interpolated to its cells.
+    let (zc, dc, pc) = &profiles[1];
+    let (zf, df, pf) = &profiles[2];
+    let interp = |x: f64| -> f64 {
+        for k in 1..zf.len() {
+            if zf[k] >= x {
+                let s = (x - zf[k - 1]) / (zf[k] - zf[k - 1]);
+                return df[k - 1] + s * (df[k] - df[k - 1]);
+            }
+        }
+        df[df.len() - 1]
+    };
+    let l1: f64 = zc
+        .iter()
+        .zip(dc)
+        .map(|(z, d)| (d - interp(*z)).abs())
+        .sum::<f64>()
+        / zc.len() as f64;
+    println!(
+        "damage mesh study: L1(0.1 − 0.05 mm) = {:.2} % of the peak; plots in {}",
+        100.0 * l1 / pf,
+        dir.display()
+    );
+    assert!((pc / pf - 1.0).abs() < 0.05, "peak damage {pc} vs {pf}");
+    assert!(l1 / pf < 0.02, "profiles differ by {}", l1 / pf);
+}
+
+/// Seed 4.6: Mie-Grüneisen against a constant bulk modulus in the same Taylor bar. Reported:
+/// the pressure oscillation behind the impact shock on the centreline at 1 µs (max |p − p̄| /
+/// p̄ over the shocked part, p̄ its mean) and the peak temperature at the end. Asserted: both
+/// run to the end with their energy balance, and their shocked pressures agree within 10 %
+/// (ρ0c0² = 163.7 GPa for the Steinberg fit against K = 172.5 GPa).
+#[test]
+fn mie_gruneisen_versus_bulk_modulus_taylor_bar() {
+    let mut plateau = Vec::new();
+    for (label, sets) in [
+        ("bulk modulus", vec![]),
+        (
+            "Mie-Gruneisen",
+            vec![
+                "material.0.eos={ kind = \"mie_gruneisen\", c0 = 4578.0, s = 1.33, gamma0 = 1.67 }",
+                "material.0.rho0=7810.0",
+            ],
+        ),
+    ] {
+        let mut early = sets.clone();
+        early.extend(["time.t_end=1.0e-6", "output.png_times=[1.0e-6]"]);
+        let (s, r) = common::run_cpu("taylor_4340.toml", &early);
+        let l = &s.layout;
+        let g = ballista::state::GHOST;
+        let p: Vec<f64> = (0..l.ny)
+            .map(|j| ballista::diagnostics::cell_pressure(&s, &r.fields, l.idx(g, g + j)))
+            .collect();
+        let pmax = p.iter().cloned().fold(0.0, f64::max);
+        let shocked: Vec<f64> = p.iter().cloned().filter(|x| *x > 0.5 * pmax).collect();
+        let mean = shocked.iter().sum::<f64>() / shocked.len() as f64;
+        let osc = shocked.iter().map(|x| (x - mean).abs()).fold(0.0, f64::max) / mean;
+        let (s2, r2) = common::run_cpu("taylor_4340.toml", &sets);
+        let l2 = &s2.layout;
+        let mut t_peak: f64 = 0.0;
+        for j in g..g + l2.ny {
+            for i in g..g + l2.nx {
+                let c = l2.idx(i, j);
+                if r2.fields.vf[c] > 0.5 {
+                    t_peak = t_peak.max(ballista::output::strength_value(
+                        &s2,
+                        &r2.fields,
+                        "temperature",
+                        c,
+                    ));
+                }
+            }
+        }
+        let eb = common::result(&r2, "taylor", "energy_balance");
+        let lf = common::result(&r2, "taylor", "lf_over_l0");
+        println!("{label}: shocked centreline pressure {:.3} GPa, oscillation {:.1} %, peak temperature {t_peak:.0} K, Lf/L0 {lf:.3}, energy balance {eb:+.1e}; run time {:.1} s", mean / 1e9, 100.0 * osc, r2.wall_s);
+        assert!(eb.abs() < 0.01);
+        plateau.push(mean);
+    }
+    assert!((plateau[1] / plateau[0] - 1.0).abs() < 0.1, "{plateau:?}");
+}

@@ -218,3 +218,62 @@ pub fn slice_plot(
     image::save_buffer(path, &buf, w, h, image::ColorType::Rgb8).map_err(err)?;
     Ok(())
 }
+
+/// Several named curves y(x) on one set of axes (each with its own x).
+pub fn multi_line_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(String, Vec<f64>, Vec<f64>)],
+) -> DrawResult {
+    init_font();
+    let (w, h) = (900u32, 560u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let xs: Vec<f64> = series.iter().flat_map(|s| s.1.iter().cloned()).collect();
+        let ys: Vec<f64> = series.iter().flat_map(|s| s.2.iter().cloned()).collect();
+        let (x0, x1) = range_of(&xs);
+        let (y0, y1) = range_of(&ys);
+        let pad = 0.05 * (y1 - y0);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(12)
+            .x_label_area_size(45)
+            .y_label_area_size(90)
+            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .label_style(("sans-serif", 14))
+            .y_label_formatter(&|v| format!("{v:.3e}"))
+            .x_label_formatter(&|v| format!("{v:.3e}"))
+            .draw()
+            .map_err(err)?;
+        let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+        for (k, (name, x, y)) in series.iter().enumerate() {
+            let c = colors[k % colors.len()];
+            chart
+                .draw_series(LineSeries::new(
+                    x.iter().cloned().zip(y.iter().cloned()),
+                    c.stroke_width(2),
+                ))
+                .map_err(err)?
+                .label(name.as_str())
+                .legend(move |(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], c));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    image::save_buffer(path, &buf, w, h, image::ColorType::Rgb8).map_err(err)?;
+    Ok(())
+}
