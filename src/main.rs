@@ -135,6 +135,12 @@ fn main() -> ExitCode {
         Cmd::Materials => match ballista::materials::library::entries() {
             Ok(list) => {
                 for (name, e) in list {
+                    if let Some(st) = &e.strength {
+                        println!("{name:24} strength: {st:?}");
+                    }
+                    if let Some(d) = &e.damage {
+                        println!("{name:24} damage: {d:?}");
+                    }
                     println!(
                         "{name:24} ρ0 = {:>9.1} kg/m³  {:?}\n{:24} {}\n{:24} source: {}{}\n",
                         e.rho0,

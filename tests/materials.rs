@@ -165,3 +165,16 @@ fn library_entries_parse_and_cite_sources() {
         assert!(e.rho0 > 0.0);
     }
 }
+
+/// Every library entry passes the deck validation (strength, thermal and damage keys too).
+#[test]
+fn every_library_entry_validates() {
+    for (name, _) in ballista::materials::library::entries().unwrap() {
+        let text = format!(
+            "[grid]\ncells = [4]\nlower = [0.0]\nupper = [1.0]\n[time]\nt_end = 1.0\n[[material]]\nname = \"m\"\nlibrary = \"{name}\"\n[[region]]\nmaterial = \"m\"\nshape = \"all\"\n"
+        );
+        let (d, _) = ballista::deck::parse("library.toml", text, None)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(d.materials[0].rho0_kg_m3 > 0.0);
+    }
+}

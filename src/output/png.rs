@@ -66,7 +66,7 @@ fn range_of(v: &[f64]) -> (f64, f64) {
     (lo, hi)
 }
 
-/// A 1D line plot of `y(x)` (optionally with a reference curve).
+/// A 1D line plot of `y(x)` (optionally with a reference curve on the same x).
 pub fn line_plot(
     path: &Path,
     title: &str,
@@ -76,63 +76,11 @@ pub fn line_plot(
     y: &[f64],
     reference: Option<(&str, &[f64])>,
 ) -> DrawResult {
-    init_font();
-    let (w, h) = (900u32, 560u32);
-    let mut buf = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        let (x0, x1) = range_of(x);
-        let mut all = y.to_vec();
-        if let Some((_, r)) = reference {
-            all.extend_from_slice(r);
-        }
-        let (y0, y1) = range_of(&all);
-        let pad = 0.05 * (y1 - y0);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(45)
-            .y_label_area_size(90)
-            .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style(("sans-serif", 14))
-            .y_label_formatter(&|v| format!("{v:.4e}"))
-            .x_label_formatter(&|v| format!("{v:.3e}"))
-            .draw()
-            .map_err(err)?;
-        chart
-            .draw_series(LineSeries::new(
-                x.iter().cloned().zip(y.iter().cloned()),
-                BLUE.stroke_width(2),
-            ))
-            .map_err(err)?
-            .label("simulation")
-            .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], BLUE));
-        if let Some((name, r)) = reference {
-            chart
-                .draw_series(LineSeries::new(
-                    x.iter().cloned().zip(r.iter().cloned()),
-                    RED.stroke_width(1),
-                ))
-                .map_err(err)?
-                .label(name)
-                .legend(|(a, b)| PathElement::new(vec![(a, b), (a + 20, b)], RED));
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()
-                .map_err(err)?;
-        }
-        root.present().map_err(err)?;
+    let mut series = vec![("simulation".to_string(), x.to_vec(), y.to_vec())];
+    if let Some((name, r)) = reference {
+        series.push((name.to_string(), x.to_vec(), r.to_vec()));
     }
-    image::save_buffer(path, &buf, w, h, image::ColorType::Rgb8).map_err(err)?;
-    Ok(())
+    multi_line_plot(path, title, x_label, y_label, &series)
 }
 
 /// A 2D colour map of `values` (row-major, nx × ny, y up) over [x0,x1]×[y0,y1].
