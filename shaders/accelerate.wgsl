@@ -52,12 +52,20 @@ fn accelerate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let v_hi = volume(i);
     let a_lo = mass_volume(i - 1u);
     let a_hi = mass_volume(i);
-    let f = corner_force(l00, v_lo, a_lo, 1.0, 1.0, inv2dx, inv2dy, hoop)
-          + corner_force(l10, v_hi, a_hi, -1.0, 1.0, inv2dx, inv2dy, hoop)
-          + corner_force(l01, v_lo, a_lo, 1.0, -1.0, inv2dx, inv2dy, hoop)
-          + corner_force(l11, v_hi, a_hi, -1.0, -1.0, inv2dx, inv2dy, hoop);
-    let fx = f.x;
-    let fy = f.y;
+    var fx: f32;
+    var fy: f32;
+    if (HAS_STRENGTH) {
+        let f = corner_force(l00, v_lo, a_lo, 1.0, 1.0, inv2dx, inv2dy, hoop)
+              + corner_force(l10, v_hi, a_hi, -1.0, 1.0, inv2dx, inv2dy, hoop)
+              + corner_force(l01, v_lo, a_lo, 1.0, -1.0, inv2dx, inv2dy, hoop)
+              + corner_force(l11, v_hi, a_hi, -1.0, -1.0, inv2dx, inv2dy, hoop);
+        fx = f.x;
+        fy = f.y;
+    } else {
+        // Pure pressure: the hydro-only fast path (accelerate.rs).
+        fx = (l00.pq + l01.pq) * (v_lo * inv2dx + hoop) + (l10.pq + l11.pq) * (hoop - v_hi * inv2dx);
+        fy = (l00.pq * a_lo + l10.pq * a_hi - l01.pq * a_lo - l11.pq * a_hi) * inv2dy;
+    }
     let mass = 0.25 * (l00.mass + l10.mass + l01.mass + l11.mass);
     var u = vec2<f32>(0.0, 0.0);
     if (mass > params.node_mass_min) {

@@ -88,12 +88,21 @@ pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                 R::of(l.mass_volume(i) as f64),
             );
             let (one, mone) = (R::ONE, -R::ONE);
-            let f00 = corner_force(&l00, v_lo, a_lo, one, one, inv2dx, inv2dy, hoop);
-            let f10 = corner_force(&l10, v_hi, a_hi, mone, one, inv2dx, inv2dy, hoop);
-            let f01 = corner_force(&l01, v_lo, a_lo, one, mone, inv2dx, inv2dy, hoop);
-            let f11 = corner_force(&l11, v_hi, a_hi, mone, mone, inv2dx, inv2dy, hoop);
-            let fx = f00.0 + f10.0 + f01.0 + f11.0;
-            let fy = f00.1 + f10.1 + f01.1 + f11.1;
+            let (fx, fy) = if l.strength {
+                let f00 = corner_force(&l00, v_lo, a_lo, one, one, inv2dx, inv2dy, hoop);
+                let f10 = corner_force(&l10, v_hi, a_hi, mone, one, inv2dx, inv2dy, hoop);
+                let f01 = corner_force(&l01, v_lo, a_lo, one, mone, inv2dx, inv2dy, hoop);
+                let f11 = corner_force(&l11, v_hi, a_hi, mone, mone, inv2dx, inv2dy, hoop);
+                (f00.0 + f10.0 + f01.0 + f11.0, f00.1 + f10.1 + f01.1 + f11.1)
+            } else {
+                // Pure pressure (σ = −(p+q) I): the same forces with the zero stress terms
+                // left out, the hydro-only scenes' fast path.
+                let (p00, p10, p01, p11) = (l00[0], l10[0], l01[0], l11[0]);
+                (
+                    (p00 + p01) * (v_lo * inv2dx + hoop) + (p10 + p11) * (hoop - v_hi * inv2dx),
+                    (p00 * a_lo + p10 * a_hi - p01 * a_lo - p11 * a_hi) * inv2dy,
+                )
+            };
             let mass = R::of(0.25) * (l00[1] + l10[1] + l01[1] + l11[1]);
             let (mut ux, mut uy) = (R::ZERO, R::ZERO);
             if mass > m_min {
