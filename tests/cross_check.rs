@@ -14,6 +14,14 @@ mod common;
 use common::*;
 
 const TOLERANCE: f64 = 5e-4;
+
+/// Deviatoric stress and plastic strain: the radial return is a switch. Where a material
+/// point sits on the yield surface (free-surface and foot cells of a Taylor bar) a round-off
+/// difference in σ_eq* decides between an elastic and a plastic step, and the two results
+/// then differ by up to one step's stress increment 2G|D'|dt, which is a few MPa there
+/// against a yield of ~300 MPa. Measured worst: 3.6e-3 of the largest stress (copper Taylor,
+/// 200 steps); 1e-2 keeps the margin, while the conserved fields keep the 5e-4 bound.
+const SWITCH_TOLERANCE: f64 = 1e-2;
 const STEPS: u64 = 200;
 
 fn cross_check(name: &str) {
@@ -36,12 +44,20 @@ fn cross_check_with(name: &str, sets: &[&str]) {
             "{name} on {}: step counts differ",
             r.adapter
         );
-        let w = r.worst();
-        assert!(
-            w <= TOLERANCE,
-            "{name} on {}: CPU and GPU differ by {w:.3e} > {TOLERANCE:e}",
-            r.adapter
-        );
+        for d in &r.diffs {
+            let tol = if d.field == "deviatoric_stress" || d.field == "plastic_strain" {
+                SWITCH_TOLERANCE
+            } else {
+                TOLERANCE
+            };
+            assert!(
+                d.max_rel <= tol,
+                "{name} on {}: {} differs by {:.3e} > {tol:e}",
+                r.adapter,
+                d.field,
+                d.max_rel
+            );
+        }
     }
 }
 
@@ -87,6 +103,16 @@ fn hel_strength_cpu_matches_gpu() {
 #[test]
 fn taylor_bar_with_damage_cpu_matches_gpu() {
     cross_check_with("taylor_4340_damage.toml", &["grid.cells=[40, 43]"]);
+}
+
+#[test]
+fn taylor_bar_cpu_matches_gpu() {
+    cross_check_with("taylor_4340.toml", &["grid.cells=[40, 43]"]);
+}
+
+#[test]
+fn copper_taylor_cpu_matches_gpu() {
+    cross_check("taylor_copper_bilinear.toml");
 }
 
 /// The bench scene (2D planar ideal gas) at a reduced size.
