@@ -65,6 +65,8 @@ pub struct Layout {
     /// runs and the strength state is carried; and some has a damage model.
     pub strength: bool,
     pub damage: bool,
+    /// One material and no void anywhere (set by the scene): fractions are identically 1.
+    pub pure1: bool,
     pub dx: f32,
     pub dy: f32,
     pub x0: f32,
@@ -101,6 +103,7 @@ impl Layout {
                     .map(|s| s.damage.is_some())
                     .unwrap_or(false)
             }),
+            pure1: false,
             dx,
             dy,
             x0: g.lower_m[0] as f32,

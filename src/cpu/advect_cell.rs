@@ -74,13 +74,16 @@ pub fn face_flux<R: Real>(
     let (vf, rho, e) = (&f.vf[src], &f.rho[src], &f.e[src]);
     for (m, o) in out.iter_mut().enumerate().take(l.nmat) {
         let (kd, ku, kw) = (m * l.n + d, m * l.n + u, m * l.n + w);
-        let dv = af * vf[kd];
-        let pure = vf[kd] > pure_lim && vf[ku] > pure_lim && vf[kw] > pure_lim;
+        // One material and no void: every fraction is exactly 1 (x/x), so the loads are
+        // skipped with bit-identical results.
+        let vfd = if l.pure1 { R::ONE } else { vf[kd] };
+        let dv = af * vfd;
+        let pure = l.pure1 || (vfd > pure_lim && vf[ku] > pure_lim && vf[kw] > pure_lim);
         let (rho_f, e_f, dm);
         if pure {
             rho_f = limited_face(rho[ku], rho[kd], rho[kw], sigma_v);
             dm = dv * rho_f;
-            let sigma_m = dm / (rho[kd] * vf[kd] * pre_d);
+            let sigma_m = dm / (rho[kd] * vfd * pre_d);
             e_f = limited_face(e[ku], e[kd], e[kw], sigma_m);
         } else {
             rho_f = rho[kd];

@@ -244,6 +244,8 @@ impl Scene {
                 }
             }
         }
+        let mut layout = layout;
+        layout.pure1 = nm == 1 && !has_void;
         Ok(Scene {
             deck,
             layout,
