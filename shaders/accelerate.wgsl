@@ -34,10 +34,9 @@ fn corner_force(ld: Load, v: f32, a_v: f32, a: f32, b: f32, inv2dx: f32, inv2dy:
 @compute @workgroup_size(256)
 fn accelerate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let i = R_I0 + t % R_NI;
-    let j = R_J0 + t / R_NI;
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let n = idx(i, j);
     let dt = ctrl.dt;
     let inv2dx = 0.5 / DX;

@@ -11,10 +11,9 @@ fn node_flux(i: u32, j: u32) -> f32 {
 @compute @workgroup_size(256)
 fn advect_mom_mass(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let i = R_I0 + t % R_NI;
-    let j = R_J0 + t / R_NI;
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let n = idx(i, j);
     let m_post = 0.25 * (mpost[n - W - 1u] + mpost[n - W] + mpost[n - 1u] + mpost[n]);
     var f_in: f32;
@@ -42,10 +41,9 @@ fn face_velocity_y(k: u32, nf: f32) -> f32 {
 @compute @workgroup_size(256)
 fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let i = R_I0 + t % R_NI;
-    let j = R_J0 + t / R_NI;
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let n = idx(i, j);
     var nf_lo: f32;
     if (DIR == 0u) { nf_lo = node_flux(i - 1u, j); } else { nf_lo = node_flux(i, j - 1u); }

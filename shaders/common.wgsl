@@ -60,6 +60,14 @@ fn interior_cell(i: u32, j: u32) -> bool {
     return i >= G && i < G + NX && j >= G && j < G + NY;
 }
 fn thread_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 { return gid.x + gid.y * nwg.x * WG; }
+
+// The entry (i, j) of this thread in the pass's range (generated R_* constants), and
+// whether the thread has one.
+struct Entry { i: u32, j: u32, ok: bool, };
+fn range_entry(gid: vec3<u32>, nwg: vec3<u32>) -> Entry {
+    let t = thread_index(gid, nwg);
+    return Entry(R_I0 + t % R_NI, R_J0 + t / R_NI, t < R_NI * R_NJ);
+}
 fn finite(x: f32) -> bool { return (bitcast<u32>(x) & 0x7fffffffu) < 0x7f800000u; }
 
 // (η, capped ρ) of a Mie-Grüneisen material (eos.rs::mg_state; cap of seed 4.2.1).
@@ -259,6 +267,12 @@ fn compute_cell(i: u32, j: u32) -> vec2<u32> {
 // that halo passes dispatch only the frame.
 const FRAME_SIDE: u32 = G + (W - G - NX);
 const FRAME_LEN: u32 = W * G + W * (H - G - NY) + NY * FRAME_SIDE;
+// The ghost-frame entry of this thread (halo passes).
+fn frame_thread(gid: vec3<u32>, nwg: vec3<u32>) -> Entry {
+    let t = thread_index(gid, nwg);
+    let fe = frame_entry(min(t, FRAME_LEN - 1u));
+    return Entry(fe.x, fe.y, t < FRAME_LEN);
+}
 fn frame_entry(t: u32) -> vec2<u32> {
     let nb = W * G;
     let nt = W * (H - G - NY);

@@ -11,9 +11,9 @@ fn damage_increment(m: u32, s: vec3<f32>, dmg: f32, de: f32, dt: f32, p: f32, e:
 @compute @workgroup_size(256)
 fn damage(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let c = idx(R_I0 + t % R_NI, R_J0 + t / R_NI);
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let c = idx(at.i, at.j);
     let dt = ctrl.dt;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;

@@ -2,10 +2,9 @@
 @compute @workgroup_size(256)
 fn flux_calc(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let i = R_I0 + t % R_NI;
-    let j = R_J0 + t / R_NI;
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let n = idx(i, j);
     let dt = ctrl.dt;
     if (j < G + NY) {

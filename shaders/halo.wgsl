@@ -5,11 +5,9 @@
 #ifdef HALO_CELLS
 @compute @workgroup_size(256)
 fn halo_cells(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let t = thread_index(gid, nwg);
-    if (t >= FRAME_LEN) { return; }
-    let fe = frame_entry(t);
-    let i = fe.x;
-    let j = fe.y;
+    let at = frame_thread(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let gs = ghost_source(false, false, i, j);
     if (!gs.ghost) { return; }
     let c = idx(i, j);
@@ -32,11 +30,9 @@ fn halo_cells(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
 #ifdef HALO_NODES
 @compute @workgroup_size(256)
 fn halo_nodes(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    let t = thread_index(gid, nwg);
-    if (t >= FRAME_LEN) { return; }
-    let fe = frame_entry(t);
-    let i = fe.x;
-    let j = fe.y;
+    let at = frame_thread(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let gs = ghost_source(true, true, i, j);
     if (!gs.ghost) { return; }
     let n = idx(i, j);
@@ -64,11 +60,9 @@ fn halo_nodes(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
 @compute @workgroup_size(256)
 fn halo_sweep(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= FRAME_LEN) { return; }
-    let fe = frame_entry(t);
-    let i = fe.x;
-    let j = fe.y;
+    let at = frame_thread(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let gc = ghost_source(false, false, i, j);
     if (gc.ghost) { mpost[idx(i, j)] = mpost[idx(gc.si, gc.sj)]; }
     let gf = ghost_source(DIR == 0u, DIR == 1u, i, j);

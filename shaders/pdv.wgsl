@@ -26,11 +26,11 @@ fn gather_pm(c: u32) -> array<f32, NMAT> {
 @compute @workgroup_size(256)
 fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
     // Ghost cells take the half-step state of their mirror/copy source.
-    let dst = idx(R_I0 + t % R_NI, R_J0 + t / R_NI);
-    let src = compute_cell(R_I0 + t % R_NI, R_J0 + t / R_NI);
+    let dst = idx(at.i, at.j);
+    let src = compute_cell(at.i, at.j);
     let i = src.x;
     let c = idx(src.x, src.y);
     let dt = ctrl.dt;
@@ -62,10 +62,9 @@ fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
 @compute @workgroup_size(256)
 fn pdv_correct(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let i = R_I0 + t % R_NI;
-    let j = R_J0 + t / R_NI;
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let c = idx(i, j);
     var dvol = vflux_x[c + 1u] - vflux_x[c];
     if (DIM > 1u) { dvol += vflux_y[c + W] - vflux_y[c]; }

@@ -53,10 +53,10 @@ fn deformation_at(c: u32, i: u32) -> Deform {
 @compute @workgroup_size(256)
 fn stress_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let i0 = R_I0 + t % R_NI;
-    let j0 = R_J0 + t / R_NI;
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let i0 = at.i;
+    let j0 = at.j;
     let dst = idx(i0, j0);
     let gs = ghost_source(false, false, i0, j0);
     var i = i0;
@@ -77,10 +77,9 @@ fn stress_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wo
 @compute @workgroup_size(256)
 fn plasticity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let i = R_I0 + t % R_NI;
-    let j = R_J0 + t / R_NI;
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let i = at.i; let j = at.j;
     let c = idx(i, j);
     var n = array<u32, 4>(c, c + 1u, c + W, c + W + 1u);
     var u: array<vec2<f32>, 4>;

@@ -3,10 +3,10 @@
 @compute @workgroup_size(256)
 fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
-    let t = thread_index(gid, nwg);
-    if (t >= R_NI * R_NJ) { return; }
-    let dst = idx(R_I0 + t % R_NI, R_J0 + t / R_NI);
-    let src = compute_cell(R_I0 + t % R_NI, R_J0 + t / R_NI);
+    let at = range_entry(gid, nwg);
+    if (!at.ok) { return; }
+    let dst = idx(at.i, at.j);
+    let src = compute_cell(at.i, at.j);
     let i = src.x;
     let c = idx(src.x, src.y);
     let div = divergence(i, vec2<f32>(ux[c], uy[c]), vec2<f32>(ux[c + 1u], uy[c + 1u]),

@@ -97,6 +97,17 @@ fn par_frame(l: &Layout, f: impl Fn(usize, usize) + Sync + Send) {
     });
 }
 
+/// The cell a pass computes ghost cell (i, j) from — itself when interior — and whether a
+/// shear component flips sign there (mirrored in exactly one direction). Twin of
+/// `compute_cell` in common.wgsl.
+#[inline(always)]
+pub fn compute_source(l: &Layout, prm: &Params, i: usize, j: usize) -> (usize, usize, bool) {
+    match ghost_source(l, prm, false, false, i, j) {
+        Some((si, sj, mx, my)) => (si, sj, mx != my),
+        None => (i, j, false),
+    }
+}
+
 /// Mirror/copy every array in `bufs` (cell-staggered, even) into the ghosts.
 pub fn halo_cells<R: Real>(l: &Layout, prm: &Params, bufs: &[(&Buf<R>, usize)]) {
     let outs: Vec<(Out<R>, usize)> = bufs.iter().map(|(b, count)| (b.writer(), *count)).collect();

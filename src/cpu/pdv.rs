@@ -7,7 +7,7 @@
 //!   round-off (algorithms.md 1.5–1.6). Interior cells.
 
 use super::common::{divergence, volume_split};
-use super::halo::ghost_source;
+use super::halo::compute_source;
 use super::{par_rows, Buf, Fields};
 use crate::deck::MAX_MATERIALS;
 use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
@@ -63,9 +63,7 @@ pub fn pdv_predict<R: Real>(
         for i0 in 0..l.w - 1 {
             // Ghost cells take the half-step state of their mirror/copy source.
             let dst = l.idx(i0, j);
-            let (i, sj) = ghost_source(l, prm, false, false, i0, j)
-                .map(|g| (g.0, g.1))
-                .unwrap_or((i0, j));
+            let (i, sj, _) = compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
             let dvr = R::of(0.5) * dt * divergence(l, &ff.ux[0], &ff.uy[0], i, j);
             gather(l, &ff.vf[0], c, &mut vf);

@@ -139,10 +139,7 @@ pub fn stress_predict<R: Real>(
     par_rows(0, l.h - 1, |j| {
         for i0 in 0..l.w - 1 {
             let dst = l.idx(i0, j);
-            let (i, sj, flip) = match crate::cpu::halo::ghost_source(l, prm, false, false, i0, j) {
-                Some((si, sj, mx, my)) => (si, sj, mx != my),
-                None => (i0, j, false),
-            };
+            let (i, sj, flip) = crate::cpu::halo::compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
             let d = deformation_at(l, ff, c, i);
             let mut acc = [R::ZERO; 3];

@@ -4,7 +4,7 @@
 //! Every cell including ghosts (their q loads boundary nodes).
 
 use super::common::divergence;
-use super::halo::ghost_source;
+use super::halo::compute_source;
 use super::{par_rows, Fields};
 use crate::real::Real;
 use crate::state::{Layout, Params};
@@ -21,9 +21,7 @@ pub fn viscosity<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             // Ghost cells take their mirror/copy source's value (cylindrical walls are no
             // mirror planes, so a ghost must not use its own geometry).
             let dst = l.idx(i0, j);
-            let (i, sj) = ghost_source(l, prm, false, false, i0, j)
-                .map(|g| (g.0, g.1))
-                .unwrap_or((i0, j));
+            let (i, sj, _) = compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
             let div = divergence(l, ux, uy, i, j);
             let mut rho_c = R::ZERO;
