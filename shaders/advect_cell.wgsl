@@ -32,20 +32,25 @@ fn face_flux(i: u32, j: u32) -> Flux {
     let af = abs(flux);
     let sigma_v = af / pre_d;
     let sgn = sign(flux);
-    let pure_lim = 1.0 - PURE_TOL;
+    var dvm: array<f32, NMAT>;
+    if (PURE1) { dvm[0] = af; }
+    else { dvm = material_volume_fluxes(d, af, pre_d, flux > 0.0, strip_width(di, flux > 0.0, sigma_v)); }
     for (var m = 0u; m < NMAT; m++) {
         let kd = m * N + d;
         let ku = m * N + u;
         let kw = m * N + w;
-        let dv = af * vf_in[kd];
-        let pure = vf_in[kd] > pure_lim && vf_in[ku] > pure_lim && vf_in[kw] > pure_lim;
+        let dv = dvm[m];
+        var vfd = 1.0;
+        if (!PURE1) { vfd = vf_in[kd]; }
+        let present = PURE1 || (vfd > params.vf_min && vf_in[ku] > params.vf_min && vf_in[kw] > params.vf_min);
         var e_f: f32;
         var dm: f32;
-        if (pure) {
-            let rho_f = limited_face(rho_in[ku], rho_in[kd], rho_in[kw], sigma_v);
-            dm = dv * rho_f;
-            let sigma_m = dm / (rho_in[kd] * vf_in[kd] * pre_d);
-            e_f = limited_face(e_in[ku], e_in[kd], e_in[kw], sigma_m);
+        if (present && dv > 0.0) {
+            let m_have = rho_in[kd] * vfd * pre_d;
+            let sigma_m = min(dv / (vfd * pre_d), 1.0);
+            let rho_f = limited_face(rho_in[ku], rho_in[kd], rho_in[kw], sigma_m);
+            dm = min(dv * rho_f, m_have);
+            e_f = limited_face(e_in[ku], e_in[kd], e_in[kw], dm / m_have);
         } else {
             dm = dv * rho_in[kd];
             e_f = e_in[kd];

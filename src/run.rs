@@ -112,6 +112,19 @@ pub fn run(
     if !stops.iter().any(|(t, _)| *t >= t_end) {
         stops.push((t_end, false));
     }
+    // Diagnostics that sample an intermediate time stop the loop there too.
+    let t_incident = deck
+        .diagnostics
+        .impedance
+        .as_ref()
+        .map(|s| s.incident_time_s);
+    if let Some(ti) = t_incident {
+        if !stops.iter().any(|(t, _)| *t == ti) {
+            stops.push((ti, false));
+        }
+    }
+    stops.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut recorded = crate::diagnostics::Recorded::default();
     let interval = deck.output.history_interval as u64;
     let s0 = backend.sums();
     let ctrl0 = backend.control();
@@ -184,6 +197,14 @@ pub fn run(
                 break;
             }
         }
+        if let (Some(ti), Some(spec)) = (t_incident, &deck.diagnostics.impedance) {
+            if t_stop == ti {
+                let f = backend.fields();
+                recorded.incident_pa = Some(crate::diagnostics::impedance::incident_plateau(
+                    scene, spec, &f,
+                ));
+            }
+        }
         if let Some(d) = &opts.out_dir {
             let f = backend.fields();
             if png_here && opts.png {
@@ -197,7 +218,7 @@ pub fn run(
     }
     let s1 = backend.sums();
     let fields = backend.fields();
-    let mut results = crate::diagnostics::results(scene, &fields, ctrl.t);
+    let mut results = crate::diagnostics::results(scene, &fields, ctrl.t, &recorded);
     if let Some(serde_json::Value::Object(t)) = results.get_mut("taylor") {
         t.insert("time_to_rest_s".into(), json!(t_rest));
         // Initial kinetic (+ internal) energy against kinetic + internal, which holds the

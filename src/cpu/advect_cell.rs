@@ -1,17 +1,19 @@
 //! `advect_cell` pass (shaders/advect_cell.wgsl): one directional remap sweep of the cell
-//! quantities (algorithms.md 2.2–2.3, 10.5 without interface reconstruction yet).
-//! Each material's volume flux is the face volume flux times the donor's volume fraction
-//! (first order); its mass and energy fluxes use the van Leer-limited, Courant-aware face
-//! values of ρ and e where the donor, upwind and downwind cells are all pure in it, donor
-//! values otherwise. Energy is fluxed by mass. Volumes, masses and energies are updated
-//! conservatively; the total face mass flux and the post-sweep cell mass are stored for the
-//! momentum sweep.
+//! quantities (algorithms.md 2.2–2.3, 10.5).
+//! Each material's volume flux through a face comes from the interface reconstruction of
+//! the donor (Youngs' PLIC, interface.rs; the plain donor fraction where the donor is pure).
+//! Its mass and energy fluxes use the van Leer-limited, Courant-aware face values of ρ_m
+//! and e_m where the material is present in the donor, upwind and downwind cells, donor
+//! values otherwise. Energy is fluxed by mass, stress by volume, plastic strain and damage
+//! by mass. Volumes, masses and energies are updated conservatively; the total face mass
+//! flux and the post-sweep cell mass are stored for the momentum sweep.
 
 use super::common::limited_face;
+use super::interface::{material_volume_fluxes, strip_width, Strip};
 use super::{par_row_chunks, Fields, Out};
 use crate::deck::MAX_MATERIALS;
 use crate::real::Real;
-use crate::state::{Layout, GHOST, PURE_TOLERANCE, S_DMG, S_EPS};
+use crate::state::{Layout, GHOST, S_DMG, S_EPS};
 
 /// Volume of cell (i, j) entering this sweep: V + the divergences not yet remapped
 /// (first sweep: both directions; second: the current one). Ghosts keep their Eulerian V.
@@ -53,6 +55,7 @@ pub fn face_flux<R: Real>(
     src: usize,
     dir: usize,
     first: bool,
+    has_void: bool,
     i: usize,
     j: usize,
     out: &mut FaceFlux<R>,
@@ -70,21 +73,38 @@ pub fn face_flux<R: Real>(
     let af = flux.abs();
     let sigma_v = af / pre_d;
     let sign = flux.signum0();
-    let pure_lim = R::ONE - R::of(PURE_TOLERANCE as f64);
     let (vf, rho, e) = (&f.vf[src], &f.rho[src], &f.e[src]);
+    // Material volume fluxes: Youngs' PLIC in a mixed donor (interface.rs); one material
+    // without void has fraction 1 everywhere, so the reconstruction is skipped.
+    let mut dvm = [R::ZERO; MAX_MATERIALS];
+    if l.pure1 {
+        dvm[0] = af;
+    } else {
+        let strip = Strip {
+            dir,
+            high: flux > R::ZERO,
+            width: strip_width(l, di, dir, flux > R::ZERO, sigma_v),
+        };
+        material_volume_fluxes(l, vf, d, af, pre_d, strip, has_void, &mut dvm);
+    }
+    let vf_min = R::of(f.vf_min_cell as f64);
     for (m, o) in out.iter_mut().enumerate().take(l.nmat) {
         let (kd, ku, kw) = (m * l.n + d, m * l.n + u, m * l.n + w);
-        // One material and no void: every fraction is exactly 1 (x/x), so the loads are
-        // skipped with bit-identical results.
+        let dv = dvm[m];
+        // Second order where the material is present in the donor, upwind and downwind
+        // cells (a mixture of a material with itself then advects like the pure one), donor
+        // values at its interfaces (algorithms.md 10.5 step 2). The mass sent is capped at
+        // what the donor holds.
         let vfd = if l.pure1 { R::ONE } else { vf[kd] };
-        let dv = af * vfd;
-        let pure = l.pure1 || (vfd > pure_lim && vf[ku] > pure_lim && vf[kw] > pure_lim);
+        let present = l.pure1 || (vfd > vf_min && vf[ku] > vf_min && vf[kw] > vf_min);
         let (rho_f, e_f, dm);
-        if pure {
-            rho_f = limited_face(rho[ku], rho[kd], rho[kw], sigma_v);
-            dm = dv * rho_f;
-            let sigma_m = dm / (rho[kd] * vfd * pre_d);
-            e_f = limited_face(e[ku], e[kd], e[kw], sigma_m);
+        if present && dv > R::ZERO {
+            let m_have = rho[kd] * vfd * pre_d;
+            let sigma_m = (dv / (vfd * pre_d)).min(R::ONE);
+            rho_f = limited_face(rho[ku], rho[kd], rho[kw], sigma_m);
+            dm = (dv * rho_f).min(m_have);
+            let sigma_e = dm / m_have;
+            e_f = limited_face(e[ku], e[kd], e[kw], sigma_e);
         } else {
             rho_f = rho[kd];
             dm = dv * rho_f;
@@ -232,7 +252,7 @@ pub fn advect_cell<R: Real>(
             for j in rows {
                 for (k, face) in faces.iter_mut().enumerate() {
                     let i = GHOST + k;
-                    face_flux(l, ff, src, 0, first, i, j, face);
+                    face_flux(l, ff, src, 0, first, has_void, i, j, face);
                     mf.set(l.idx(i, j), face_mass(l, face));
                 }
                 for k in 0..l.nx {
@@ -258,7 +278,7 @@ pub fn advect_cell<R: Real>(
             let mut hi = vec![zero; l.nx];
             let j0 = rows.start;
             for (k, face) in lo.iter_mut().enumerate() {
-                face_flux(l, ff, src, 1, first, GHOST + k, j0, face);
+                face_flux(l, ff, src, 1, first, has_void, GHOST + k, j0, face);
                 // The chunk above this one computed the same face row as its top: only the
                 // first chunk stores it, so every face row is written once.
                 if j0 == GHOST {
@@ -267,7 +287,7 @@ pub fn advect_cell<R: Real>(
             }
             for j in rows {
                 for (k, face) in hi.iter_mut().enumerate() {
-                    face_flux(l, ff, src, 1, first, GHOST + k, j + 1, face);
+                    face_flux(l, ff, src, 1, first, has_void, GHOST + k, j + 1, face);
                     mf.set(l.idx(GHOST + k, j + 1), face_mass(l, face));
                 }
                 for k in 0..l.nx {

@@ -11,6 +11,7 @@ pub mod dt;
 pub mod eos;
 pub mod flux_calc;
 pub mod halo;
+pub mod interface;
 pub mod ke_fix;
 pub mod pdv;
 pub mod plasticity;

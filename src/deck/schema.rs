@@ -321,6 +321,40 @@ pub struct DiagnosticsRaw {
     pub hugoniot: Option<HugoniotRaw>,
     pub riemann: Option<RiemannRaw>,
     pub taylor: Option<TaylorRaw>,
+    pub translation: Option<TranslationRaw>,
+    pub impedance: Option<ImpedanceRaw>,
+    pub impact: Option<ImpactRaw>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct TranslationRaw {
+    pub material: String,
+    /// The uniform velocity the material is carried with [m/s].
+    pub velocity: Vec<f64>,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ImpedanceRaw {
+    /// The material the pulse starts in, and the one behind the interface.
+    pub incident_material: String,
+    pub transmitted_material: String,
+    /// Interface position along x [m].
+    pub interface: f64,
+    /// A time at which the whole incident pulse is in the incident material [s].
+    pub incident_time: f64,
+}
+
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct ImpactRaw {
+    /// Flyer (moving along +x at `velocity`) and target (at rest) materials.
+    pub flyer: String,
+    pub target: String,
+    pub velocity: f64,
+    /// Initial contact position along x [m].
+    pub interface: f64,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -485,6 +519,31 @@ pub struct DiagnosticsSpec {
     pub hugoniot: Option<HugoniotSpec>,
     pub riemann: Option<RiemannSpec>,
     pub taylor: Option<TaylorSpec>,
+    pub translation: Option<TranslationSpec>,
+    pub impedance: Option<ImpedanceSpec>,
+    pub impact: Option<ImpactSpec>,
+}
+
+#[derive(Clone, Debug)]
+pub struct TranslationSpec {
+    pub material: usize,
+    pub velocity_m_s: [f64; 2],
+}
+
+#[derive(Clone, Debug)]
+pub struct ImpedanceSpec {
+    pub incident: usize,
+    pub transmitted: usize,
+    pub interface_m: f64,
+    pub incident_time_s: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct ImpactSpec {
+    pub flyer: usize,
+    pub target: usize,
+    pub velocity_m_s: f64,
+    pub interface_m: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -1150,6 +1209,54 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             length_m: positive(src, "diagnostics.taylor.length", t.length)?,
             velocity_m_s: positive(src, "diagnostics.taylor.velocity", t.velocity)?,
             yield_pa: positive(src, "diagnostics.taylor.yield_stress", yield_pa)?,
+        });
+    }
+    let real_mat = |key: &str, name: &str| -> Result<usize, DeckError> {
+        find_mat(key, name)?.ok_or_else(|| src.error(key, "expected a material, not void"))
+    };
+    if let Some(t) = &raw.diagnostics.translation {
+        diagnostics.translation = Some(TranslationSpec {
+            material: real_mat("diagnostics.translation.material", &t.material)?,
+            velocity_m_s: vec2(src, "diagnostics.translation.velocity", &t.velocity, 2)?,
+        });
+    }
+    if let Some(t) = &raw.diagnostics.impedance {
+        let incident = real_mat(
+            "diagnostics.impedance.incident_material",
+            &t.incident_material,
+        )?;
+        let transmitted = real_mat(
+            "diagnostics.impedance.transmitted_material",
+            &t.transmitted_material,
+        )?;
+        if incident == transmitted {
+            return Err(src.error(
+                "diagnostics.impedance.transmitted_material",
+                "expected a material other than the incident one",
+            ));
+        }
+        let t_inc = positive(src, "diagnostics.impedance.incident_time", t.incident_time)?;
+        if t_inc >= time.t_end_s {
+            return Err(src.error(
+                "diagnostics.impedance.incident_time",
+                "expected a time before time.t_end",
+            ));
+        }
+        diagnostics.impedance = Some(ImpedanceSpec {
+            incident,
+            transmitted,
+            interface_m: finite(src, "diagnostics.impedance.interface", t.interface)?,
+            incident_time_s: t_inc,
+        });
+    }
+    if let Some(t) = &raw.diagnostics.impact {
+        let flyer = real_mat("diagnostics.impact.flyer", &t.flyer)?;
+        let target = real_mat("diagnostics.impact.target", &t.target)?;
+        diagnostics.impact = Some(ImpactSpec {
+            flyer,
+            target,
+            velocity_m_s: positive(src, "diagnostics.impact.velocity", t.velocity)?,
+            interface_m: finite(src, "diagnostics.impact.interface", t.interface)?,
         });
     }
     let has_strength = materials.iter().any(|m| m.solid.is_some());

@@ -2,8 +2,10 @@
 //! measurements a deck asks for, reported in `summary.json` under `results`.
 
 pub mod hugoniot;
+pub mod impedance;
 pub mod riemann;
 pub mod taylor;
+pub mod translation;
 
 use crate::materials::eos::eos_pressure;
 use crate::scene::Scene;
@@ -65,10 +67,18 @@ pub fn profile_x(scene: &Scene, f: &HostFields, row: usize) -> Profile {
 }
 
 /// Results of the deck's diagnostics at time t.
+/// Values recorded by the run loop at intermediate times that diagnostics ask for.
+#[derive(Clone, Debug, Default)]
+pub struct Recorded {
+    /// Incident plateau pressure of the impedance diagnostic at its incident_time.
+    pub incident_pa: Option<f64>,
+}
+
 pub fn results(
     scene: &Scene,
     f: &HostFields,
     t_s: f64,
+    rec: &Recorded,
 ) -> serde_json::Map<String, serde_json::Value> {
     let mut out = serde_json::Map::new();
     let d = &scene.deck.diagnostics;
@@ -87,6 +97,21 @@ pub fn results(
         let pr = profile_x(scene, f, 0);
         let m = riemann::measure(r, &pr, scene.layout.dx as f64, t_s);
         out.insert("riemann".into(), serde_json::to_value(m).unwrap());
+    }
+    if let Some(t) = &d.translation {
+        if let Some(m) = translation::measure(scene, t, f, t_s) {
+            out.insert("translation".into(), serde_json::to_value(m).unwrap());
+        }
+    }
+    if let Some(s) = &d.impedance {
+        let inc = rec.incident_pa.unwrap_or(f64::NAN);
+        let m = impedance::measure_impedance(scene, s, f, inc);
+        out.insert("impedance".into(), serde_json::to_value(m).unwrap());
+    }
+    if let Some(s) = &d.impact {
+        let pr = profile_x(scene, f, 0);
+        let m = impedance::measure_impact(scene, s, &pr, f);
+        out.insert("impact".into(), serde_json::to_value(m).unwrap());
     }
     out
 }

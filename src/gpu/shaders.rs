@@ -14,7 +14,10 @@ pub fn source(file: &str) -> Option<&'static str> {
         "accelerate" => include_str!("../../shaders/accelerate.wgsl"),
         "halo" => include_str!("../../shaders/halo.wgsl"),
         "flux_calc" => include_str!("../../shaders/flux_calc.wgsl"),
-        "advect_cell" => include_str!("../../shaders/advect_cell.wgsl"),
+        "advect_cell" => concat!(
+            include_str!("../../shaders/interface.wgsl"),
+            include_str!("../../shaders/advect_cell.wgsl")
+        ),
         "advect_mom" => include_str!("../../shaders/advect_mom.wgsl"),
         "ke_fix" => include_str!("../../shaders/ke_fix.wgsl"),
         "reduce" => include_str!("../../shaders/reduce.wgsl"),

@@ -1,0 +1,163 @@
+//! Multi-material cells and interface reconstruction (issue: Youngs' PLIC, algorithms.md
+//! 9–10): shapes carried through void keep their mass and their outline, a material mixed
+//! with itself behaves exactly like the pure material, and a material contact resolves a
+//! shock tube as well as a single gas does.
+
+mod common;
+use ballista::run::{self, BackendChoice, RunOptions};
+use ballista::scene::Scene;
+use common::*;
+
+/// Translation of a shape for ~one domain length at 64² and 128².
+///
+/// - Mass: the material is moved only by conservative face fluxes; in f32 ~200 steps of
+///   sums of ~10⁴ cells leave ~1e-6 (measured 1.1e-6–2.1e-6), 1e-5 is round-off with a
+///   margin; f64 (checked once) keeps it to 1e-12.
+/// - Shape: the symmetric-difference area over (perimeter · Δx) is the mean misplacement of
+///   the boundary in cell widths. A piecewise-linear interface placed within its cell and
+///   moved by split sweeps stays within a fraction of a cell (measured 0.08–0.15); donor-cell
+///   fractions without reconstruction smear the boundary over √(n σ(1−σ)) ≈ 5 cells after
+///   the 90–200 steps here. A quarter of a cell separates the two by a wide margin.
+/// - Fractions stay within [0, 1] and the area error does not grow with resolution.
+fn check_translation(name: &str) {
+    let mut rel = Vec::new();
+    for n in [64, 128] {
+        let set = format!("grid.cells=[{n},{n}]");
+        let (_, r) = run_cpu(name, &[&set]);
+        let mass = result(&r, "translation", "mass_error");
+        let off = result(&r, "translation", "boundary_offset_cells");
+        let area = result(&r, "translation", "relative_to_area");
+        let (lo, hi) = (
+            result(&r, "translation", "vf_min"),
+            result(&r, "translation", "vf_max"),
+        );
+        println!(
+            "{name} {n}²: mass error {mass:.2e}, symmetric difference {area:.3e} of the area = {off:.3} cells along the boundary; {} steps in {:.2} s",
+            r.steps, r.wall_s
+        );
+        assert!(mass.abs() <= 1e-5, "{name} {n}²: mass error {mass:e}");
+        assert!(
+            off <= 0.25,
+            "{name} {n}²: boundary offset {off} cells > 0.25"
+        );
+        assert!(
+            lo >= 0.0 && hi <= 1.0 + 1e-6,
+            "{name} {n}²: fractions in [{lo}, {hi}]"
+        );
+        rel.push(area);
+    }
+    assert!(
+        rel[1] <= rel[0],
+        "{name}: area error grew with resolution: {rel:?}"
+    );
+}
+
+#[test]
+fn disc_translated_through_void_keeps_mass_and_shape() {
+    check_translation("translate_disc.toml");
+}
+
+#[test]
+fn square_translated_through_void_keeps_mass_and_shape() {
+    check_translation("translate_square.toml");
+}
+
+#[test]
+fn translation_conserves_mass_to_f64_round_off() {
+    let s = scene("translate_disc.toml", &[]);
+    let mut b = run::make_backend(&s, BackendChoice::Cpu64).unwrap();
+    let opts = RunOptions {
+        out_dir: None,
+        progress: false,
+        png: false,
+    };
+    let r = run::run(&s, b.as_mut(), &opts).unwrap();
+    let e = r.summary["mass_error"].as_f64().unwrap();
+    println!("disc 64², f64: mass error {e:.2e}");
+    assert!(e.abs() <= 1e-12, "f64 mass error {e:e}");
+}
+
+fn run_f64(s: &Scene) -> ballista::solver::HostFields {
+    let mut b = run::make_backend(s, BackendChoice::Cpu64).unwrap();
+    let opts = RunOptions {
+        out_dir: None,
+        progress: false,
+        png: false,
+    };
+    run::run(s, b.as_mut(), &opts).unwrap().fields
+}
+
+/// Algorithms.md 9.1: a cell holding two entries of the same material with the same state
+/// behaves exactly as a pure cell. Every cell of the two-gas Sod tube is made a 0.3 / 0.7
+/// mixture of the two (identical) gases; after the run the mixture density, energy and
+/// velocity equal the single-gas run to f64 round-off (1e-10 of the field's scale; the only
+/// differences are the order of a few additions).
+#[test]
+fn material_mixed_with_itself_behaves_like_the_pure_material() {
+    let pure = scene("sod.toml", &[]);
+    let mut mixed = scene("sod_two_gases.toml", &[]);
+    let l = mixed.layout.clone();
+    for c in 0..l.n {
+        let (a, b) = (c, l.n + c);
+        let (rho, e) = if mixed.vf[a] > 0.5 {
+            (mixed.rho[a], mixed.e[a])
+        } else {
+            (mixed.rho[b], mixed.e[b])
+        };
+        mixed.vf[a] = 0.3;
+        mixed.vf[b] = 0.7;
+        mixed.rho[a] = rho;
+        mixed.rho[b] = rho;
+        mixed.e[a] = e;
+        mixed.e[b] = e;
+    }
+    let (fp, fm) = (run_f64(&pure), run_f64(&mixed));
+    let mut worst = [0.0f64; 3];
+    let mut scale = [0.0f64; 3];
+    for c in 0..l.n {
+        if !l.interior_cell(c % l.w, c / l.w) {
+            continue;
+        }
+        let (a, b) = (c, l.n + c);
+        let rho_m = fm.vf[a] as f64 * fm.rho[a] as f64 + fm.vf[b] as f64 * fm.rho[b] as f64;
+        let me = fm.vf[a] as f64 * fm.rho[a] as f64 * fm.e[a] as f64
+            + fm.vf[b] as f64 * fm.rho[b] as f64 * fm.e[b] as f64;
+        let pairs = [
+            (rho_m, fp.rho[c] as f64),
+            (me / rho_m, fp.e[c] as f64),
+            (fm.ux[c] as f64, fp.ux[c] as f64),
+        ];
+        for (k, (x, y)) in pairs.iter().enumerate() {
+            worst[k] = worst[k].max((x - y).abs());
+            scale[k] = scale[k].max(y.abs());
+        }
+    }
+    let rel: Vec<f64> = (0..3).map(|k| worst[k] / scale[k]).collect();
+    println!(
+        "self-mixed vs pure Sod (f64): density {:.2e}, energy {:.2e}, velocity {:.2e}",
+        rel[0], rel[1], rel[2]
+    );
+    for (k, name) in ["density", "energy", "velocity"].iter().enumerate() {
+        assert!(rel[k] <= 1e-10, "{name} differs by {:.3e}", rel[k]);
+    }
+}
+
+/// The contact of the Sod tube as a material interface: the exact solution is unchanged, so
+/// the L1 errors stay at the single-gas level (measured, 400 cells: density 1.04e-3 against
+/// 1.29e-3 for one gas — the reconstructed contact is sharper; pressure 1.03e-3 against
+/// 0.94e-3 — the mixed cell's closure adds a small blip). Bounds: density ≤ the single-gas
+/// test's 4e-3, pressure ≤ 1.5e-3.
+#[test]
+fn two_gas_shock_tube_matches_exact_riemann_solution() {
+    let (_, r) = run_cpu("sod_two_gases.toml", &[]);
+    let (ld, lp) = (
+        result(&r, "riemann", "l1_density"),
+        result(&r, "riemann", "l1_pressure"),
+    );
+    println!(
+        "two-gas Sod, 400 cells: L1 density {ld:.3e}, pressure {lp:.3e}; {} steps in {:.3} s",
+        r.steps, r.wall_s
+    );
+    assert!(ld <= 4e-3, "L1 density {ld}");
+    assert!(lp <= 1.5e-3, "L1 pressure {lp}");
+}
