@@ -161,3 +161,70 @@ fn two_gas_shock_tube_matches_exact_riemann_solution() {
     assert!(ld <= 4e-3, "L1 density {ld}");
     assert!(lp <= 1.5e-3, "L1 pressure {lp}");
 }
+
+/// Seed 4.3.3 / table 4.3 (columns corrected): a pulse from AISI 4340 into zinc. Reflected
+/// and transmitted amplitudes within 2 % of the incident one of acoustic theory, R = −0.245,
+/// T = 0.755 (measured: −0.2427, 0.7540), reflected energy share near 6.01 % (measured
+/// 5.89 %; MSC.Dytran 8.56 % in the seed).
+#[test]
+fn impedance_steel_zinc_matches_acoustic_theory() {
+    let (_, r) = run_cpu("impedance_steel_zinc.toml", &[]);
+    let g = |k: &str| result(&r, "impedance", k);
+    let (z1, z2) = (g("z_incident"), g("z_transmitted"));
+    // Z = sqrt(ρ0 K) from the corrected table.
+    let (z1x, z2x) = ((7850.0f64 * 172.5e9).sqrt(), (7140.0f64 * 69.7e9).sqrt());
+    assert!((z1 / z1x - 1.0).abs() < 1e-6 && (z2 / z2x - 1.0).abs() < 1e-6);
+    let r_exact = (z2x - z1x) / (z1x + z2x);
+    let t_exact = 2.0 * z2x / (z1x + z2x);
+    let (rr, tr, er) = (
+        g("reflected_ratio"),
+        g("transmitted_ratio"),
+        g("energy_reflected"),
+    );
+    println!(
+        "impedance 4340 → zinc: incident {:.4e} Pa, R {rr:.4} (exact {r_exact:.4}), T {tr:.4} (exact {t_exact:.4}), energy reflected {:.2} % (exact {:.2} %); {} steps in {:.3} s",
+        g("incident_pa"),
+        100.0 * er,
+        100.0 * r_exact * r_exact,
+        r.steps,
+        r.wall_s
+    );
+    assert!((r_exact + 0.245).abs() < 5e-4, "R exact {r_exact}");
+    assert!((rr - r_exact).abs() <= 0.02, "reflected ratio {rr} vs {r_exact}");
+    assert!((tr - t_exact).abs() <= 0.02, "transmitted ratio {tr} vs {t_exact}");
+}
+
+/// Shock impedance matching, Cu flyer at 1000 m/s onto Al 6061 (algorithms.md 12.3): the
+/// interface particle velocity and pressure of both shocked plateaux within 1 % of the
+/// crossing of the two linear Us–Up Hugoniots, solved here in closed form.
+#[test]
+fn flyer_plate_impact_matches_hugoniot_crossing() {
+    let (_, r) = run_cpu("impact_cu_al.toml", &[]);
+    let g = |k: &str| result(&r, "impact", k);
+    // ρ_A (c_A + s_A (v − u))(v − u) = ρ_B (c_B + s_B u) u, a quadratic a u² + b u + c = 0.
+    let (ra, ca, sa) = (8930.0f64, 3940.0f64, 1.489f64);
+    let (rb, cb, sb) = (2703.0f64, 5240.0f64, 1.40f64);
+    let v = 1000.0f64;
+    let a = ra * sa - rb * sb;
+    let b = -(2.0 * ra * sa * v + ra * ca + rb * cb);
+    let c = ra * sa * v * v + ra * ca * v;
+    let disc = (b * b - 4.0 * a * c).sqrt();
+    let u = [(-b - disc) / (2.0 * a), (-b + disc) / (2.0 * a)]
+        .into_iter()
+        .find(|u| *u > 0.0 && *u < v)
+        .unwrap();
+    let p = rb * (cb + sb * u) * u;
+    println!(
+        "impact Cu → Al at 1000 m/s: exact u {u:.3} m/s, p {p:.5e} Pa; target {:.3} m/s {:.5e} Pa, flyer {:.3} m/s {:.5e} Pa; {} steps in {:.3} s",
+        g("u_target_m_s"), g("p_target_pa"), g("u_flyer_m_s"), g("p_flyer_pa"), r.steps, r.wall_s
+    );
+    assert!((g("u_exact_m_s") / u - 1.0).abs() < 1e-6 && (g("p_exact_pa") / p - 1.0).abs() < 1e-6);
+    for (name, x, exact) in [
+        ("target u", g("u_target_m_s"), u),
+        ("flyer u", g("u_flyer_m_s"), u),
+        ("target p", g("p_target_pa"), p),
+        ("flyer p", g("p_flyer_pa"), p),
+    ] {
+        assert!((x / exact - 1.0).abs() <= 0.01, "{name}: {x} vs {exact}");
+    }
+}
