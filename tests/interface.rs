@@ -190,8 +190,14 @@ fn impedance_steel_zinc_matches_acoustic_theory() {
         r.wall_s
     );
     assert!((r_exact + 0.245).abs() < 5e-4, "R exact {r_exact}");
-    assert!((rr - r_exact).abs() <= 0.02, "reflected ratio {rr} vs {r_exact}");
-    assert!((tr - t_exact).abs() <= 0.02, "transmitted ratio {tr} vs {t_exact}");
+    assert!(
+        (rr - r_exact).abs() <= 0.02,
+        "reflected ratio {rr} vs {r_exact}"
+    );
+    assert!(
+        (tr - t_exact).abs() <= 0.02,
+        "transmitted ratio {tr} vs {t_exact}"
+    );
 }
 
 /// Shock impedance matching, Cu flyer at 1000 m/s onto Al 6061 (algorithms.md 12.3): the
@@ -227,4 +233,41 @@ fn flyer_plate_impact_matches_hugoniot_crossing() {
     ] {
         assert!((x / exact - 1.0).abs() <= 0.01, "{name}: {x} vs {exact}");
     }
+}
+
+/// Seed 4.5: the Taylor bar with Johnson-Cook failure in air (1 atm ideal gas) and in void,
+/// 0.2 mm cells. With air it must run to the end without the seed's workarounds (no
+/// velocity clamp, no raised viscosity, no dt cap: the deck is the void deck with air
+/// added). Measured: L_f/L0 0.518 (air) vs 0.524 (void), −1.3 %; mass-weighted mean
+/// plastic strain 1.37 vs 1.56 (−12 %: the failed foot material splashes along the wall,
+/// and in the mixed steel/air cells the closure shares compression equally where the void
+/// branch lets the void close first); run time ×1.27. Bounds: length within 2 % (air's
+/// 1e5 Pa against GPa stresses should not move the bar), mean plastic strain within 20 %,
+/// energy balance within 1e-4 (it includes the air's compression work).
+#[test]
+fn taylor_bar_in_air_runs_stably_and_matches_void() {
+    let sets = ["grid.cells=[40,42]", "grid.upper=[0.008,0.0084]"];
+    let (_, v) = run_cpu("taylor_4340_damage.toml", &sets);
+    let (_, a) = run_cpu("taylor_4340_air.toml", &sets);
+    let g = |r: &ballista::run::RunReport, k: &str| result(r, "taylor", k);
+    let (lv, la) = (g(&v, "lf_over_l0"), g(&a, "lf_over_l0"));
+    let (ev, ea) = (g(&v, "mean_plastic_strain"), g(&a, "mean_plastic_strain"));
+    println!(
+        "Taylor 4340 + damage, 0.2 mm: void Lf/L0 {lv:.4}, mean eps_p {ev:.3}, {:.2} s; air Lf/L0 {la:.4}, mean eps_p {ea:.3}, {:.2} s; run-time ratio {:.2}",
+        v.wall_s,
+        a.wall_s,
+        a.wall_s / v.wall_s
+    );
+    assert!(
+        a.t_s >= 4.0e-5 * (1.0 - 1e-6),
+        "air run stopped at {}",
+        a.t_s
+    );
+    assert!((la / lv - 1.0).abs() <= 0.02, "Lf/L0 air {la} vs void {lv}");
+    assert!(
+        (ea / ev - 1.0).abs() <= 0.2,
+        "mean plastic strain air {ea} vs void {ev}"
+    );
+    let eb = g(&a, "energy_balance");
+    assert!(eb.abs() <= 1e-4, "air energy balance {eb}");
 }

@@ -6,7 +6,7 @@ use serde::Serialize;
 use crate::deck::TaylorSpec;
 use crate::scene::Scene;
 use crate::solver::HostFields;
-use crate::state::{GHOST, S_EPS};
+use crate::state::{GHOST, S_DMG, S_EPS};
 
 /// The material surface is where its volume fraction crosses one half.
 pub const SURFACE_FRACTION: f32 = 0.5;
@@ -20,6 +20,11 @@ pub struct Measured {
     pub deviation_from_formula: f64,
     pub mushroom_diameter_m: f64,
     pub max_plastic_strain: f64,
+    /// Mass-weighted mean plastic strain of the bar (a robust summary of the plastic
+    /// field, unlike its maximum in a few foot cells).
+    pub mean_plastic_strain: f64,
+    /// Mass fraction of the bar that has failed (damage ≥ 1).
+    pub failed_mass_fraction: f64,
 }
 
 /// Position where `v` falls through SURFACE_FRACTION going outwards along a grid line.
@@ -64,12 +69,21 @@ pub fn measure(scene: &Scene, t: &TaylorSpec, f: &HostFields) -> Measured {
     let lf = surface(&axis) - z0;
     let rf = surface(&foot);
     let mut eps_max: f64 = 0.0;
+    let (mut mass, mut eps_mass, mut failed) = (0.0, 0.0, 0.0);
     if l.strength {
         for j in GHOST..GHOST + l.ny {
             for i in GHOST..GHOST + l.nx {
                 let c = l.idx(i, j);
-                if f.vf[m * l.n + c] >= SURFACE_FRACTION {
-                    eps_max = eps_max.max(f.sv[l.sidx(S_EPS, m, c)] as f64);
+                let k = m * l.n + c;
+                let eps = f.sv[l.sidx(S_EPS, m, c)] as f64;
+                if f.vf[k] >= SURFACE_FRACTION {
+                    eps_max = eps_max.max(eps);
+                }
+                let dm = f.vf[k] as f64 * f.rho[k] as f64 * l.volume(i).abs() as f64;
+                mass += dm;
+                eps_mass += dm * eps;
+                if f.sv[l.sidx(S_DMG, m, c)] >= 1.0 {
+                    failed += dm;
                 }
             }
         }
@@ -84,5 +98,7 @@ pub fn measure(scene: &Scene, t: &TaylorSpec, f: &HostFields) -> Measured {
         deviation_from_formula: ratio / formula - 1.0,
         mushroom_diameter_m: 2.0 * rf,
         max_plastic_strain: eps_max,
+        mean_plastic_strain: if mass > 0.0 { eps_mass / mass } else { 0.0 },
+        failed_mass_fraction: if mass > 0.0 { failed / mass } else { 0.0 },
     }
 }
