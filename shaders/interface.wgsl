@@ -1,20 +1,23 @@
 // Interface reconstruction: twin of src/cpu/interface.rs (Youngs' PLIC with onion-skin
 // ordering, algorithms.md 10.1-10.5). Prepended to advect_cell.wgsl, whose vf_in it reads.
 
-// Fraction of the unit square under m1 xi + m2 eta <= alpha, any signs (10.2).
+// Fraction of the unit square under m1 xi + m2 eta <= alpha, any signs: branch form on
+// the line scaled to m1 + m2 = 1 (no cancellation for normals along an axis).
 fn cut_area(m1: f32, m2: f32, alpha: f32) -> f32 {
     var a1 = m1; var a2 = m2; var al = alpha;
     if (a1 < 0.0) { al -= a1; a1 = -a1; }
     if (a2 < 0.0) { al -= a2; a2 = -a2; }
-    if (al <= 0.0) { return 0.0; }
-    if (al >= a1 + a2) { return 1.0; }
-    let tiny = 1e-12;
-    if (a1 <= tiny) { return min(al / a2, 1.0); }
-    if (a2 <= tiny) { return min(al / a1, 1.0); }
-    let b1 = max(al - a1, 0.0);
-    let b2 = max(al - a2, 0.0);
-    let a = (al * al - b1 * b1 - b2 * b2) / (2.0 * a1 * a2);
-    return min(max(a, 0.0), 1.0);
+    let sum = a1 + a2;
+    if (al <= 0.0 || sum <= 0.0) { return 0.0; }
+    if (al >= sum) { return 1.0; }
+    let a = min(a1, a2) / sum;
+    let b = max(a1, a2) / sum;
+    let x = al / sum;
+    var area: f32;
+    if (x < a) { area = x * x / (2.0 * a * b); }
+    else if (x <= b) { area = (x - a / 2.0) / b; }
+    else { area = 1.0 - (1.0 - x) * (1.0 - x) / (2.0 * a * b); }
+    return min(max(area, 0.0), 1.0);
 }
 
 // Line constant alpha with cut_area(m1, m2, alpha) = f, 0 < f < 1 (closed form).

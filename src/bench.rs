@@ -78,6 +78,52 @@ velocity = [-500.0, 0.0]
     )
 }
 
+/// The multi-material case: three materials in every role a ballistic scene has — a copper
+/// (Johnson-Cook strength and failure) projectile at 500 m/s into an AISI 4340 plate (JC
+/// strength and failure), both in air — so the interface reconstruction, the mixed-cell
+/// closure, plasticity and damage all run.
+pub fn bench_multimaterial_deck(size: usize, steps: u64) -> String {
+    format!(
+        r#"title = "bench: 2D three materials, strength + damage, {size}x{size}"
+[grid]
+cells = [{size}, {size}]
+lower = [0.0, 0.0]
+upper = [0.01, 0.01]
+[time]
+t_end = 1.0
+cfl = 0.5
+max_steps = {steps}
+[hydro]
+q_linear = 0.3
+[[material]]
+name = "projectile"
+library = "copper_ofhc_jc"
+[[material]]
+name = "plate"
+library = "steel_4340_jc"
+damage = {{ kind = "johnson_cook", d1 = 0.05, d2 = 3.44, d3 = -2.12, d4 = 0.002, d5 = 0.61 }}
+[[material]]
+name = "air"
+library = "air"
+[[region]]
+material = "air"
+shape = "all"
+pressure = 101325.0
+[[region]]
+material = "plate"
+shape = "box"
+lower = [0.0, 0.0]
+upper = [0.01, 0.004]
+[[region]]
+material = "projectile"
+shape = "cylinder"
+center = [0.005, 0.0065]
+radius = 0.0025
+velocity = [0.0, -500.0]
+"#
+    )
+}
+
 /// f32 words each pass reads plus writes per cell (nm = materials): the minimum traffic if
 /// every array a pass touches moves once. Halo passes touch only the ghost frame.
 pub fn words_per_cell(p: &Pass, nm: usize) -> usize {
@@ -131,6 +177,13 @@ pub fn bench(size: usize, steps: u64, which: &[BackendChoice]) -> Result<(), Str
         size,
         steps,
         which,
+    )?;
+    bench_case(
+        &bench_multimaterial_deck(size, steps + 1),
+        "3 materials, strength + damage 2D (Cu into 4340, in air)",
+        size,
+        steps,
+        which,
     )
 }
 
@@ -147,6 +200,8 @@ fn bench_case(
     let cells = scene.layout.cells() as f64;
     let bpc = bytes_per_cell_step(&scene);
     println!("bench: {what}, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule)");
+    let mem = crate::cpu::Fields::<f32>::new(&scene.layout).bytes() as f64 / cells;
+    println!("  memory: {mem:.0} B/cell (all field arrays, ghosts included; the GPU holds the same arrays)");
     let all = which.is_empty();
     if all || which.contains(&BackendChoice::Cpu) || which.contains(&BackendChoice::Auto) {
         let mut b = CpuBackend::<f32>::new(&scene);

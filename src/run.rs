@@ -210,6 +210,10 @@ pub fn run(
             if png_here && opts.png {
                 outputs.extend(output::write_pngs(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
             }
+            if png_here && deck.output.vtk {
+                outputs
+                    .push(output::vtk::write_vti(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
+            }
             outputs.extend(output::write_lineouts(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
         }
     }

@@ -115,6 +115,39 @@ fn copper_taylor_cpu_matches_gpu() {
     cross_check("taylor_copper_bilinear.toml");
 }
 
+/// Interface reconstruction in a planar 2D sweep pair: the disc carried through void.
+#[test]
+fn translate_disc_cpu_matches_gpu() {
+    cross_check_with("translate_disc.toml", &["grid.cells=[48, 48]"]);
+}
+
+#[test]
+fn translate_square_cpu_matches_gpu() {
+    cross_check_with("translate_square.toml", &["grid.cells=[48, 48]"]);
+}
+
+/// Two materials without void: the onion's last material takes the rest of the flux.
+#[test]
+fn sod_two_gases_cpu_matches_gpu() {
+    cross_check("sod_two_gases.toml");
+}
+
+#[test]
+fn impedance_steel_zinc_cpu_matches_gpu() {
+    cross_check("impedance_steel_zinc.toml");
+}
+
+#[test]
+fn impact_cu_al_cpu_matches_gpu() {
+    cross_check("impact_cu_al.toml");
+}
+
+/// Axisymmetric strength + damage with air: mixed steel/air cells in radial sweeps.
+#[test]
+fn taylor_bar_in_air_cpu_matches_gpu() {
+    cross_check_with("taylor_4340_air.toml", &["grid.cells=[40, 43]"]);
+}
+
 /// The bench scene (2D planar ideal gas) at a reduced size.
 #[test]
 fn bench_scene_cpu_matches_gpu() {

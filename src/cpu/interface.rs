@@ -35,7 +35,12 @@ use super::Buf;
 /// the normal is round-off: f32 fractions carry ~1e-7 noise, a real interface gives ≥ 1e-4.
 pub const NORMAL_MIN: f64 = 1e-5;
 
-/// Fraction of the unit square under the line m1 ξ + m2 η ≤ α, any signs (10.2).
+/// Fraction of the unit square under the line m1 ξ + m2 η ≤ α, any signs (10.2). After the
+/// reflections, the line is scaled to m1 + m2 = 1 and the area taken from the branch form
+/// (Scardovelli & Zaleski 2000): with a = min, b = max, α²/(2ab) below α = a,
+/// (α − a/2)/b up to α = b, 1 − (1 − α)²/(2ab) above. Unlike the single formula
+/// [α² − (α−m1)₊² − (α−m2)₊²]/(2 m1 m2) of 10.2 it has no cancellation when a normal is
+/// nearly along an axis (a → 0), which in f32 made the two backends disagree by 1e-3.
 #[inline(always)]
 pub fn cut_area<R: Real>(m1: R, m2: R, alpha: R) -> R {
     let (mut a1, mut a2, mut al) = (m1, m2, alpha);
@@ -47,23 +52,23 @@ pub fn cut_area<R: Real>(m1: R, m2: R, alpha: R) -> R {
         al -= a2;
         a2 = -a2;
     }
-    if al <= R::ZERO {
+    let sum = a1 + a2;
+    if al <= R::ZERO || sum <= R::ZERO {
         return R::ZERO;
     }
-    if al >= a1 + a2 {
+    if al >= sum {
         return R::ONE;
     }
-    let tiny = R::of(1e-12);
-    if a1 <= tiny {
-        return (al / a2).min(R::ONE);
-    }
-    if a2 <= tiny {
-        return (al / a1).min(R::ONE);
-    }
-    let b1 = (al - a1).max(R::ZERO);
-    let b2 = (al - a2).max(R::ZERO);
-    let a = (al * al - b1 * b1 - b2 * b2) / (R::of(2.0) * a1 * a2);
-    a.max(R::ZERO).min(R::ONE)
+    let (a, b, x) = (a1.min(a2) / sum, a1.max(a2) / sum, al / sum);
+    let two = R::of(2.0);
+    let area = if x < a {
+        x * x / (two * a * b)
+    } else if x <= b {
+        (x - a / two) / b
+    } else {
+        R::ONE - (R::ONE - x) * (R::ONE - x) / (two * a * b)
+    };
+    area.max(R::ZERO).min(R::ONE)
 }
 
 /// Line constant α with cut_area(m1, m2, α) = f, 0 < f < 1 (10.2, closed form).

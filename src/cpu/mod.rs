@@ -202,6 +202,38 @@ impl<R: Real> Fields<R> {
         )
     }
 
+    /// Bytes of all field arrays.
+    pub fn bytes(&self) -> usize {
+        let one = |b: &Buf<R>| b.len();
+        let mut w = 0;
+        for k in 0..2 {
+            w += one(&self.vf[k]) + one(&self.rho[k]) + one(&self.e[k]) + one(&self.sv[k]);
+        }
+        for k in 0..3 {
+            w += one(&self.ux[k]) + one(&self.uy[k]);
+        }
+        for b in [
+            &self.pm,
+            &self.ph,
+            &self.p,
+            &self.cs,
+            &self.q,
+            &self.p_half,
+            &self.vflux_x,
+            &self.vflux_y,
+            &self.mflux,
+            &self.mpost,
+            &self.dep,
+            &self.sh,
+            &self.nm_pre,
+            &self.nm_post,
+            &self.dke,
+        ] {
+            w += one(b);
+        }
+        w * std::mem::size_of::<R>()
+    }
+
     pub fn new(l: &Layout) -> Self {
         let n = l.n;
         let nm = l.n * l.nmat;

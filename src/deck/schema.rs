@@ -304,6 +304,8 @@ pub struct OutputRaw {
     #[serde(default)]
     pub lineouts: Vec<LineoutRaw>,
     pub png_width: Option<i64>,
+    /// Write VTK image data (.vti) of all fields at the png_times (default true).
+    pub vtk: Option<bool>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -495,6 +497,7 @@ pub struct OutputSpec {
     pub history_interval: u32,
     pub lineouts: Vec<Lineout>,
     pub png_width: u32,
+    pub vtk: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -1148,6 +1151,7 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         history_interval,
         lineouts,
         png_width,
+        vtk: o.vtk.unwrap_or(true),
     };
 
     // diagnostics

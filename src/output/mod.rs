@@ -1,6 +1,7 @@
 //! Outputs people read: PNG slices / line plots, lineout CSVs, history.csv, summary.json.
 
 pub mod png;
+pub mod vtk;
 
 use std::fs;
 use std::io::Write;
@@ -125,7 +126,7 @@ pub fn strength_value(scene: &Scene, f: &HostFields, name: &str, c: usize) -> f6
     }
 }
 
-fn time_tag(t: f64) -> String {
+pub(crate) fn time_tag(t: f64) -> String {
     format!("{:.4e}", t).replace('+', "")
 }
 
@@ -199,6 +200,17 @@ pub fn write_pngs(
         Geometry::Axisymmetric => ("r [m]", "z [m]"),
         Geometry::Planar => ("x [m]", "y [m]"),
     };
+    // Material boundaries over every slice, wherever two materials or void meet.
+    let contours: Vec<Vec<f64>> = if scene.layout.nmat > 1 || scene.has_void {
+        (0..l.nmat)
+            .map(|m| field_values(scene, f, "volume_fraction", m))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    if l.dim > 1 && !contours.is_empty() {
+        files.push(material_map(scene, t, dir, &contours)?);
+    }
     for name in &scene.deck.output.fields {
         let mats: Vec<usize> = if name == "volume_fraction" {
             (0..l.nmat).collect()
@@ -235,22 +247,78 @@ pub fn write_pngs(
                     reference.as_ref().map(|(n, v)| (n.as_str(), v.as_slice())),
                 )?;
             } else {
+                let grid = slice_grid(scene, &contours);
                 png::slice_plot(
                     &path,
                     &title,
-                    unit,
-                    axes,
-                    [g.lower_m[0], g.upper_m[0], g.lower_m[1], g.upper_m[1]],
-                    l.nx,
-                    l.ny,
-                    &vals,
-                    scene.deck.output.png_width,
+                    &grid,
+                    png::SliceKind::Field {
+                        unit,
+                        values: &vals,
+                    },
                 )?;
             }
             files.push(path);
         }
     }
     Ok(files)
+}
+
+fn slice_grid<'a>(scene: &'a Scene, contours: &'a [Vec<f64>]) -> png::SliceGrid<'a> {
+    let g = &scene.deck.grid;
+    png::SliceGrid {
+        extent: [g.lower_m[0], g.upper_m[0], g.lower_m[1], g.upper_m[1]],
+        nx: scene.layout.nx,
+        ny: scene.layout.ny,
+        axes: match g.geometry {
+            Geometry::Axisymmetric => ("r [m]", "z [m]"),
+            Geometry::Planar => ("x [m]", "y [m]"),
+        },
+        width: scene.deck.output.png_width,
+        contours,
+    }
+}
+
+/// The material map: each cell coloured by its largest-fraction material (void where the
+/// void share is the largest), with the material boundaries drawn on top.
+fn material_map(
+    scene: &Scene,
+    t: f64,
+    dir: &Path,
+    contours: &[Vec<f64>],
+) -> Result<PathBuf, String> {
+    let l = &scene.layout;
+    let nm = l.nmat;
+    let index: Vec<usize> = (0..l.cells())
+        .map(|c| {
+            let mut best = (nm, 1.0 - (0..nm).map(|m| contours[m][c]).sum::<f64>());
+            for (m, vf) in contours.iter().enumerate() {
+                if vf[c] > best.1 {
+                    best = (m, vf[c]);
+                }
+            }
+            best.0
+        })
+        .collect();
+    let mut legend: Vec<(String, plotters::style::RGBColor)> = scene
+        .deck
+        .materials
+        .iter()
+        .enumerate()
+        .map(|(m, mat)| (mat.name.clone(), png::material_colour(m)))
+        .collect();
+    legend.push(("void".into(), png::VOID_COLOUR));
+    let path = dir.join(format!("materials_t{}.png", time_tag(t)));
+    png::slice_plot(
+        &path,
+        &format!("materials at t = {t:.4e} s"),
+        &slice_grid(scene, contours),
+        png::SliceKind::Categories {
+            index: &index,
+            legend: &legend,
+        },
+    )?;
+    Ok(path)
 }
 
 /// Lineout CSVs (position and every field along a grid line) at time t.

@@ -83,30 +83,83 @@ pub fn line_plot(
     multi_line_plot(path, title, x_label, y_label, &series)
 }
 
-/// A 2D colour map of `values` (row-major, nx × ny, y up) over [x0,x1]×[y0,y1].
-#[allow(clippy::too_many_arguments)]
-pub fn slice_plot(
-    path: &Path,
-    title: &str,
-    unit: &str,
-    axes: (&str, &str),
-    extent: [f64; 4],
-    nx: usize,
-    ny: usize,
-    values: &[f64],
-    width: u32,
-) -> DrawResult {
+/// Categorical colours for material maps (Tableau 10); void is drawn white.
+pub const MATERIAL_COLOURS: [(u8, u8, u8); 10] = [
+    (0x1f, 0x77, 0xb4),
+    (0xff, 0x7f, 0x0e),
+    (0x2c, 0xa0, 0x2c),
+    (0xd6, 0x27, 0x28),
+    (0x94, 0x67, 0xbd),
+    (0x8c, 0x56, 0x4b),
+    (0xe3, 0x77, 0xc2),
+    (0x7f, 0x7f, 0x7f),
+    (0xbc, 0xbd, 0x22),
+    (0x17, 0xbe, 0xcf),
+];
+pub const VOID_COLOUR: RGBColor = RGBColor(255, 255, 255);
+/// Material boundaries are drawn in this colour over any field.
+pub const CONTOUR_COLOUR: RGBColor = RGBColor(255, 255, 255);
+/// The boundary of a material is its volume fraction's contour at this level.
+pub const CONTOUR_LEVEL: f64 = 0.5;
+
+pub fn material_colour(m: usize) -> RGBColor {
+    let (r, g, b) = MATERIAL_COLOURS[m % MATERIAL_COLOURS.len()];
+    RGBColor(r, g, b)
+}
+
+/// What a slice shows: a field on a colour bar, or categories with a legend.
+pub enum SliceKind<'a> {
+    Field {
+        unit: &'a str,
+        values: &'a [f64],
+    },
+    /// Category per cell (an index into the legend).
+    Categories {
+        index: &'a [usize],
+        legend: &'a [(String, RGBColor)],
+    },
+}
+
+/// The grid of a slice: extent [x0, x1, y0, y1], cells, axis labels, image width, and
+/// per-material volume fractions (row-major nx × ny) whose 0.5 contours are drawn on top.
+pub struct SliceGrid<'a> {
+    pub extent: [f64; 4],
+    pub nx: usize,
+    pub ny: usize,
+    pub axes: (&'a str, &'a str),
+    pub width: u32,
+    pub contours: &'a [Vec<f64>],
+}
+
+/// Bilinear interpolation of cell-centred values at fractional cell coordinates (fx, fy)
+/// in [0, nx] × [0, ny], constant beyond the outer cell centres.
+fn bilinear(v: &[f64], nx: usize, ny: usize, fx: f64, fy: f64) -> f64 {
+    let x = (fx - 0.5).clamp(0.0, (nx - 1) as f64);
+    let y = (fy - 0.5).clamp(0.0, (ny - 1) as f64);
+    let (i, j) = (
+        (x as usize).min(nx.saturating_sub(2)),
+        (y as usize).min(ny.saturating_sub(2)),
+    );
+    let (i1, j1) = ((i + 1).min(nx - 1), (j + 1).min(ny - 1));
+    let (sx, sy) = (x - i as f64, y - j as f64);
+    let at = |a: usize, b: usize| v[a + nx * b];
+    (1.0 - sy) * ((1.0 - sx) * at(i, j) + sx * at(i1, j))
+        + sy * ((1.0 - sx) * at(i, j1) + sx * at(i1, j1))
+}
+
+/// A 2D slice (y up) with a colour bar or a legend, and the material boundaries.
+pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -> DrawResult {
     init_font();
-    let [x0, x1, y0, y1] = extent;
+    let [x0, x1, y0, y1] = grid.extent;
+    let (nx, ny) = (grid.nx, grid.ny);
     let aspect = (y1 - y0) / (x1 - x0);
-    let plot_w = width.saturating_sub(230).max(64) as f64;
+    let plot_w = grid.width.saturating_sub(230).max(64) as f64;
     let plot_h = (plot_w * aspect).clamp(120.0, 1800.0);
-    let (w, h) = (width, (plot_h as u32 + 120).max(300));
+    let (w, h) = (grid.width, (plot_h as u32 + 120).max(300));
     let mut buf = vec![255u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         let (main, bar) = root.split_horizontally(w - 140);
-        let (lo, hi) = range_of(values);
         let mut chart = ChartBuilder::on(&main)
             .caption(title, ("sans-serif", 20))
             .margin(10)
@@ -117,8 +170,8 @@ pub fn slice_plot(
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(axes.0)
-            .y_desc(axes.1)
+            .x_desc(grid.axes.0)
+            .y_desc(grid.axes.1)
             .label_style(("sans-serif", 13))
             .x_label_formatter(&|v| format!("{v:.2e}"))
             .y_label_formatter(&|v| format!("{v:.2e}"))
@@ -126,39 +179,94 @@ pub fn slice_plot(
             .map_err(err)?;
         let area = chart.plotting_area();
         let (px, py) = area.get_pixel_range();
-        for yy in py.clone() {
-            for xx in px.clone() {
-                let fx = (xx - px.start) as f64 / (px.end - px.start) as f64;
-                let fy = 1.0 - (yy - py.start) as f64 / (py.end - py.start) as f64;
-                let i = ((fx * nx as f64) as usize).min(nx - 1);
-                let j = ((fy * ny as f64) as usize).min(ny - 1);
-                let v = values[i + nx * j];
-                root.draw_pixel((xx, yy), &viridis((v - lo) / (hi - lo)))
+        let (pw, ph) = ((px.end - px.start) as usize, (py.end - py.start) as usize);
+        let (lo, hi) = match &kind {
+            SliceKind::Field { values, .. } => range_of(values),
+            SliceKind::Categories { .. } => (0.0, 1.0),
+        };
+        // Fractional cell coordinates of pixel (a, b) of the plotting area (b down).
+        let cell_xy = |a: usize, b: usize| {
+            (
+                (a as f64 + 0.5) / pw as f64 * nx as f64,
+                (1.0 - (b as f64 + 0.5) / ph as f64) * ny as f64,
+            )
+        };
+        for b in 0..ph {
+            for a in 0..pw {
+                let (fx, fy) = cell_xy(a, b);
+                let i = (fx as usize).min(nx - 1);
+                let j = (fy as usize).min(ny - 1);
+                let colour = match &kind {
+                    SliceKind::Field { values, .. } => {
+                        viridis((values[i + nx * j] - lo) / (hi - lo))
+                    }
+                    SliceKind::Categories { index, legend } => legend[index[i + nx * j]].1,
+                };
+                root.draw_pixel((px.start + a as i32, py.start + b as i32), &colour)
                     .map_err(err)?;
             }
         }
-        // Colour bar with its value scale and unit.
-        let mut cb = ChartBuilder::on(&bar)
-            .margin_top(40)
-            .margin_bottom(55)
-            .margin_right(10)
-            .y_label_area_size(85)
-            .caption(unit, ("sans-serif", 15))
-            .build_cartesian_2d(0.0..1.0, lo..hi)
-            .map_err(err)?;
-        cb.configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .label_style(("sans-serif", 12))
-            .y_label_formatter(&|v| format!("{v:.3e}"))
-            .draw()
-            .map_err(err)?;
-        let cba = cb.plotting_area();
-        let (bx, by) = cba.get_pixel_range();
-        for yy in by.clone() {
-            let f = 1.0 - (yy - by.start) as f64 / (by.end - by.start) as f64;
-            for xx in bx.clone() {
-                root.draw_pixel((xx, yy), &viridis(f)).map_err(err)?;
+        // Material boundaries: pixels where the interpolated fraction crosses the level
+        // between a pixel and its right or lower neighbour.
+        for vf in grid.contours {
+            let side: Vec<bool> = (0..ph * pw)
+                .map(|k| {
+                    let (fx, fy) = cell_xy(k % pw, k / pw);
+                    bilinear(vf, nx, ny, fx, fy) >= CONTOUR_LEVEL
+                })
+                .collect();
+            for b in 0..ph {
+                for a in 0..pw {
+                    let here = side[a + pw * b];
+                    let right = a + 1 < pw && side[a + 1 + pw * b] != here;
+                    let down = b + 1 < ph && side[a + pw * (b + 1)] != here;
+                    if right || down {
+                        root.draw_pixel(
+                            (px.start + a as i32, py.start + b as i32),
+                            &CONTOUR_COLOUR,
+                        )
+                        .map_err(err)?;
+                    }
+                }
+            }
+        }
+        match kind {
+            SliceKind::Field { unit, .. } => {
+                // Colour bar with its value scale and unit.
+                let mut cb = ChartBuilder::on(&bar)
+                    .margin_top(40)
+                    .margin_bottom(55)
+                    .margin_right(10)
+                    .y_label_area_size(85)
+                    .caption(unit, ("sans-serif", 15))
+                    .build_cartesian_2d(0.0..1.0, lo..hi)
+                    .map_err(err)?;
+                cb.configure_mesh()
+                    .disable_mesh()
+                    .disable_x_axis()
+                    .label_style(("sans-serif", 12))
+                    .y_label_formatter(&|v| format!("{v:.3e}"))
+                    .draw()
+                    .map_err(err)?;
+                let cba = cb.plotting_area();
+                let (bx, by) = cba.get_pixel_range();
+                for yy in by.clone() {
+                    let f = 1.0 - (yy - by.start) as f64 / (by.end - by.start) as f64;
+                    for xx in bx.clone() {
+                        root.draw_pixel((xx, yy), &viridis(f)).map_err(err)?;
+                    }
+                }
+            }
+            SliceKind::Categories { legend, .. } => {
+                for (k, (name, colour)) in legend.iter().enumerate() {
+                    let y = 50 + 28 * k as i32;
+                    bar.draw(&Rectangle::new([(8, y), (26, y + 18)], colour.filled()))
+                        .map_err(err)?;
+                    bar.draw(&Rectangle::new([(8, y), (26, y + 18)], BLACK))
+                        .map_err(err)?;
+                    bar.draw(&Text::new(name.clone(), (32, y + 2), ("sans-serif", 14)))
+                        .map_err(err)?;
+                }
             }
         }
         root.present().map_err(err)?;
