@@ -51,7 +51,14 @@ fn decode(s: &str) -> Vec<u8> {
 fn vtk_and_material_map_are_written_and_decode_to_the_fields() {
     let dir = std::env::temp_dir().join(format!("ballista_output_test_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let s = scene("translate_disc.toml", &["grid.cells=[32,32]", "time.t_end=0.1", "output.png_times=[0.1]"]);
+    let s = scene(
+        "translate_disc.toml",
+        &[
+            "grid.cells=[32,32]",
+            "time.t_end=0.1",
+            "output.png_times=[0.1]",
+        ],
+    );
     let mut b = run::make_backend(&s, BackendChoice::Cpu).unwrap();
     let opts = RunOptions {
         out_dir: Some(dir.clone()),
@@ -63,8 +70,14 @@ fn vtk_and_material_map_are_written_and_decode_to_the_fields() {
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .collect();
-    assert!(files.iter().any(|f| f.starts_with("materials_t")), "{files:?}");
-    let vti = files.iter().find(|f| f.ends_with(".vti")).expect("no .vti written");
+    assert!(
+        files.iter().any(|f| f.starts_with("materials_t")),
+        "{files:?}"
+    );
+    let vti = files
+        .iter()
+        .find(|f| f.ends_with(".vti"))
+        .expect("no .vti written");
     let text = std::fs::read_to_string(dir.join(vti)).unwrap();
     assert!(text.contains("WholeExtent=\"0 32 0 32 0 1\""));
     let tag = "Name=\"vf_marker\" NumberOfComponents=\"1\" format=\"binary\">";

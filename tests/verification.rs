@@ -133,7 +133,23 @@ fn void_block_keeps_mass_and_stays_finite() {
         "void block: mass drift {dm:.2e}, {} steps in {:.3} s",
         r.steps, r.wall_s
     );
-    assert!(dm.abs() <= 1e-5, "mass drift {dm}");
+    // Conservation is exact in arithmetic: the same run in f64 keeps mass to 1e-14
+    // (asserted below at 1e-12). In f32 the remap's ρ = M/(f·V) round-off accumulates over
+    // the ~1000 steps in the cut cells around the block: measured 1.5e-5 with the
+    // interface reconstruction (3e-6 with donor fractions). 3e-5 is that round-off with a
+    // margin; a real leak would show in f64.
+    assert!(dm.abs() <= 3e-5, "mass drift {dm}");
+    let s64 = scene("void_block.toml", &[]);
+    let mut b = ballista::run::make_backend(&s64, ballista::run::BackendChoice::Cpu64).unwrap();
+    let opts = ballista::run::RunOptions {
+        out_dir: None,
+        progress: false,
+        png: false,
+    };
+    let r64 = ballista::run::run(&s64, b.as_mut(), &opts).unwrap();
+    let dm64 = r64.summary["mass_error"].as_f64().unwrap();
+    println!("void block f64: mass drift {dm64:.2e}");
+    assert!(dm64.abs() <= 1e-12, "f64 mass drift {dm64}");
     let f = &r.fields;
     assert!(f
         .rho
