@@ -47,7 +47,8 @@ fn face_flux(i: u32, j: u32) -> Flux {
         var dm: f32;
         if (present && dv > 0.0) {
             let m_have = rho_in[kd] * vfd * pre_d;
-            let sigma_m = min(dv / (vfd * pre_d), 1.0);
+            var sigma_m = sigma_v;
+            if (!PURE1) { sigma_m = min(dv / (vfd * pre_d), 1.0); }
             let rho_f = limited_face(rho_in[ku], rho_in[kd], rho_in[kw], sigma_m);
             dm = min(dv * rho_f, m_have);
             e_f = limited_face(e_in[ku], e_in[kd], e_in[kw], dm / m_have);

@@ -1,4 +1,4 @@
-// eos pass: twin of src/cpu/eos.rs. Material pressures, cell pressure Σ f p, cell c = max c_m.
+// eos pass: twin of src/cpu/eos.rs. Material pressures and the cell sound speed c = max c_m.
 @compute @workgroup_size(256)
 fn eos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
@@ -6,7 +6,6 @@ fn eos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) n
     if (!at.ok) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
-    var p_cell = 0.0;
     var c2_max = 0.0;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
@@ -23,10 +22,8 @@ fn eos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) n
                 }
             }
             c2_max = max(c2_max, c2);
-            p_cell += vf[k] * pk;
         }
         pm[k] = pk;
     }
-    p[c] = p_cell;
     cs[c] = sqrt(c2_max);
 }

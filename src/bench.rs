@@ -128,7 +128,7 @@ velocity = [0.0, -500.0]
 /// every array a pass touches moves once. Halo passes touch only the ghost frame.
 pub fn words_per_cell(p: &Pass, nm: usize) -> usize {
     match p {
-        Pass::Eos => 3 * nm + nm + 2,
+        Pass::Eos => 3 * nm + nm + 1,
         Pass::Viscosity => 2 * nm + 3 + 1,
         Pass::DtReduce => 3 * nm + 4,
         Pass::PdvPredict => 4 * nm + 3 + nm + 1,

@@ -100,7 +100,12 @@ pub fn face_flux<R: Real>(
         let (rho_f, e_f, dm);
         if present && dv > R::ZERO {
             let m_have = rho[kd] * vfd * pre_d;
-            let sigma_m = (dv / (vfd * pre_d)).min(R::ONE);
+            // (One material: the face's own Courant number, no second division.)
+            let sigma_m = if l.pure1 {
+                sigma_v
+            } else {
+                (dv / (vfd * pre_d)).min(R::ONE)
+            };
             rho_f = limited_face(rho[ku], rho[kd], rho[kw], sigma_m);
             dm = (dv * rho_f).min(m_have);
             let sigma_e = dm / m_have;

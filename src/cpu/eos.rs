@@ -1,7 +1,8 @@
-//! `eos` pass (shaders/eos.wgsl): material pressures p_m = p(ρ_m, e_m), the cell pressure
-//! p = Σ f_m p_m and the cell sound speed c = max_m c_m, on every cell including ghosts.
+//! `eos` pass (shaders/eos.wgsl): material pressures p_m = p(ρ_m, e_m) and the cell sound
+//! speed c = max_m c_m, on every cell including ghosts. (The cell pressure Σ f_m p_m at tⁿ
+//! is not stored: the forces use the half-step one, outputs evaluate it from the state.)
 
-use super::{par_rows, Buf, Fields};
+use super::{par_rows, Fields};
 use crate::materials::eos::{eos_pressure, eos_sound_speed2};
 use crate::materials::strength::{shear_modulus, temperature, STRENGTH_NONE};
 use crate::materials::MaterialParams;
@@ -11,12 +12,11 @@ use crate::state::{Layout, Params};
 
 pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>) {
     let (vf, rho, e) = (&f.vf[0], &f.rho[0], &f.e[0]);
-    let (pm, p, cs) = (f.pm.writer(), f.p.writer(), f.cs.writer());
+    let (pm, cs) = (f.pm.writer(), f.cs.writer());
     let vf_min = R::of(prm.vf_min as f64);
     par_rows(0, l.h - 1, |j| {
         for i in 0..l.w - 1 {
             let c = l.idx(i, j);
-            let mut p_cell = R::ZERO;
             let mut c2_max = R::ZERO;
             for (m, mat) in mats.iter().enumerate() {
                 let k = m * l.n + c;
@@ -36,13 +36,10 @@ pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut F
                         }
                     }
                     c2_max = c2_max.max(c2);
-                    p_cell += vf[k] * pk;
                 }
                 pm.set(k, pk);
             }
-            p.set(c, p_cell);
             cs.set(c, c2_max.sqrt());
         }
     });
-    let _: &Buf<R> = &f.p;
 }

@@ -163,8 +163,7 @@ pub struct Fields<R> {
     /// Material pressures at tⁿ and at the half step.
     pub pm: Buf<R>,
     pub ph: Buf<R>,
-    /// Cell pressure, sound speed, viscosity, half-step cell pressure.
-    pub p: Buf<R>,
+    /// Cell sound speed, viscosity, half-step cell pressure.
     pub cs: Buf<R>,
     pub q: Buf<R>,
     pub p_half: Buf<R>,
@@ -215,7 +214,6 @@ impl<R: Real> Fields<R> {
         for b in [
             &self.pm,
             &self.ph,
-            &self.p,
             &self.cs,
             &self.q,
             &self.p_half,
@@ -248,7 +246,6 @@ impl<R: Real> Fields<R> {
             e: [b(nm), b(nm)],
             pm: b(nm),
             ph: b(nm),
-            p: b(n),
             cs: b(n),
             q: b(n),
             p_half: b(n),

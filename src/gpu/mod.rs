@@ -286,8 +286,7 @@ impl GpuBackend {
         self.storage("dep", &zeros(if l.strength { nm } else { 1 }));
         self.storage("sh", &zeros(if l.strength { 3 * n } else { 1 }));
         for key in [
-            "p", "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post",
-            "dke",
+            "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke",
         ] {
             self.storage(key, &zeros(n));
         }
@@ -317,7 +316,7 @@ impl GpuBackend {
         let dt_fields = "vf:vf0:r rho:rho0:r e:e0:r cs:cs:r q:q:r ux:ux0:r uy:uy0:r";
         type Spec<'a> = (&'a str, &'a str, &'a [&'a str], String, Range, String);
         let spec: Spec = match p {
-            Pass::Eos => ("eos", "eos", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:rw p:p:rw cs:cs:rw sv:sv0:r")),
+            Pass::Eos => ("eos", "eos", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:rw cs:cs:rw sv:sv0:r")),
             Pass::Viscosity => {
                 ("viscosity", "viscosity", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r cs:cs:r ux:ux0:r uy:uy0:r q:q:rw"))
             }
