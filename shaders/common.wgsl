@@ -199,22 +199,48 @@ fn divergence(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: vec2<
 struct Split { r: array<f32, NMAT>, void_cell: bool, };
 fn volume_split(vf: array<f32, NMAT>, pm: array<f32, NMAT>, km: array<f32, NMAT>, dvr: f32) -> Split {
     var s: Split;
-    var fmat = 0.0;
-    for (var m = 0u; m < NMAT; m++) { fmat += vf[m]; }
-    let fvoid = 1.0 - fmat;
-    if (fvoid <= params.vf_min || fmat <= 0.0) {
+    var f_hard = 0.0;
+    var f_gas = 0.0;
+    var fp_gas = 0.0;
+    for (var m = 0u; m < NMAT; m++) {
+        if ((GAS_MASK & (1u << m)) != 0u) { f_gas += vf[m]; fp_gas += vf[m] * pm[m]; } else { f_hard += vf[m]; }
+    }
+    let fvoid = 1.0 - f_hard - f_gas;
+    let has_void = fvoid > params.vf_min;
+    let soft_mix = f_gas > params.vf_min && f_hard > params.vf_min;
+    if (!(has_void || soft_mix) || f_hard + f_gas <= 0.0) {
         for (var m = 0u; m < NMAT; m++) { s.r[m] = dvr; }
         s.void_cell = false;
         return s;
     }
+    var f_soft = f_gas;
+    var f_mat = f_hard;
+    var p_soft = 0.0;
+    if (has_void) { f_soft = fvoid; f_mat = f_hard + f_gas; } else { p_soft = fp_gas / f_gas; }
+    let moves_soft = !has_void;
+    var hard_dv = 0.0;
     if (dvr < 0.0) {
-        let dv_void = max(dvr, -fvoid);
-        let rest = (dvr - dv_void) / fmat;
-        for (var m = 0u; m < NMAT; m++) { s.r[m] = rest; }
-    } else {
-        let share = dvr / fmat;
+        var cap = -f_soft;
+        if (moves_soft) { cap = -GAS_MAX_SHRINK * f_soft; }
+        let dv_soft = max(dvr, cap);
+        let rest = (dvr - dv_soft) / f_mat;
         for (var m = 0u; m < NMAT; m++) {
-            if (pm[m] > 0.0 && km[m] > 0.0) { s.r[m] = min(share, pm[m] / km[m]); } else { s.r[m] = 0.0; }
+            if (has_void || (GAS_MASK & (1u << m)) == 0u) { s.r[m] = rest; hard_dv += vf[m] * rest; }
+        }
+    } else {
+        let share = dvr / f_mat;
+        for (var m = 0u; m < NMAT; m++) {
+            if (has_void || (GAS_MASK & (1u << m)) == 0u) {
+                let over = pm[m] - p_soft;
+                if (over > 0.0 && km[m] > 0.0) { s.r[m] = min(share, over / km[m]); } else { s.r[m] = 0.0; }
+                hard_dv += vf[m] * s.r[m];
+            }
+        }
+    }
+    if (moves_soft) {
+        let r_soft = (dvr - hard_dv) / f_soft;
+        for (var m = 0u; m < NMAT; m++) {
+            if ((GAS_MASK & (1u << m)) != 0u) { s.r[m] = r_soft; }
         }
     }
     s.void_cell = true;

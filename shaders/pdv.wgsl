@@ -39,7 +39,7 @@ fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
     let vfa = gather_vf(c);
     let pma = gather_pm(c);
     var km: array<f32, NMAT>;
-    if (HAS_VOID) { km = bulk_moduli(c); }
+    if (HAS_VOID || GAS_MASK != 0u) { km = bulk_moduli(c); }
     let sp = volume_split(vfa, pma, km, dvr);
     var p_cell = 0.0;
     for (var m = 0u; m < NMAT; m++) {
@@ -72,7 +72,7 @@ fn pdv_correct(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
     let vfa = gather_vf(c);
     let pma = gather_pm(c);
     var km: array<f32, NMAT>;
-    if (HAS_VOID) { km = bulk_moduli(c); }
+    if (HAS_VOID || GAS_MASK != 0u) { km = bulk_moduli(c); }
     let sp = volume_split(vfa, pma, km, dvr);
     var rho_c = 0.0;
     for (var m = 0u; m < NMAT; m++) { rho_c += vfa[m] * rho[m * N + c]; }

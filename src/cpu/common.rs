@@ -21,49 +21,96 @@ pub fn limited_face<R: Real>(phi_u: R, phi_d: R, phi_w: R, sigma: R) -> R {
     }
 }
 
+/// A gas in a cell with a condensed material shrinks by at most this share of its volume
+/// in one step (algorithms.md 9.2: V_m + ΔV_m ≥ ½ V_m); the rest goes to the others.
+pub const GAS_MAX_SHRINK: f32 = 0.5;
+
 /// Mixed-cell volume partition (algorithms.md 9.2): the relative volume change r_m = ΔV_m/V_m
-/// of each material for a cell relative change dvr = ΔV/V.
-/// - No void in the cell: equal strain rate, r_m = dvr (closure A).
-/// - Void present, compression: the void closes first; materials take the rest by volume.
-/// - Void present, expansion: a material in compression expands at most to p = 0
-///   (r ≤ p_m/K_m, K_m = ρ_m c_m²); one at p ≤ 0 keeps its volume; the void takes the rest.
+/// of each material for a cell relative change dvr = ΔV/V (Σ f_m r_m = dvr).
+/// - One kind of matter (all condensed or all gas), no void: equal strain rate, r_m = dvr
+///   (closure A).
+/// - Void present, or a gas (bit m of `gas`) mixed with condensed material: the soft share
+///   (void, or the gases) is the compressible one, the limit of pressure relaxation (B)
+///   for K_soft ≪ K_solid. In compression it closes first (a gas by at most
+///   GAS_MAX_SHRINK of its volume per step) and the condensed materials take the rest by
+///   volume; in expansion a condensed material in compression expands at most to the soft
+///   share's pressure (r ≤ (p_m − p_soft)/K_m, K_m = ρ_m c_m²), one below it keeps its
+///   volume, and the soft share takes the rest.
 ///
-/// Returns whether the cell held void.
+/// Returns whether the cell is such a soft mixture (its work is then shared by mass).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn volume_split<R: Real>(
     nmat: usize,
     vf: &[R],
     pm: &[R],
     km: &[R],
+    gas: u32,
     dvr: R,
     vf_min: R,
     r: &mut [R],
 ) -> bool {
-    let mut fmat = R::ZERO;
+    let (mut f_hard, mut f_gas, mut fp_gas) = (R::ZERO, R::ZERO, R::ZERO);
     for m in 0..nmat {
-        fmat += vf[m];
+        if gas & (1 << m) != 0 {
+            f_gas += vf[m];
+            fp_gas += vf[m] * pm[m];
+        } else {
+            f_hard += vf[m];
+        }
     }
-    let fvoid = R::ONE - fmat;
-    if fvoid <= vf_min || fmat <= R::ZERO {
+    let fvoid = R::ONE - f_hard - f_gas;
+    let has_void = fvoid > vf_min;
+    let soft_mix = f_gas > vf_min && f_hard > vf_min;
+    if !(has_void || soft_mix) || f_hard + f_gas <= R::ZERO {
         for rm in r.iter_mut().take(nmat) {
             *rm = dvr;
         }
         return false;
     }
+    // The soft share: void, or (without void) the gases, which then also move.
+    let (f_soft, f_mat, p_soft) = if has_void {
+        (fvoid, f_hard + f_gas, R::ZERO)
+    } else {
+        (f_gas, f_hard, fp_gas / f_gas)
+    };
+    let moves_soft = !has_void;
+    let is_mat = |m: usize| has_void || gas & (1 << m) == 0;
+    let mut hard_dv = R::ZERO;
     if dvr < R::ZERO {
-        let dv_void = dvr.max(-fvoid);
-        let rest = (dvr - dv_void) / fmat;
-        for rm in r.iter_mut().take(nmat) {
-            *rm = rest;
+        let cap = if moves_soft {
+            -R::of(GAS_MAX_SHRINK as f64) * f_soft
+        } else {
+            -f_soft
+        };
+        let dv_soft = dvr.max(cap);
+        let rest = (dvr - dv_soft) / f_mat;
+        for m in 0..nmat {
+            if is_mat(m) {
+                r[m] = rest;
+                hard_dv += vf[m] * rest;
+            }
         }
     } else {
-        let share = dvr / fmat;
+        let share = dvr / f_mat;
         for m in 0..nmat {
-            r[m] = if pm[m] > R::ZERO && km[m] > R::ZERO {
-                share.min(pm[m] / km[m])
-            } else {
-                R::ZERO
-            };
+            if is_mat(m) {
+                let over = pm[m] - p_soft;
+                r[m] = if over > R::ZERO && km[m] > R::ZERO {
+                    share.min(over / km[m])
+                } else {
+                    R::ZERO
+                };
+                hard_dv += vf[m] * r[m];
+            }
+        }
+    }
+    if moves_soft {
+        let r_soft = (dvr - hard_dv) / f_soft;
+        for m in 0..nmat {
+            if !is_mat(m) {
+                r[m] = r_soft;
+            }
         }
     }
     true

@@ -11,7 +11,7 @@ use super::halo::compute_source;
 use super::{par_rows, Buf, Fields};
 use crate::deck::MAX_MATERIALS;
 use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
-use crate::materials::MaterialParams;
+use crate::materials::{MaterialParams, EOS_IDEAL_GAS};
 use crate::real::Real;
 use crate::state::{Layout, Params, GHOST};
 
@@ -34,6 +34,21 @@ fn bulk_moduli<R: Real>(
     }
 }
 
+/// Bit m set when material m is a gas (the soft share of a mixed cell, common.rs
+/// volume_split); 0 when every material is condensed or every one is a gas.
+pub fn gas_mask(mats: &[MaterialParams]) -> u32 {
+    let mask = mats
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.eos_kind == EOS_IDEAL_GAS)
+        .fold(0u32, |a, (k, _)| a | (1 << k));
+    if mask == (1u32 << mats.len()) - 1 {
+        0
+    } else {
+        mask
+    }
+}
+
 #[inline(always)]
 fn gather<R: Real>(l: &Layout, buf: &Buf<R>, c: usize, out: &mut [R; MAX_MATERIALS]) {
     for m in 0..l.nmat {
@@ -53,6 +68,7 @@ pub fn pdv_predict<R: Real>(
     let p_half = ff.p_half.writer();
     let dt = ff.ctrl.dt;
     let vf_min = R::of(prm.vf_min as f64);
+    let gas = gas_mask(mats);
     par_rows(0, l.h - 1, |j| {
         let (mut vf, mut pm, mut km, mut r) = (
             [R::ZERO; MAX_MATERIALS],
@@ -68,10 +84,10 @@ pub fn pdv_predict<R: Real>(
             let dvr = R::of(0.5) * dt * divergence(l, &ff.ux[0], &ff.uy[0], i, j);
             gather(l, &ff.vf[0], c, &mut vf);
             gather(l, &ff.pm, c, &mut pm);
-            if has_void {
+            if has_void || gas != 0 {
                 bulk_moduli(l, mats, ff, c, &mut km);
             }
-            volume_split(l.nmat, &vf, &pm, &km, dvr, vf_min, &mut r);
+            volume_split(l.nmat, &vf, &pm, &km, gas, dvr, vf_min, &mut r);
             let mut p_cell = R::ZERO;
             for (m, mat) in mats.iter().enumerate() {
                 let k = m * l.n + c;
@@ -103,6 +119,7 @@ pub fn pdv_correct<R: Real>(
     let ff: &Fields<R> = f;
     let (vf_o, rho_o, e_o) = ff.state_writers(0);
     let vf_min = R::of(prm.vf_min as f64);
+    let gas = gas_mask(mats);
     let bad = std::sync::atomic::AtomicU32::new(u32::MAX);
     par_rows(GHOST, GHOST + l.ny, |j| {
         let (mut vf, mut pm, mut km, mut r) = (
@@ -120,10 +137,10 @@ pub fn pdv_correct<R: Real>(
             let dvr = dvol / R::of(l.volume(i) as f64);
             gather(l, &ff.vf[0], c, &mut vf);
             gather(l, &ff.pm, c, &mut pm);
-            if has_void {
+            if has_void || gas != 0 {
                 bulk_moduli(l, mats, ff, c, &mut km);
             }
-            let void_cell = volume_split(l.nmat, &vf, &pm, &km, dvr, vf_min, &mut r);
+            let void_cell = volume_split(l.nmat, &vf, &pm, &km, gas, dvr, vf_min, &mut r);
             let mut rho_c = R::ZERO;
             for m in 0..l.nmat {
                 rho_c += vf[m] * ff.rho[0][m * l.n + c];
@@ -137,7 +154,8 @@ pub fn pdv_correct<R: Real>(
                     ok &= R::ONE + r[m] > R::ZERO;
                     if vf[m] > vf_min {
                         // Closure A: each material works with its own p^{n+1/2}; a cell with
-                        // void shares the cell work by mass (exact total energy either way).
+                        // void or with gas and condensed matter shares the cell work by
+                        // mass (exact total energy either way).
                         let de = if void_cell {
                             -pq * dvr / rho_c
                         } else {

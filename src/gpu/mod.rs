@@ -202,8 +202,12 @@ impl GpuBackend {
         };
         gb.create_buffers(scene);
         let schedule = Schedule::build(scene);
-        let header =
-            crate::state::wgsl_header(&l, scene.deck.hydro.kinetic_energy_fix, scene.has_void);
+        let header = crate::state::wgsl_header(
+            &l,
+            scene.deck.hydro.kinetic_energy_fix,
+            scene.has_void,
+            crate::cpu::pdv::gas_mask(&scene.mats),
+        );
         for parity in 0..2 {
             let mut cmds = Vec::new();
             for p in &schedule.steps[parity] {
