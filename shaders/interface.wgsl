@@ -69,7 +69,7 @@ fn material_volume_fluxes(d: u32, af: f32, avail: f32, high: bool, w: f32) -> ar
         out[m] = af * f;
         if (f > pure_lim) { mixed = false; }
     }
-    if (!mixed || af <= 0.0) { return out; }
+    if (!mixed || af <= 0.0 || !PLIC) { return out; }
     var cum: array<f32, 9>;
     for (var s = 0u; s < 9u; s++) { cum[s] = 0.0; }
     var lines = NMAT - 1u;

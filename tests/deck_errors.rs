@@ -132,6 +132,13 @@ fn set_overrides_values_and_rejects_nonsense() {
     assert!(e.message.contains("key.path=value"));
     let e = deck::apply_overrides("t", GOOD, &["material.3.rho0=2".into()]).unwrap_err();
     assert!(e.message.contains("out of range"), "{e}");
+    // A choice key names its key and the accepted values.
+    let t = deck::apply_overrides("t", GOOD, &["hydro.interface=\"plic\"".into()]).unwrap();
+    let e = parse(&t).unwrap_err();
+    assert!(
+        e.key == "hydro.interface" && e.message.contains("\"youngs\" or \"donor\""),
+        "{e}"
+    );
 }
 
 #[test]

@@ -172,7 +172,7 @@ pub fn material_volume_fluxes<R: Real>(
             mixed = false;
         }
     }
-    if !mixed || af <= R::ZERO {
+    if !mixed || af <= R::ZERO || !l.plic {
         return;
     }
     // Stencil offsets: column −1, 0, +1 at rows −1, 0, +1 (index 3·row + col).

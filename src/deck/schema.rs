@@ -86,6 +86,8 @@ pub struct HydroRaw {
     pub kinetic_energy_fix: bool,
     #[serde(default = "default_fmin")]
     pub volume_fraction_min: f64,
+    /// "youngs" (default) or "donor".
+    pub interface: Option<String>,
 }
 impl Default for HydroRaw {
     fn default() -> Self {
@@ -94,6 +96,7 @@ impl Default for HydroRaw {
             q_linear: default_cl(),
             kinetic_energy_fix: true,
             volume_fraction_min: default_fmin(),
+            interface: None,
         }
     }
 }
@@ -434,6 +437,8 @@ pub struct HydroSpec {
     pub q_linear: f64,
     pub kinetic_energy_fix: bool,
     pub volume_fraction_min: f64,
+    /// Youngs' PLIC in the remap (true) or donor-cell volume fractions.
+    pub plic: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -764,11 +769,22 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             "expected 0 < volume_fraction_min < 0.1",
         ));
     }
+    let plic = match h.interface.as_deref() {
+        None | Some("youngs") => true,
+        Some("donor") => false,
+        Some(other) => {
+            return Err(src.error(
+                "hydro.interface",
+                format!("expected \"youngs\" or \"donor\", got \"{other}\""),
+            ))
+        }
+    };
     let hydro = HydroSpec {
         q_quadratic: h.q_quadratic,
         q_linear: h.q_linear,
         kinetic_energy_fix: h.kinetic_energy_fix,
         volume_fraction_min: h.volume_fraction_min,
+        plic,
     };
 
     // materials
