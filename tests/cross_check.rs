@@ -148,6 +148,15 @@ fn taylor_bar_in_air_cpu_matches_gpu() {
     cross_check_with("taylor_4340_air.toml", &["grid.cells=[40, 43]"]);
 }
 
+/// Four materials plus void (onion skin with three lines), strength and damage.
+#[test]
+fn bullet_four_materials_cpu_matches_gpu() {
+    cross_check_with(
+        "ballistic/ss109_like_plate_axi.toml",
+        &["grid.cells=[30, 117]"],
+    );
+}
+
 /// The bench scene (2D planar ideal gas) at a reduced size.
 #[test]
 fn bench_scene_cpu_matches_gpu() {

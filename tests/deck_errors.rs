@@ -143,8 +143,11 @@ fn set_overrides_values_and_rejects_nonsense() {
 
 #[test]
 fn every_shipped_deck_parses() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/verify");
-    for entry in std::fs::read_dir(dir).unwrap() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("decks");
+    let entries = ["verify", "ballistic"]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(root.join(d)).unwrap());
+    for entry in entries {
         let p = entry.unwrap().path();
         if p.extension().map(|e| e == "toml").unwrap_or(false) {
             ballista::run::load_scene(&p, &[]).unwrap_or_else(|e| panic!("{}: {e}", p.display()));

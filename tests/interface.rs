@@ -273,3 +273,49 @@ fn taylor_bar_in_air_runs_stably_and_matches_void() {
     let eb = g(&a, "energy_balance");
     assert!(eb.abs() <= 1e-4, "air energy balance {eb}");
 }
+
+/// Four materials plus void in one scene (the SS109-like bullet: steel penetrator, lead
+/// core, brass jacket, onto an armour-steel plate), 0.3 mm cells, closed by walls so that
+/// mass and energy are book-kept exactly: the onion skin with three lines and void must keep
+/// every fraction in [0, 1] with Σ f ≤ 1, every field finite, and mass and total energy to
+/// f32 round-off over the ~700 steps (measured −1.6e-7 and −2.2e-7; bound 1e-5).
+#[test]
+fn four_materials_and_void_conserve_and_stay_bounded() {
+    let sets = [
+        "grid.cells=[30,117]",
+        "boundary.x_high=\"wall\"",
+        "boundary.y_low=\"wall\"",
+    ];
+    let (s, r) = run_cpu("ballistic/ss109_like_plate_axi.toml", &sets);
+    let (dm, de) = (
+        r.summary["mass_error"].as_f64().unwrap(),
+        r.summary["energy_error"].as_f64().unwrap(),
+    );
+    println!("bullet, 4 materials + void, 0.3 mm, closed: mass {dm:.2e}, energy {de:.2e}; {} steps in {:.2} s", r.steps, r.wall_s);
+    assert!(r.t_s >= 1.5e-5 * (1.0 - 1e-6), "stopped at {}", r.t_s);
+    assert!(
+        dm.abs() <= 1e-5 && de.abs() <= 1e-5,
+        "mass {dm}, energy {de}"
+    );
+    let l = &s.layout;
+    let f = &r.fields;
+    assert!(f
+        .rho
+        .iter()
+        .chain(&f.e)
+        .chain(&f.vf)
+        .chain(&f.sv)
+        .all(|x| x.is_finite()));
+    for c in 0..l.n {
+        if !l.interior_cell(c % l.w, c / l.w) {
+            continue;
+        }
+        let mut sum = 0.0;
+        for m in 0..l.nmat {
+            let v = f.vf[m * l.n + c];
+            assert!((0.0..=1.0 + 1e-6).contains(&v), "fraction {v} in cell {c}");
+            sum += v;
+        }
+        assert!(sum <= 1.0 + 1e-5, "fractions sum to {sum} in cell {c}");
+    }
+}

@@ -6,10 +6,14 @@ use std::path::PathBuf;
 use ballista::run::{self, BackendChoice, RunOptions, RunReport};
 use ballista::scene::Scene;
 
+/// A deck by file name: `decks/verify/<name>`, or a path under `decks/` ("ballistic/…").
 pub fn deck(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("decks/verify")
-        .join(name)
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("decks");
+    if name.contains('/') {
+        root.join(name)
+    } else {
+        root.join("verify").join(name)
+    }
 }
 
 pub fn scene(name: &str, sets: &[&str]) -> Scene {
