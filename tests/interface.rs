@@ -4,8 +4,7 @@
 //! shock tube as well as a single gas does.
 
 mod common;
-use ballista::run::{self, BackendChoice, RunOptions};
-use ballista::scene::Scene;
+use ballista::run::BackendChoice;
 use common::*;
 
 /// Translation of a shape for ~one domain length at 64² and 128².
@@ -64,27 +63,10 @@ fn square_translated_through_void_keeps_mass_and_shape() {
 
 #[test]
 fn translation_conserves_mass_to_f64_round_off() {
-    let s = scene("translate_disc.toml", &[]);
-    let mut b = run::make_backend(&s, BackendChoice::Cpu64).unwrap();
-    let opts = RunOptions {
-        out_dir: None,
-        progress: false,
-        png: false,
-    };
-    let r = run::run(&s, b.as_mut(), &opts).unwrap();
+    let r = run_scene(&scene("translate_disc.toml", &[]), BackendChoice::Cpu64);
     let e = r.summary["mass_error"].as_f64().unwrap();
     println!("disc 64², f64: mass error {e:.2e}");
     assert!(e.abs() <= 1e-12, "f64 mass error {e:e}");
-}
-
-fn run_f64(s: &Scene) -> ballista::solver::HostFields {
-    let mut b = run::make_backend(s, BackendChoice::Cpu64).unwrap();
-    let opts = RunOptions {
-        out_dir: None,
-        progress: false,
-        png: false,
-    };
-    run::run(s, b.as_mut(), &opts).unwrap().fields
 }
 
 /// Algorithms.md 9.1: a cell holding two entries of the same material with the same state
@@ -111,7 +93,10 @@ fn material_mixed_with_itself_behaves_like_the_pure_material() {
         mixed.e[a] = e;
         mixed.e[b] = e;
     }
-    let (fp, fm) = (run_f64(&pure), run_f64(&mixed));
+    let (fp, fm) = (
+        run_scene(&pure, BackendChoice::Cpu64).fields,
+        run_scene(&mixed, BackendChoice::Cpu64).fields,
+    );
     let mut worst = [0.0f64; 3];
     let mut scale = [0.0f64; 3];
     for c in 0..l.n {
@@ -299,13 +284,7 @@ fn four_materials_and_void_conserve_and_stay_bounded() {
     );
     let l = &s.layout;
     let f = &r.fields;
-    assert!(f
-        .rho
-        .iter()
-        .chain(&f.e)
-        .chain(&f.vf)
-        .chain(&f.sv)
-        .all(|x| x.is_finite()));
+    assert!(all_finite(f), "a field turned non-finite");
     for c in 0..l.n {
         if !l.interior_cell(c % l.w, c / l.w) {
             continue;

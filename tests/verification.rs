@@ -139,26 +139,15 @@ fn void_block_keeps_mass_and_stays_finite() {
     // interface reconstruction (3e-6 with donor fractions). 3e-5 is that round-off with a
     // margin; a real leak would show in f64.
     assert!(dm.abs() <= 3e-5, "mass drift {dm}");
-    let s64 = scene("void_block.toml", &[]);
-    let mut b = ballista::run::make_backend(&s64, ballista::run::BackendChoice::Cpu64).unwrap();
-    let opts = ballista::run::RunOptions {
-        out_dir: None,
-        progress: false,
-        png: false,
-    };
-    let r64 = ballista::run::run(&s64, b.as_mut(), &opts).unwrap();
+    let r64 = run_scene(
+        &scene("void_block.toml", &[]),
+        ballista::run::BackendChoice::Cpu64,
+    );
     let dm64 = r64.summary["mass_error"].as_f64().unwrap();
     println!("void block f64: mass drift {dm64:.2e}");
     assert!(dm64.abs() <= 1e-12, "f64 mass drift {dm64}");
     let f = &r.fields;
-    assert!(f
-        .rho
-        .iter()
-        .chain(&f.e)
-        .chain(&f.vf)
-        .chain(&f.ux)
-        .chain(&f.uy)
-        .all(|x| x.is_finite()));
+    assert!(all_finite(f), "a field turned non-finite");
     // Void stays void far from the block: the left part of the box is empty.
     let l = &s.layout;
     let c = l.idx(ballista::state::GHOST + 2, ballista::state::GHOST + 2);
@@ -169,25 +158,10 @@ fn void_block_keeps_mass_and_stays_finite() {
 /// path on a shock problem.
 #[test]
 fn f32_round_off_is_small_on_sod() {
-    use ballista::run::{make_backend, BackendChoice, RunOptions};
+    use ballista::run::BackendChoice;
     let s = scene("sod.toml", &[]);
-    let opts = RunOptions {
-        out_dir: None,
-        progress: false,
-        png: false,
-    };
-    let r32 = ballista::run::run(
-        &s,
-        make_backend(&s, BackendChoice::Cpu).unwrap().as_mut(),
-        &opts,
-    )
-    .unwrap();
-    let r64 = ballista::run::run(
-        &s,
-        make_backend(&s, BackendChoice::Cpu64).unwrap().as_mut(),
-        &opts,
-    )
-    .unwrap();
+    let r32 = run_scene(&s, BackendChoice::Cpu);
+    let r64 = run_scene(&s, BackendChoice::Cpu64);
     let d = ballista::check::compare(&s.layout, &r64.fields, &r32.fields);
     let worst = d.iter().map(|x| x.max_rel).fold(0.0, f64::max);
     let l32 = r32.summary["results"]["riemann"]["l1_density"]

@@ -29,6 +29,19 @@ pub fn impedance(mat: &MaterialParams) -> f64 {
     rho0 * eos_sound_speed2::<f64>(mat, rho0, 0.0, p0).sqrt()
 }
 
+/// The central half of the index span from the first to the last selected index (a
+/// plateau without its rise and fall); None when nothing is selected.
+fn central_half(sel: &[usize]) -> Option<std::ops::RangeInclusive<usize>> {
+    let (a, b) = (*sel.first()?, *sel.last()?);
+    Some(a + (b - a) / 4..=b - (b - a) / 4)
+}
+
+/// Mean of `v` over an index range.
+fn mean(range: std::ops::RangeInclusive<usize>, v: impl Fn(usize) -> f64) -> f64 {
+    let n = range.clone().count() as f64;
+    range.map(v).sum::<f64>() / n
+}
+
 /// Plateau of a pulse: the mean over the central half of the cells (in order) where |p|
 /// exceeds half of the largest |p| of the selection; signed.
 fn plateau(xs: &[(f64, f64)]) -> f64 {
@@ -36,13 +49,7 @@ fn plateau(xs: &[(f64, f64)]) -> f64 {
     let idx: Vec<usize> = (0..xs.len())
         .filter(|&k| xs[k].1.abs() >= 0.5 * peak)
         .collect();
-    if idx.is_empty() {
-        return 0.0;
-    }
-    let (a, b) = (idx[0], *idx.last().unwrap());
-    let (lo, hi) = (a + (b - a) / 4, b - (b - a) / 4);
-    let sel: Vec<f64> = (lo..=hi).map(|k| xs[k].1).collect();
-    sel.iter().sum::<f64>() / sel.len() as f64
+    central_half(&idx).map_or(0.0, |r| mean(r, |k| xs[k].1))
 }
 
 /// (x, p) of the first-row cells that are bulk material m and at least the clearance from
@@ -223,15 +230,9 @@ pub fn measure_impact(scene: &Scene, s: &ImpactSpec, pr: &Profile, f: &HostField
                 sel.push(k);
             }
         }
-        if sel.is_empty() {
-            return (0.0, 0.0);
-        }
-        let (a, b) = (sel[0], *sel.last().unwrap());
-        let (lo, hi) = (a + (b - a) / 4, b - (b - a) / 4);
-        let n = (hi - lo + 1) as f64;
-        let p = (lo..=hi).map(|k| pr.p[k]).sum::<f64>() / n;
-        let u = (lo..=hi).map(|k| pr.u[k]).sum::<f64>() / n;
-        (p, u)
+        central_half(&sel).map_or((0.0, 0.0), |r| {
+            (mean(r.clone(), |k| pr.p[k]), mean(r, |k| pr.u[k]))
+        })
     };
     let (pt, ut) = side(s.target);
     let (pf, uf) = side(s.flyer);

@@ -218,7 +218,10 @@ pub fn write_pngs(
             vec![0]
         };
         for m in mats {
-            let vals = field_values(scene, f, name, m);
+            let vals = match contours.get(m) {
+                Some(vf) if name == "volume_fraction" => vf.clone(),
+                _ => field_values(scene, f, name, m),
+            };
             let (label, unit) = field_label(name);
             let suffix = if name == "volume_fraction" {
                 format!("{}_{}", name, scene.deck.materials[m].name)

@@ -21,16 +21,21 @@ pub fn scene(name: &str, sets: &[&str]) -> Scene {
     run::load_scene(&deck(name), &sets).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// Run a verification deck on the CPU path (f32) without writing files.
-pub fn run_cpu(name: &str, sets: &[&str]) -> (Scene, RunReport) {
-    let s = scene(name, sets);
-    let mut b = run::make_backend(&s, BackendChoice::Cpu).unwrap();
+/// Run a scene to t_end on a backend without writing files.
+pub fn run_scene(s: &Scene, backend: BackendChoice) -> RunReport {
+    let mut b = run::make_backend(s, backend).unwrap();
     let opts = RunOptions {
         out_dir: None,
         progress: false,
         png: false,
     };
-    let r = run::run(&s, b.as_mut(), &opts).unwrap_or_else(|e| panic!("{name}: {e}"));
+    run::run(s, b.as_mut(), &opts).unwrap_or_else(|e| panic!("{}: {e}", s.deck.file))
+}
+
+/// Run a verification deck on the CPU path (f32) without writing files.
+pub fn run_cpu(name: &str, sets: &[&str]) -> (Scene, RunReport) {
+    let s = scene(name, sets);
+    let r = run_scene(&s, BackendChoice::Cpu);
     (s, r)
 }
 
@@ -38,4 +43,16 @@ pub fn result(r: &RunReport, diag: &str, key: &str) -> f64 {
     r.summary["results"][diag][key]
         .as_f64()
         .unwrap_or_else(|| panic!("results.{diag}.{key} missing in {}", r.summary))
+}
+
+/// Every field of a run's state is finite.
+pub fn all_finite(f: &ballista::solver::HostFields) -> bool {
+    f.rho
+        .iter()
+        .chain(&f.e)
+        .chain(&f.vf)
+        .chain(&f.ux)
+        .chain(&f.uy)
+        .chain(&f.sv)
+        .all(|x| x.is_finite())
 }
