@@ -38,6 +38,12 @@ fn face_velocity_y(k: u32, nf: f32) -> f32 {
     return limited_face(uy_in[up], uy_in[d], uy_in[w], sigma);
 }
 
+// Kinetic energy through a dual face (advect_mom.rs::ke_flux): ½ nf [u_f·(u_a + u_b) − ½(|u_a|² + |u_b|²)].
+fn ke_flux(nf: f32, uf: vec2<f32>, ua: vec2<f32>, ub: vec2<f32>) -> f32 {
+    return 0.5 * nf * (uf.x * (ua.x + ub.x) + uf.y * (ua.y + ub.y)
+                       - 0.5 * (ua.x * ua.x + ua.y * ua.y + ub.x * ub.x + ub.y * ub.y));
+}
+
 @compute @workgroup_size(256)
 fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
@@ -65,8 +71,10 @@ fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     if (KE_FIX) {
         let a = ux_in[n];
         let b = uy_in[n];
-        let defect = 0.5 * (m_pre * (a * a + b * b) + nf_lo * (ulx * ulx + uly * uly)
-                            - nf_hi * (uhx * uhx + uhy * uhy) - m_post * (v.x * v.x + v.y * v.y));
+        let u_n = vec2<f32>(a, b);
+        let k_lo = ke_flux(nf_lo, vec2<f32>(ulx, uly), vec2<f32>(ux_in[n - STRIDE], uy_in[n - STRIDE]), u_n);
+        let k_hi = ke_flux(nf_hi, vec2<f32>(uhx, uhy), u_n, vec2<f32>(ux_in[n + STRIDE], uy_in[n + STRIDE]));
+        let defect = 0.5 * (m_pre * (a * a + b * b)) + k_lo - k_hi - 0.5 * (m_post * (v.x * v.x + v.y * v.y));
         if (FIRST) { dke[n] = defect; } else { dke[n] = dke[n] + defect; }
     }
 }

@@ -66,12 +66,30 @@ fn face_velocity<R: Real>(u: &Buf<R>, pre: &Buf<R>, k: usize, s: usize, nf: R) -
     limited_face(u[up], u[d], u[w], sigma)
 }
 
-/// One dual face: node mass flux and the advected velocity components.
+/// One dual face: node mass flux, the advected velocity components, and the kinetic
+/// energy it carries for the KE defect (`ke_flux`).
 #[derive(Clone, Copy, Default)]
 struct DualFace<R> {
     nf: R,
     ux: R,
     uy: R,
+    ke: R,
+}
+
+/// Kinetic energy carried through a dual face of node mass flux `nf` and advected velocity
+/// u_f between nodes a and b with pre-sweep velocities u_a, u_b:
+/// K = ½ nf [u_f·(u_a + u_b) − ½(|u_a|² + |u_b|²)] (docs/method.md, "Energy").
+/// Any face value telescopes, so the sum of the node defects (and total energy) does not
+/// depend on it; this one makes a donor-cell face give each of its nodes ¼ nf |u_a − u_b|²
+/// ≥ 0. DeBar's ½ nf |u_f|² charges a donor node whose own velocity differs from u_f with
+/// kinetic energy it never had (the centre of a double rarefaction: −21 % in e at any
+/// resolution).
+#[inline(always)]
+pub fn ke_flux<R: Real>(nf: R, uf: [R; 2], ua: [R; 2], ub: [R; 2]) -> R {
+    let half = R::of(0.5);
+    half * nf
+        * (uf[0] * (ua[0] + ub[0]) + uf[1] * (ua[1] + ub[1])
+            - half * (ua[0] * ua[0] + ua[1] * ua[1] + ub[0] * ub[0] + ub[1] * ub[1]))
 }
 
 /// Dual face between node n = idx(i, j) and n + s (s = 1 along x, W along y).
@@ -88,10 +106,13 @@ fn dual_face<R: Real>(
     let s = if dir == 0 { 1 } else { l.w };
     let n = l.idx(i, j);
     let nf = node_flux(l, f, dir, i, j);
+    let fx = face_velocity(ux, &f.nm_pre, n, s, nf);
+    let fy = face_velocity(uy, &f.nm_pre, n, s, nf);
     DualFace {
         nf,
-        ux: face_velocity(ux, &f.nm_pre, n, s, nf),
-        uy: face_velocity(uy, &f.nm_pre, n, s, nf),
+        ux: fx,
+        uy: fy,
+        ke: ke_flux(nf, [fx, fy], [ux[n], uy[n]], [ux[n + s], uy[n + s]]),
     }
 }
 
@@ -127,11 +148,9 @@ pub fn advect_mom<R: Real>(
         ox.set(n, vx);
         oy.set(n, vy);
         if ke_fix {
-            let defect = half
-                * (m_pre * (ux[n] * ux[n] + uy[n] * uy[n])
-                    + lo.nf * (lo.ux * lo.ux + lo.uy * lo.uy)
-                    - hi.nf * (hi.ux * hi.ux + hi.uy * hi.uy)
-                    - m_post * (vx * vx + vy * vy));
+            let defect = half * (m_pre * (ux[n] * ux[n] + uy[n] * uy[n])) + lo.ke
+                - hi.ke
+                - half * (m_post * (vx * vx + vy * vy));
             dke.set(n, if first { defect } else { dke.get(n) + defect });
         }
     };

@@ -81,7 +81,7 @@ pub fn pdv_predict<R: Real>(
             let dst = l.idx(i0, j);
             let (i, sj, _) = compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
-            let dvr = R::of(0.5) * dt * divergence(l, &ff.ux[0], &ff.uy[0], i, j);
+            let dvr = R::of(0.5) * dt * divergence(l, &ff.ux[0], &ff.uy[0], i, sj);
             gather(l, &ff.vf[0], c, &mut vf);
             gather(l, &ff.pm, c, &mut pm);
             if has_void || gas != 0 {

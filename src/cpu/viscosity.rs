@@ -23,7 +23,7 @@ pub fn viscosity<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             let dst = l.idx(i0, j);
             let (i, sj, _) = compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
-            let div = divergence(l, ux, uy, i, j);
+            let div = divergence(l, ux, uy, i, sj);
             let mut rho_c = R::ZERO;
             for m in 0..l.nmat {
                 rho_c += vf[m * l.n + c] * rho[m * l.n + c];

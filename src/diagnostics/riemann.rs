@@ -131,39 +131,77 @@ pub struct Measured {
     pub l1_density: f64,
     pub l1_velocity: f64,
     pub l1_pressure: f64,
+    /// L1 norm of the specific internal energy e = p/((γ − 1)ρ).
+    pub l1_energy: f64,
+    /// The cell at the contact (x = diaphragm + u* t): simulated and exact cell-average
+    /// density and specific energy, and their relative errors. Where the contact separates
+    /// two densities (Sod) the cell straddles it and these say little; where it does not
+    /// (a double rarefaction) they show heating or cooling of the centre.
+    pub centre_density: f64,
+    pub centre_density_exact: f64,
+    pub centre_density_error: f64,
+    pub centre_energy: f64,
+    pub centre_energy_exact: f64,
+    pub centre_energy_error: f64,
     pub cells: usize,
+}
+
+/// Exact cell average of (ρ, u, p, ρe) over the cell of centre x and width dx.
+fn cell_average(r: &RiemannSpec, st: Star, x: f64, dx: f64, t: f64) -> [f64; 4] {
+    let mut ex = [0.0; 4];
+    for s in 0..CELL_SAMPLES {
+        let xs = x + ((s as f64 + 0.5) / CELL_SAMPLES as f64 - 0.5) * dx;
+        let v = sample(
+            r.gamma,
+            r.left,
+            r.right,
+            st,
+            (xs - r.diaphragm_m) / t.max(1e-300),
+        );
+        let w = [v[0], v[1], v[2], v[2] / (r.gamma - 1.0)];
+        for q in 0..4 {
+            ex[q] += w[q] / CELL_SAMPLES as f64;
+        }
+    }
+    ex
 }
 
 pub fn measure(r: &RiemannSpec, pr: &Profile, dx: f64, t: f64) -> Measured {
     let st = star(r.gamma, r.left, r.right);
-    let (mut l1r, mut l1u, mut l1p) = (0.0, 0.0, 0.0);
+    let (mut l1r, mut l1u, mut l1p, mut l1e) = (0.0, 0.0, 0.0, 0.0);
     let n = pr.x_m.len();
+    let x_contact = r.diaphragm_m + st.u * t;
+    let mut centre = 0;
     for k in 0..n {
-        let mut ex = [0.0; 3];
-        for s in 0..CELL_SAMPLES {
-            let x = pr.x_m[k] + ((s as f64 + 0.5) / CELL_SAMPLES as f64 - 0.5) * dx;
-            let v = sample(
-                r.gamma,
-                r.left,
-                r.right,
-                st,
-                (x - r.diaphragm_m) / t.max(1e-300),
-            );
-            for q in 0..3 {
-                ex[q] += v[q] / CELL_SAMPLES as f64;
-            }
-        }
+        let ex = cell_average(r, st, pr.x_m[k], dx, t);
         l1r += (pr.rho[k] - ex[0]).abs();
         l1u += (pr.u[k] - ex[1]).abs();
         l1p += (pr.p[k] - ex[2]).abs();
+        l1e += (pr.e[k] - ex[3] / ex[0]).abs();
+        if (pr.x_m[k] - x_contact).abs() < (pr.x_m[centre] - x_contact).abs() {
+            centre = k;
+        }
     }
-    let nf = n as f64;
+    let nf = n.max(1) as f64;
+    let (rho_c, e_c, rho_x, e_x) = if n > 0 {
+        let ex = cell_average(r, st, pr.x_m[centre], dx, t);
+        (pr.rho[centre], pr.e[centre], ex[0], ex[3] / ex[0])
+    } else {
+        (0.0, 0.0, 0.0, 0.0)
+    };
     Measured {
         p_star: st.p,
         u_star: st.u,
         l1_density: l1r / nf,
         l1_velocity: l1u / nf,
         l1_pressure: l1p / nf,
+        l1_energy: l1e / nf,
+        centre_density: rho_c,
+        centre_density_exact: rho_x,
+        centre_density_error: rho_c / rho_x - 1.0,
+        centre_energy: e_c,
+        centre_energy_exact: e_x,
+        centre_energy_error: e_c / e_x - 1.0,
         cells: n,
     }
 }

@@ -107,17 +107,11 @@ fn binds(spec: &str) -> Vec<Bind> {
     v
 }
 
-enum Cmd {
-    Dispatch {
-        pipeline: Arc<wgpu::ComputePipeline>,
-        bind_group: wgpu::BindGroup,
-        groups: (u32, u32),
-    },
-    Copy {
-        src: String,
-        dst: String,
-        bytes: u64,
-    },
+/// One recorded dispatch: a pipeline, its bindings and the workgroup grid.
+struct Cmd {
+    pipeline: Arc<wgpu::ComputePipeline>,
+    bind_group: wgpu::BindGroup,
+    groups: (u32, u32),
 }
 
 pub struct GpuBackend {
@@ -127,7 +121,8 @@ pub struct GpuBackend {
     layout: Layout,
     buffers: HashMap<String, wgpu::Buffer>,
     steps: [Vec<Cmd>; 2],
-    reduce: Cmd,
+    /// The conservation-sum pass (built after the buffers exist).
+    reduce: Option<Cmd>,
     n_sum_groups: u32,
     sync_steps: u64,
     pipelines: HashMap<String, Arc<wgpu::ComputePipeline>>,
@@ -187,11 +182,7 @@ impl GpuBackend {
             layout: l.clone(),
             buffers: HashMap::new(),
             steps: [Vec::new(), Vec::new()],
-            reduce: Cmd::Copy {
-                src: String::new(),
-                dst: String::new(),
-                bytes: 0,
-            },
+            reduce: None,
             n_sum_groups: 0,
             sync_steps: if scene.deck.time.sync_interval > 0 {
                 scene.deck.time.sync_interval as u64
@@ -215,14 +206,14 @@ impl GpuBackend {
             }
             gb.steps[parity] = cmds;
         }
-        gb.reduce = gb.build(
+        gb.reduce = Some(gb.build(
             &header,
             "reduce",
             "reduce",
             &[],
             interior(&l),
             binds("ctrl:ctrl:r:Control vf:vf0:r rho:rho0:r e:e0:r ux:ux0:r uy:uy0:r part_sum:part_sum:rw"),
-        )?;
+        )?);
         gb.n_sum_groups = {
             let (x, y) = groups_for((l.nx * l.ny) as u32);
             x * y
@@ -407,21 +398,20 @@ impl GpuBackend {
             ),
             Pass::Damage => ("damage", "damage", &[], none(), interior(&l), format!("{rc} vf:vf0:r e:e0:r pm:pm:r sv:sv0:rw dep:dep:r")),
             Pass::KeFix => ("ke_fix", "ke_fix", &[], none(), interior(&l), format!("{rc} mpost:mpost:r dke:dke:r nm_post:nm_post:r vf:vf0:r e:e0:rw")),
-            Pass::CopyState => {
-                return Ok(Cmd::Copy {
-                    src: "state1".into(),
-                    dst: "state0".into(),
-                    bytes: (l.n * l.nmat * 4) as u64,
-                })
-            }
+            Pass::CopyState => (
+                "copy_state",
+                "copy_state",
+                &[],
+                none(),
+                Range::new(0, l.n, 0, 1),
+                format!("{rc} vf_in:vf1:r rho_in:rho1:r e_in:e1:r sv_in:sv1:r vf_out:vf0:rw rho_out:rho0:rw e_out:e0:rw sv_out:sv0:rw"),
+            ),
         };
         let (file, entry, defines, consts, range, b) = spec;
         let mut cmd = self.build_with(header, file, entry, defines, &consts, range, binds(&b))?;
         if matches!(p, Pass::DtFinalize | Pass::Advance) {
             // One workgroup: dt_finalize reduces the partials itself; advance is one thread.
-            if let Cmd::Dispatch { groups, .. } = &mut cmd {
-                *groups = (1, 1);
-            }
+            cmd.groups = (1, 1);
         }
         Ok(cmd)
     }
@@ -552,7 +542,7 @@ impl GpuBackend {
             layout: &bgl,
             entries: &entries,
         });
-        Ok(Cmd::Dispatch {
+        Ok(Cmd {
             pipeline,
             bind_group,
             groups: groups_for((range.ni * range.nj) as u32),
@@ -560,61 +550,14 @@ impl GpuBackend {
     }
 
     fn record(&self, enc: &mut wgpu::CommandEncoder, cmds: &[Cmd]) {
-        let mut k = 0;
-        while k < cmds.len() {
-            match &cmds[k] {
-                Cmd::Copy { src, dst, bytes } => {
-                    if src == "state1" && dst == "state0" {
-                        for f in ["vf", "rho", "e"] {
-                            enc.copy_buffer_to_buffer(
-                                &self.buffers[&format!("{f}1")],
-                                0,
-                                &self.buffers[&format!("{f}0")],
-                                0,
-                                *bytes,
-                            );
-                        }
-                        let sv = self.buffers["sv0"].size();
-                        enc.copy_buffer_to_buffer(
-                            &self.buffers["sv1"],
-                            0,
-                            &self.buffers["sv0"],
-                            0,
-                            sv,
-                        );
-                    } else {
-                        enc.copy_buffer_to_buffer(
-                            &self.buffers[src],
-                            0,
-                            &self.buffers[dst],
-                            0,
-                            *bytes,
-                        );
-                    }
-                    k += 1;
-                }
-                Cmd::Dispatch { .. } => {
-                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: None,
-                        timestamp_writes: None,
-                    });
-                    while k < cmds.len() {
-                        if let Cmd::Dispatch {
-                            pipeline,
-                            bind_group,
-                            groups,
-                        } = &cmds[k]
-                        {
-                            pass.set_pipeline(pipeline);
-                            pass.set_bind_group(0, bind_group, &[]);
-                            pass.dispatch_workgroups(groups.0, groups.1, 1);
-                            k += 1;
-                        } else {
-                            break;
-                        }
-                    }
-                }
-            }
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: None,
+            timestamp_writes: None,
+        });
+        for cmd in cmds {
+            pass.set_pipeline(&cmd.pipeline);
+            pass.set_bind_group(0, &cmd.bind_group, &[]);
+            pass.dispatch_workgroups(cmd.groups.0, cmd.groups.1, 1);
         }
     }
 
@@ -766,7 +709,7 @@ impl Backend for GpuBackend {
         let mut enc = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-        self.record(&mut enc, std::slice::from_ref(&self.reduce));
+        self.record(&mut enc, self.reduce.as_slice());
         self.queue.submit([enc.finish()]);
         let n = crate::cpu::reduce::N_SUMS;
         let v = self.read_f32("part_sum", self.n_sum_groups as usize * n);
