@@ -11,6 +11,7 @@ struct Params {
     bc_velocity: vec4<f32>,
     bc_t_start: vec4<f32>,
     bc_t_stop: vec4<f32>,
+    bc_pressure: vec4<f32>,
 };
 
 struct Control {
@@ -172,14 +173,24 @@ fn bc_normal_velocity(k: u32, t: f32) -> f32 {
     return 0.0;
 }
 
+// Sides whose ghosts copy the edge cells (state.rs::bc_copies).
+fn bc_copies(kind: u32) -> bool { return kind == BC_TRANSMIT || kind == BC_OPEN; }
+
+// common.rs::open_ghost: a ghost across an open (non-reflecting) side.
+fn open_ghost(i: u32, j: u32) -> bool {
+    return (i < G && params.bc_kind[0] == BC_OPEN) || (i >= G + NX && params.bc_kind[1] == BC_OPEN)
+        || (DIM != 1u && j < G && params.bc_kind[2] == BC_OPEN)
+        || (DIM != 1u && j >= G + NY && params.bc_kind[3] == BC_OPEN);
+}
+
 // common.rs::apply_node_bc
 fn apply_node_bc(t: f32, i: u32, j: u32, u: vec2<f32>) -> vec2<f32> {
     var r = u;
-    if (i == G && params.bc_kind[0] != BC_TRANSMIT) { r.x = bc_normal_velocity(0u, t); }
-    if (i == G + NX && params.bc_kind[1] != BC_TRANSMIT) { r.x = bc_normal_velocity(1u, t); }
+    if (i == G && !bc_copies(params.bc_kind[0])) { r.x = bc_normal_velocity(0u, t); }
+    if (i == G + NX && !bc_copies(params.bc_kind[1])) { r.x = bc_normal_velocity(1u, t); }
     if (DIM == 1u) { r.y = 0.0; return r; }
-    if (j == G && params.bc_kind[2] != BC_TRANSMIT) { r.y = bc_normal_velocity(2u, t); }
-    if (j == G + NY && params.bc_kind[3] != BC_TRANSMIT) { r.y = bc_normal_velocity(3u, t); }
+    if (j == G && !bc_copies(params.bc_kind[2])) { r.y = bc_normal_velocity(2u, t); }
+    if (j == G + NY && !bc_copies(params.bc_kind[3])) { r.y = bc_normal_velocity(3u, t); }
     return r;
 }
 
@@ -256,12 +267,12 @@ fn ghost_axis(v: i32, n: i32, node: bool, lo: u32, hi: u32, force_mirror: bool) 
     var hi_edge = g + n - 1;
     if (node) { hi_edge = g + n; }
     if (v < g) {
-        if (!force_mirror && params.bc_kind[lo] == BC_TRANSMIT) { return vec3<i32>(g, 0, 1); }
+        if (!force_mirror && bc_copies(params.bc_kind[lo])) { return vec3<i32>(g, 0, 1); }
         if (node) { return vec3<i32>(2 * g - v, 1, 1); }
         return vec3<i32>(2 * g - 1 - v, 1, 1);
     }
     if (v > hi_edge) {
-        if (!force_mirror && params.bc_kind[hi] == BC_TRANSMIT) { return vec3<i32>(hi_edge, 0, 1); }
+        if (!force_mirror && bc_copies(params.bc_kind[hi])) { return vec3<i32>(hi_edge, 0, 1); }
         if (node) { return vec3<i32>(2 * (g + n) - v, 1, 1); }
         return vec3<i32>(2 * (g + n) - 1 - v, 1, 1);
     }

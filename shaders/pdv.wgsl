@@ -23,6 +23,31 @@ fn gather_pm(c: u32) -> array<f32, NMAT> {
 }
 
 #ifdef PREDICT
+// pdv.rs::open_ghost_pressure: the characteristic half-step pressure of a ghost across open
+// (non-reflecting) sides.
+fn open_ghost_pressure(i0: u32, j0: u32, si: u32, sj: u32, p_src: f32, z: f32) -> f32 {
+    var p = p_src;
+    var xk = 4u; var ib = 0u;
+    if (i0 < G) { xk = 0u; ib = G; } else if (i0 >= G + NX) { xk = 1u; ib = G + NX; }
+    if (xk < 4u && params.bc_kind[xk] == BC_OPEN) {
+        let u = 0.5 * (ux[idx(ib, sj)] + ux[idx(ib, sj + 1u)]);
+        var u_out = u;
+        if (xk == 0u) { u_out = -u; }
+        p += params.bc_pressure[xk] + z * u_out - p_src;
+    }
+    var yk = 4u; var jb = 0u;
+    if (DIM != 1u) {
+        if (j0 < G) { yk = 2u; jb = G; } else if (j0 >= G + NY) { yk = 3u; jb = G + NY; }
+    }
+    if (yk < 4u && params.bc_kind[yk] == BC_OPEN) {
+        let u = 0.5 * (uy[idx(si, jb)] + uy[idx(si + 1u, jb)]);
+        var u_out = u;
+        if (yk == 2u) { u_out = -u; }
+        p += params.bc_pressure[yk] + z * u_out - p_src;
+    }
+    return p;
+}
+
 @compute @workgroup_size(256)
 fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
@@ -55,6 +80,12 @@ fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
             p_cell += vf1 * phm;
         }
         ph[m * N + dst] = phm;
+    }
+    if (open_ghost(at.i, at.j)) {
+        var rho_c = 0.0;
+        for (var m = 0u; m < NMAT; m++) { rho_c += vfa[m] * rho[m * N + c]; }
+        let z = rho_c * cs[c];
+        p_cell = open_ghost_pressure(at.i, at.j, src.x, src.y, p_cell, z);
     }
     p_half[dst] = p_cell;
 }

@@ -14,7 +14,7 @@ fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
     var rho_c = 0.0;
     for (var m = 0u; m < NMAT; m++) { rho_c += vf[m * N + c] * rho[m * N + c]; }
     var qc = 0.0;
-    if (div < 0.0) {
+    if (div < 0.0 && !open_ghost(at.i, at.j)) {
         let ld = QLEN * div;
         qc = rho_c * (params.q_quad * params.q_quad * ld * ld + params.q_lin * cs[c] * QLEN * abs(div));
     }

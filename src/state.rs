@@ -42,6 +42,16 @@ pub const S_DMG: usize = 4;
 pub const BC_WALL: u32 = 0;
 pub const BC_TRANSMIT: u32 = 1;
 pub const BC_VELOCITY: u32 = 2;
+/// Non-reflecting (open) side: ghosts copy the edge like `BC_TRANSMIT`, but the ghost
+/// pressure that loads the boundary nodes is the characteristic one, p_ref + ρc u_out
+/// (cpu/common.rs::open_ghost_pressure).
+pub const BC_OPEN: u32 = 3;
+
+/// Sides whose ghosts copy the edge cells (zero gradient): transmitting and open ones.
+#[inline(always)]
+pub fn bc_copies(kind: u32) -> bool {
+    kind == BC_TRANSMIT || kind == BC_OPEN
+}
 
 /// Error codes written into the control block.
 pub const ERR_NONE: u32 = 0;
@@ -226,6 +236,8 @@ pub struct Params {
     pub bc_velocity: [f32; 4],
     pub bc_t_start: [f32; 4],
     pub bc_t_stop: [f32; 4],
+    /// Reference (far-field) pressure of an open side [Pa].
+    pub bc_pressure: [f32; 4],
 }
 
 /// The control block in GPU memory (`struct Control`): time and step live on the device and
@@ -273,6 +285,10 @@ impl Params {
             let (kind, v, t0, t1) = match *bc {
                 Bc::Wall | Bc::Axis => (BC_WALL, 0.0, 0.0, 0.0),
                 Bc::Transmit => (BC_TRANSMIT, 0.0, 0.0, 0.0),
+                Bc::NonReflecting { pressure_pa } => {
+                    p.bc_pressure[k] = pressure_pa as f32;
+                    (BC_OPEN, 0.0, 0.0, 0.0)
+                }
                 Bc::Velocity {
                     velocity_m_s,
                     t_start_s,
@@ -332,7 +348,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
          const DX: f32 = {dx};\nconst DY: f32 = {dy};\nconst X0: f32 = {x0};\nconst Y0: f32 = {y0};\n\
          const TWO_PI: f32 = {tp};\nconst PURE_TOL: f32 = {pt};\nconst DT_DIV_SAFE: f32 = {dds};\nconst GAS_MASK: u32 = {gm}u;\nconst GAS_MAX_SHRINK: f32 = {gms};\n\
          const DT_FIRST_FRACTION: f32 = {dff};\nconst QLEN: f32 = {ql};\n\
-         const BC_WALL: u32 = {bw}u;\nconst BC_TRANSMIT: u32 = {bt}u;\nconst BC_VELOCITY: u32 = {bv}u;\n\
+         const BC_WALL: u32 = {bw}u;\nconst BC_TRANSMIT: u32 = {bt}u;\nconst BC_VELOCITY: u32 = {bv}u;\nconst BC_OPEN: u32 = {bo}u;\n\
          const ERR_NAN: u32 = {en}u;\nconst ERR_DT_MIN: u32 = {edt}u;\nconst ERR_VOLUME: u32 = {ev}u;\n",
         g = GHOST,
         nx = l.nx,
@@ -365,6 +381,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
         bw = BC_WALL,
         bt = BC_TRANSMIT,
         bv = BC_VELOCITY,
+        bo = BC_OPEN,
         en = ERR_NAN,
         edt = ERR_DT_MIN,
         ev = ERR_VOLUME,

@@ -2,7 +2,7 @@
 
 use super::Buf;
 use crate::real::Real;
-use crate::state::{Layout, Params, BC_TRANSMIT, BC_WALL};
+use crate::state::{bc_copies, Layout, Params, BC_OPEN, GHOST};
 
 /// Van Leer-limited, Courant-aware face value (algorithms.md 2.3, CloverLeaf advec_cell):
 /// φ_face = φ_D + sign(Δdn)(1−σ) min(|Δup|, |Δdn|, [(1+σ)|Δup| + (2−σ)|Δdn|]/6) where the
@@ -149,23 +149,22 @@ pub fn apply_node_bc<R: Real>(
     uy: &mut R,
 ) {
     let g = crate::state::GHOST;
-    if i == g && prm.bc_kind[0] != BC_TRANSMIT {
+    if i == g && !bc_copies(prm.bc_kind[0]) {
         *ux = R::of(prm.bc_normal_velocity(0, t) as f64);
     }
-    if i == g + l.nx && prm.bc_kind[1] != BC_TRANSMIT {
+    if i == g + l.nx && !bc_copies(prm.bc_kind[1]) {
         *ux = R::of(prm.bc_normal_velocity(1, t) as f64);
     }
     if l.dim == 1 {
         *uy = R::ZERO;
         return;
     }
-    if j == g && prm.bc_kind[2] != BC_TRANSMIT {
+    if j == g && !bc_copies(prm.bc_kind[2]) {
         *uy = R::of(prm.bc_normal_velocity(2, t) as f64);
     }
-    if j == g + l.ny && prm.bc_kind[3] != BC_TRANSMIT {
+    if j == g + l.ny && !bc_copies(prm.bc_kind[3]) {
         *uy = R::of(prm.bc_normal_velocity(3, t) as f64);
     }
-    let _ = BC_WALL;
 }
 
 /// Velocity gradient of cell (i, j) at the cell centre from its 4 corner velocities of
@@ -207,4 +206,15 @@ pub fn corners_mid<R: Real>(l: &Layout, u0: &Buf<R>, u1: &Buf<R>, c: usize) -> [
 pub fn deviatoric_power<R: Real>(sxx: R, syy: R, sxy: R, g: &[R; 5]) -> R {
     let szz = -(sxx + syy);
     sxx * g[0] + syy * g[3] + szz * g[4] + sxy * (g[1] + g[2])
+}
+
+/// Whether cell (i, j) is a ghost across an open (non-reflecting) side. Its viscosity is zero:
+/// the characteristic ghost pressure of `pdv::open_ghost_pressure` stands for the whole
+/// load from outside.
+#[inline(always)]
+pub fn open_ghost(l: &Layout, prm: &Params, i: usize, j: usize) -> bool {
+    (i < GHOST && prm.bc_kind[0] == BC_OPEN)
+        || (i >= GHOST + l.nx && prm.bc_kind[1] == BC_OPEN)
+        || (l.dim > 1 && j < GHOST && prm.bc_kind[2] == BC_OPEN)
+        || (l.dim > 1 && j >= GHOST + l.ny && prm.bc_kind[3] == BC_OPEN)
 }

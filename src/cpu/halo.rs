@@ -5,7 +5,7 @@
 
 use super::{Buf, Fields, Out};
 use crate::real::Real;
-use crate::state::{Layout, Params, BC_TRANSMIT, GHOST, NS, S_XY};
+use crate::state::{bc_copies, Layout, Params, GHOST, NS, S_XY};
 
 /// Source of ghost entry (i, j) for a field staggered like cells (false) or nodes (true) on
 /// each axis, and whether it is mirrored in x / y. None for non-ghost entries.
@@ -24,7 +24,7 @@ pub fn ghost_source(
         // returns (source, mirrored, is_ghost)
         let hi_edge = if node { g + n } else { g + n - 1 };
         if v < g {
-            if !ny1 && prm.bc_kind[lo] == BC_TRANSMIT {
+            if !ny1 && bc_copies(prm.bc_kind[lo]) {
                 (g, false, true)
             } else if node {
                 (2 * g - v, true, true)
@@ -32,7 +32,7 @@ pub fn ghost_source(
                 (2 * g - 1 - v, true, true)
             }
         } else if v > hi_edge {
-            if !ny1 && prm.bc_kind[hi] == BC_TRANSMIT {
+            if !ny1 && bc_copies(prm.bc_kind[hi]) {
                 (hi_edge, false, true)
             } else if node {
                 (2 * (g + n) - v, true, true)

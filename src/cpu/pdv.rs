@@ -6,14 +6,14 @@
 //!   p^{n+1/2} + q the forces used, so the Lagrangian step conserves total energy to
 //!   round-off (algorithms.md 1.5–1.6). Interior cells.
 
-use super::common::{divergence, volume_split};
+use super::common::{divergence, open_ghost, volume_split};
 use super::halo::compute_source;
 use super::{par_rows, Buf, Fields};
 use crate::deck::MAX_MATERIALS;
 use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
 use crate::materials::{MaterialParams, EOS_IDEAL_GAS};
 use crate::real::Real;
-use crate::state::{Layout, Params, GHOST};
+use crate::state::{Layout, Params, BC_OPEN, GHOST};
 
 /// Bulk moduli K_m = ρ_m c_m² of the materials of cell c (only needed where void is mixed in).
 #[inline(always)]
@@ -54,6 +54,62 @@ fn gather<R: Real>(l: &Layout, buf: &Buf<R>, c: usize, out: &mut [R; MAX_MATERIA
     for m in 0..l.nmat {
         out[m] = buf[m * l.n + c];
     }
+}
+
+/// Half-step pressure of ghost cell (i0, j0) across open (non-reflecting) sides, copied from
+/// (si, sj) with pressure `p_src` and impedance `z` = ρc: on each open axis it is replaced by
+/// the characteristic value p_ref + z·u_out, with u_out the outward normal velocity uⁿ of
+/// the boundary face (the incoming characteristic p − z·u_out is held at its far-field
+/// value p_ref: a first-order absorbing boundary, LS-DYNA's non-reflecting traction ρc·v_n
+/// for p_ref = 0). Corrections on two axes add (a corner ghost is the bilinear
+/// extrapolation), so a corner node feels each side's traction once.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn open_ghost_pressure<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    ux: &Buf<R>,
+    uy: &Buf<R>,
+    i0: usize,
+    j0: usize,
+    si: usize,
+    sj: usize,
+    p_src: R,
+    z: R,
+) -> R {
+    let half = R::of(0.5);
+    let mut p = p_src;
+    let x_side = if i0 < GHOST {
+        Some((0, GHOST))
+    } else if i0 >= GHOST + l.nx {
+        Some((1, GHOST + l.nx))
+    } else {
+        None
+    };
+    if let Some((k, ib)) = x_side {
+        if prm.bc_kind[k] == BC_OPEN {
+            let u = half * (ux[l.idx(ib, sj)] + ux[l.idx(ib, sj + 1)]);
+            let u_out = if k == 0 { -u } else { u };
+            p += R::of(prm.bc_pressure[k] as f64) + z * u_out - p_src;
+        }
+    }
+    let y_side = if l.dim == 1 {
+        None
+    } else if j0 < GHOST {
+        Some((2, GHOST))
+    } else if j0 >= GHOST + l.ny {
+        Some((3, GHOST + l.ny))
+    } else {
+        None
+    };
+    if let Some((k, jb)) = y_side {
+        if prm.bc_kind[k] == BC_OPEN {
+            let u = half * (uy[l.idx(si, jb)] + uy[l.idx(si + 1, jb)]);
+            let u_out = if k == 2 { -u } else { u };
+            p += R::of(prm.bc_pressure[k] as f64) + z * u_out - p_src;
+        }
+    }
+    p
 }
 
 pub fn pdv_predict<R: Real>(
@@ -102,6 +158,14 @@ pub fn pdv_predict<R: Real>(
                     p_cell += vf1 * phm;
                 }
                 ph.set(m * l.n + dst, phm);
+            }
+            if open_ghost(l, prm, i0, j) {
+                let mut rho_c = R::ZERO;
+                for m in 0..l.nmat {
+                    rho_c += vf[m] * ff.rho[0][m * l.n + c];
+                }
+                let z = rho_c * ff.cs[c];
+                p_cell = open_ghost_pressure(l, prm, &ff.ux[0], &ff.uy[0], i0, j, i, sj, p_cell, z);
             }
             p_half.set(dst, p_cell);
         }

@@ -3,7 +3,7 @@
 //! q = ρ [c_Q² (ℓ ε̇_v)² + c_L c ℓ |ε̇_v|] in compression (ε̇_v = tr D < 0), else 0.
 //! Every cell including ghosts (their q loads boundary nodes).
 
-use super::common::divergence;
+use super::common::{divergence, open_ghost};
 use super::halo::compute_source;
 use super::{par_rows, Fields};
 use crate::real::Real;
@@ -29,7 +29,7 @@ pub fn viscosity<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                 rho_c += vf[m * l.n + c] * rho[m * l.n + c];
             }
             let mut qc = R::ZERO;
-            if div < R::ZERO {
+            if div < R::ZERO && !open_ghost(l, prm, i0, j) {
                 let ld = len * div;
                 qc = rho_c * (cq * cq * ld * ld + cl * cs[c] * len * div.abs());
             }

@@ -277,6 +277,16 @@ pub struct RegionRaw {
 pub enum BcRaw {
     Name(String),
     Velocity(VelocityBcRaw),
+    Open(OpenBcRaw),
+}
+
+/// `{ kind = "non_reflecting", pressure = p_ref }`.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct OpenBcRaw {
+    pub kind: String,
+    #[serde(default)]
+    pub pressure: f64,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -397,6 +407,9 @@ pub struct RiemannRaw {
     pub left: Vec<f64>,
     pub right: Vec<f64>,
     pub diaphragm: f64,
+    /// "x" (default) or "y": the direction of the tube (a 2D grid is sampled along its
+    /// middle column for "y").
+    pub axis: Option<String>,
 }
 
 // ------------------------------------------------------------------------------------------
@@ -480,6 +493,8 @@ pub enum Bc {
     Axis,
     /// Zero-gradient outflow.
     Transmit,
+    /// Non-reflecting (characteristic) side with far-field pressure p_ref.
+    NonReflecting { pressure_pa: f64 },
     /// Prescribed normal velocity between t_start and t_stop (a wall outside that window).
     Velocity {
         velocity_m_s: f64,
@@ -520,6 +535,8 @@ pub struct RiemannSpec {
     pub left: [f64; 3],
     pub right: [f64; 3],
     pub diaphragm_m: f64,
+    /// 0: along x (first row); 1: along y (middle column).
+    pub axis: usize,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -1025,13 +1042,28 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
                 "wall" | "symmetry" => Bc::Wall,
                 "axis" => Bc::Axis,
                 "transmit" => Bc::Transmit,
+                "non_reflecting" => Bc::NonReflecting { pressure_pa: 0.0 },
                 _ => {
                     return Err(src.error(
                         key,
-                        format!("expected \"wall\", \"symmetry\", \"axis\", \"transmit\" or {{ velocity = … }}, got \"{n}\""),
+                        format!("expected \"wall\", \"symmetry\", \"axis\", \"transmit\", \"non_reflecting\", {{ velocity = … }} or {{ kind = \"non_reflecting\", pressure = … }}, got \"{n}\""),
                     ))
                 }
             },
+            Some(BcRaw::Open(o)) => {
+                if o.kind != "non_reflecting" {
+                    return Err(src.error(
+                        key,
+                        format!("expected kind = \"non_reflecting\", got \"{}\"", o.kind),
+                    ));
+                }
+                if !o.pressure.is_finite() || o.pressure.abs() > f32::MAX as f64 {
+                    return Err(src.error(key, "expected a finite reference pressure [Pa]"));
+                }
+                Bc::NonReflecting {
+                    pressure_pa: o.pressure,
+                }
+            }
             Some(BcRaw::Velocity(v)) => {
                 let t_stop = v.t_stop.unwrap_or(f64::INFINITY);
                 if !v.velocity.is_finite() || !v.t_start.is_finite() || t_stop < v.t_start {
@@ -1201,7 +1233,18 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         if r.gamma.is_nan() || r.gamma <= 1.0 {
             return Err(src.error("diagnostics.riemann.gamma", "expected gamma > 1"));
         }
+        let axis = match r.axis.as_deref() {
+            None | Some("x") => 0,
+            Some("y") if dim > 1 => 1,
+            Some(a) => {
+                return Err(src.error(
+                    "diagnostics.riemann.axis",
+                    format!("expected \"x\" or, on a 2D grid, \"y\"; got \"{a}\""),
+                ))
+            }
+        };
         diagnostics.riemann = Some(RiemannSpec {
+            axis,
             gamma: r.gamma,
             left: state("diagnostics.riemann.left", &r.left)?,
             right: state("diagnostics.riemann.right", &r.right)?,

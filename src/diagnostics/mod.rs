@@ -66,6 +66,24 @@ pub fn profile_x(scene: &Scene, f: &HostFields, row: usize) -> Profile {
     pr
 }
 
+/// Profile along y at column `col` (interior index): cell centres, values and u_y.
+pub fn profile_y(scene: &Scene, f: &HostFields, col: usize) -> Profile {
+    let l = &scene.layout;
+    let i = GHOST + col;
+    let mut pr = Profile::default();
+    for j in GHOST..GHOST + l.ny {
+        let c = l.idx(i, j);
+        let (rho, e) = cell_density_energy(scene, f, c);
+        pr.x_m.push(l.y_cell(j) as f64);
+        pr.rho.push(rho);
+        pr.e.push(e);
+        pr.p.push(cell_pressure(scene, f, c));
+        let uy = 0.25 * (f.uy[c] + f.uy[c + 1] + f.uy[c + l.w] + f.uy[c + l.w + 1]) as f64;
+        pr.u.push(uy);
+    }
+    pr
+}
+
 /// Results of the deck's diagnostics at time t.
 /// Values recorded by the run loop at intermediate times that diagnostics ask for.
 #[derive(Clone, Debug, Default)]
@@ -94,8 +112,13 @@ pub fn results(
         );
     }
     if let Some(r) = &d.riemann {
-        let pr = profile_x(scene, f, 0);
-        let m = riemann::measure(r, &pr, scene.layout.dx as f64, t_s);
+        let (pr, h) = if r.axis == 1 {
+            let l = &scene.layout;
+            (profile_y(scene, f, l.nx / 2), l.dy as f64)
+        } else {
+            (profile_x(scene, f, 0), scene.layout.dx as f64)
+        };
+        let m = riemann::measure(r, &pr, h, t_s);
         out.insert("riemann".into(), serde_json::to_value(m).unwrap());
     }
     if let Some(t) = &d.translation {

@@ -335,7 +335,7 @@ impl GpuBackend {
                 &["PREDICT"],
                 none(),
                 all_cells,
-                format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:r q:q:r ux:ux0:r uy:uy0:r ph:ph:rw p_half:p_half:rw"),
+                format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:r q:q:r cs:cs:r ux:ux0:r uy:uy0:r ph:ph:rw p_half:p_half:rw"),
             ),
             Pass::PdvCorrect => (
                 "pdv",
