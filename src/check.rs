@@ -8,11 +8,28 @@ use crate::scene::Scene;
 use crate::solver::{Backend, CpuBackend, HostFields};
 use crate::state::{Layout, GHOST};
 
-/// Per-field difference: max over interior entries of |a − b| divided by max |a|.
+/// CPU-vs-GPU verdict: on every field and both measures, the GPU may differ from the CPU
+/// (f32) by at most `RATIO_LIMIT` times what the CPU in f32 differs from the CPU in f64 on
+/// the same deck and steps (the round-off the f32 path carries anyway), or by
+/// `DIFF_FLOOR` where f32 and f64 agree to a few ulps. Measured on the shipped decks
+/// (tests/cross_check.rs, llvmpipe Vulkan and GL): ratios 0.6–3 on most decks, up to 5
+/// on the PLIC disc and 8.5 (local) at the bronze piston's shock front, where two f32
+/// paths land a front a round-off apart; one deck (void_block) reaches 11.6 and has its
+/// own bound there. The ungated copy_state pass (the output-time defect) gives 17 on Sod.
+pub const RATIO_LIMIT: f64 = 10.0;
+/// Relative differences below this pass whatever f32 vs f64 shows: ~8 f32 ulps.
+pub const DIFF_FLOOR: f64 = 1e-6;
+/// The local measure compares a cell with its own magnitude, but not below this share of
+/// the field's scale (where the field is round-off, e.g. the momentum of a still cell).
+pub const LOCAL_FLOOR: f64 = 1e-3;
+
+/// Per-field difference: max over interior entries of |a − b| divided by the field scale
+/// (`max_rel`), and of |a − b| / max(|a|, |b|, LOCAL_FLOOR · scale) (`max_local`).
 #[derive(Clone, Debug)]
 pub struct FieldDiff {
     pub field: String,
     pub max_rel: f64,
+    pub max_local: f64,
     pub scale: f64,
     /// Where the largest difference is: (material, i, j) interior indices, and both values.
     pub at: (usize, usize, usize),
@@ -26,12 +43,53 @@ pub struct CheckResult {
     pub steps_gpu: u64,
     pub t_cpu: f64,
     pub t_gpu: f64,
+    /// The stop time both legs of the run passed through (an output time).
+    pub t_stop_mid: f64,
+    /// CPU (f32) vs GPU.
     pub diffs: Vec<FieldDiff>,
+    /// CPU (f32) vs CPU (f64), the same fields in the same order.
+    pub reference: Vec<FieldDiff>,
 }
 
 impl CheckResult {
     pub fn worst(&self) -> f64 {
         self.diffs.iter().map(|d| d.max_rel).fold(0.0, f64::max)
+    }
+    /// Allowed difference for a measured f32-vs-f64 difference.
+    pub fn allowed(reference: f64, ratio_limit: f64) -> f64 {
+        (ratio_limit * reference).max(DIFF_FLOOR)
+    }
+    /// Fields (with the measure) that fail the verdict at `RATIO_LIMIT`; empty when the
+    /// check passes.
+    pub fn failures(&self) -> Vec<String> {
+        self.failures_at(RATIO_LIMIT)
+    }
+    /// The verdict with another ratio limit.
+    pub fn failures_at(&self, ratio_limit: f64) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.steps_cpu != self.steps_gpu {
+            out.push(format!(
+                "step counts differ: cpu {} gpu {}",
+                self.steps_cpu, self.steps_gpu
+            ));
+        }
+        for (d, r) in self.diffs.iter().zip(&self.reference) {
+            for (what, g, f) in [
+                ("scaled", d.max_rel, r.max_rel),
+                ("local", d.max_local, r.max_local),
+            ] {
+                if !(g <= Self::allowed(f, ratio_limit)) {
+                    out.push(format!(
+                        "{} ({what}): gpu {:.3e} > allowed {:.3e} (f32 vs f64 {:.3e})",
+                        d.field,
+                        g,
+                        Self::allowed(f, ratio_limit),
+                        f
+                    ));
+                }
+            }
+        }
+        out
     }
 }
 
@@ -62,9 +120,23 @@ fn diff(
             }
         }
     }
+    let mut local = 0f64;
+    for m in 0..count {
+        for j in GHOST..GHOST + l.ny + extra {
+            for i in GHOST..GHOST + l.nx + extra {
+                let k = m * l.n + l.idx(i, j);
+                let (x, y) = (a[k] as f64, b[k] as f64);
+                let mag = x.abs().max(y.abs()).max(LOCAL_FLOOR * scale);
+                if mag > 0.0 {
+                    local = local.max((x - y).abs() / mag);
+                }
+            }
+        }
+    }
     FieldDiff {
         field: name.to_string(),
         max_rel: if scale > 0.0 { dmax / scale } else { dmax },
+        max_local: local,
         scale,
         at,
         values,
@@ -185,12 +257,32 @@ pub fn compare(l: &Layout, a: &HostFields, b: &HostFields) -> Vec<FieldDiff> {
     v
 }
 
-/// Run `steps` steps on the CPU (f32) and on every GPU adapter found.
+/// Run `steps` steps to t_end (or fewer if it comes first) on the CPU in f32 and f64 and on
+/// every GPU adapter found, each stopping once on the way at the same stop time (as a run
+/// stops at an output time) and then going on: a pass that acts after the stop, or a
+/// state the stop changes, shows as a difference.
 pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String> {
     let t_end = scene.deck.time.t_end_s;
-    let mut cpu = CpuBackend::<f32>::new(scene);
-    let cc = cpu.advance_to(t_end, steps);
-    let fc = cpu.fields();
+    // The stop time: half a step past where the CPU is after half the steps, so that the
+    // step before it is cut short, as at an output time.
+    let t_mid = {
+        let mut probe = CpuBackend::<f32>::new(scene);
+        let c = probe.advance_to(t_end, (steps / 2).max(1));
+        (c.t + 0.5 * c.dt).min(t_end)
+    };
+    let two_legs = |b: &mut dyn Backend| -> (crate::solver::ControlHost, HostFields) {
+        let c1 = b.advance_to(t_mid, steps);
+        let left = steps.saturating_sub(c1.step);
+        let c = if left > 0 && c1.error == 0 {
+            b.advance_to(t_end, left)
+        } else {
+            c1
+        };
+        (c, b.fields())
+    };
+    let (cc, fc) = two_legs(&mut CpuBackend::<f32>::new(scene));
+    let (_, f64_fields) = two_legs(&mut CpuBackend::<f64>::new(scene));
+    let reference = compare(&scene.layout, &fc, &f64_fields);
     let mut out = Vec::new();
     let adapters = crate::gpu::adapters();
     if adapters.is_empty() {
@@ -198,35 +290,54 @@ pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String
     }
     for name in adapters {
         let mut gpu = crate::gpu::GpuBackend::new(scene, Some(&name))?;
-        let gc = gpu.advance_to(t_end, steps);
-        let fg = gpu.fields();
+        let (gc, fg) = two_legs(&mut gpu);
         out.push(CheckResult {
             adapter: gpu.adapter(),
             steps_cpu: cc.step,
             steps_gpu: gc.step,
             t_cpu: cc.t,
             t_gpu: gc.t,
+            t_stop_mid: t_mid,
             diffs: compare(&scene.layout, &fc, &fg),
+            reference: reference.clone(),
         });
     }
     Ok(out)
 }
 
-pub fn check_deck(path: &Path, sets: &[String], steps: u64) -> Result<String, RunError> {
+/// The report of `ballista check` and whether every adapter passed.
+pub fn check_deck(path: &Path, sets: &[String], steps: u64) -> Result<(String, bool), RunError> {
     let scene = load_scene(path, sets)?;
     let res = check_scene(&scene, steps).map_err(RunError::Backend)?;
-    let mut s = format!("{}: CPU (f32) vs GPU after {steps} steps\n", path.display());
+    let mut s = format!(
+        "{}: CPU (f32) vs GPU after {steps} steps, through a stop at t = {:.6e} s; allowed: \
+         {RATIO_LIMIT} × the CPU f32-vs-f64 difference, at least {DIFF_FLOOR:e}\n",
+        path.display(),
+        res.first().map(|r| r.t_stop_mid).unwrap_or(0.0)
+    );
+    let mut pass = true;
     for r in res {
         s += &format!(
             "  {}: steps cpu {} gpu {}, t cpu {:.9e} gpu {:.9e} s\n",
             r.adapter, r.steps_cpu, r.steps_gpu, r.t_cpu, r.t_gpu
         );
-        for d in &r.diffs {
+        s +=
+            "    field            scaled (f32 vs f64)    local (f32 vs f64)    worst (scaled) at\n";
+        for (d, f) in r.diffs.iter().zip(&r.reference) {
             s += &format!(
-                "    {:16} max |Δ|/scale = {:.3e}  (scale {:.4e}; worst at material {} cell ({}, {}): cpu {:e}, gpu {:e})\n",
-                d.field, d.max_rel, d.scale, d.at.0, d.at.1, d.at.2, d.values.0, d.values.1
+                "    {:16} {:.3e} ({:.3e})    {:.3e} ({:.3e})    material {} cell ({}, {}): cpu {:e}, gpu {:e}\n",
+                d.field, d.max_rel, f.max_rel, d.max_local, f.max_local, d.at.0, d.at.1, d.at.2, d.values.0, d.values.1
             );
         }
+        let fails = r.failures();
+        if fails.is_empty() {
+            s += "    PASS\n";
+        } else {
+            pass = false;
+            for f in fails {
+                s += &format!("    FAIL {f}\n");
+            }
+        }
     }
-    Ok(s)
+    Ok((s, pass))
 }

@@ -111,9 +111,16 @@ fn main() -> ExitCode {
         }
         Cmd::Check { deck, steps, sets } => {
             match ballista::check::check_deck(&deck, &sets, steps) {
-                Ok(report) => {
+                Ok((report, pass)) => {
                     println!("{report}");
-                    ExitCode::SUCCESS
+                    if pass {
+                        ExitCode::SUCCESS
+                    } else {
+                        eprintln!(
+                            "check failed: the GPU differs from the CPU by more than the allowed"
+                        );
+                        ExitCode::from(2)
+                    }
                 }
                 Err(e) => {
                     eprintln!("error: {e}");

@@ -1,27 +1,24 @@
 //! CPU (f32) versus GPU on every verification deck and every adapter found (lavapipe Vulkan
-//! and llvmpipe GL in CI), after 200 steps.
+//! and llvmpipe GL in CI): 200 steps through a stop at an intermediate time (as at an output
+//! time), then compared per field against the scale of the field and per cell against its
+//! own magnitude.
 //!
-//! Tolerance: max |Δ| / max |field| ≤ 5e-4. The two paths do the same f32 arithmetic in the
-//! same order, but GPU compilers may fuse multiply-adds, so the step sizes differ at round-off
-//! (measured δt/t ≈ 1e-6). A shock front that has travelled n cells then sits δt/t · n cells
-//! apart on the two paths, and a field with jump Δ across a front of ~2 cells differs there by
-//! about Δ · (δt/t) · n / 2: with n ≈ 100 that is ~5e-5 of the jump, the worst value measured
-//! (bronze, 8e-5). 5e-4 leaves a factor ~6 for adapters that fuse more, and is still ~100×
-//! below any error a wrong kernel produces (a wrong sign, index or limiter branch gives O(1e-2)
-//! or more on these decks).
+//! Tolerance (src/check.rs): the GPU may differ from the CPU (f32) by at most
+//! `RATIO_LIMIT` = 10 times what the CPU in f32 differs from the CPU in f64 on the same
+//! deck, or by 1e-6. The two paths do the same f32 arithmetic in the same order, but GPU
+//! compilers may fuse multiply-adds, so they carry round-off of the same size as f32
+//! against f64 but not the same bits; measured ratios (printed by each test) are 0.6–3 on
+//! most decks, 5 on the PLIC disc and 8.5 in the local measure at the bronze piston's
+//! shock front; void_block (11.6) has its own bound below. The radial return is a
+//! switch (a material point on the yield surface goes elastic or plastic on a round-off
+//! difference), which shows in f32 vs f64 as much as in CPU vs GPU, so the stress needs no
+//! separate bound. Negative controls measured: the copy_state pass left ungated (the
+//! output-time defect) gives 3.8e-5 in energy on Sod against 9e-6 allowed; the fixed 5e-4
+//! tolerance used before let it, and a 2.8e-4 boundary-row mismatch, through.
 
 mod common;
 use common::*;
 
-const TOLERANCE: f64 = 5e-4;
-
-/// Deviatoric stress and plastic strain: the radial return is a switch. Where a material
-/// point sits on the yield surface (free-surface and foot cells of a Taylor bar) a round-off
-/// difference in σ_eq* decides between an elastic and a plastic step, and the two results
-/// then differ by up to one step's stress increment 2G|D'|dt, which is a few MPa there
-/// against a yield of ~300 MPa. Measured worst: 3.6e-3 of the largest stress (copper Taylor,
-/// 200 steps); 1e-2 keeps the margin, while the conserved fields keep the 5e-4 bound.
-const SWITCH_TOLERANCE: f64 = 1e-2;
 const STEPS: u64 = 200;
 
 fn cross_check(name: &str) {
@@ -29,35 +26,29 @@ fn cross_check(name: &str) {
 }
 
 fn cross_check_with(name: &str, sets: &[&str]) {
+    cross_check_at(name, sets, ballista::check::RATIO_LIMIT);
+}
+
+fn cross_check_at(name: &str, sets: &[&str], ratio_limit: f64) {
     let s = scene(name, sets);
     let results = ballista::check::check_scene(&s, STEPS).unwrap_or_else(|e| panic!("{name}: {e}"));
     assert!(!results.is_empty(), "no GPU adapter to check against");
     for r in results {
-        for d in &r.diffs {
+        for (d, f) in r.diffs.iter().zip(&r.reference) {
             println!(
-                "{name} on {}: {:16} max rel diff {:.3e}",
-                r.adapter, d.field, d.max_rel
-            );
-        }
-        assert_eq!(
-            r.steps_cpu, r.steps_gpu,
-            "{name} on {}: step counts differ",
-            r.adapter
-        );
-        for d in &r.diffs {
-            let tol = if d.field == "deviatoric_stress" || d.field == "plastic_strain" {
-                SWITCH_TOLERANCE
-            } else {
-                TOLERANCE
-            };
-            assert!(
-                d.max_rel <= tol,
-                "{name} on {}: {} differs by {:.3e} > {tol:e}",
+                "{name} on {}: {:16} scaled {:.3e} (f32 vs f64 {:.3e}, ratio {:.2}) local {:.3e} ({:.3e}, ratio {:.2})",
                 r.adapter,
                 d.field,
-                d.max_rel
+                d.max_rel,
+                f.max_rel,
+                d.max_rel / f.max_rel.max(1e-30),
+                d.max_local,
+                f.max_local,
+                d.max_local / f.max_local.max(1e-30)
             );
         }
+        let fails = r.failures_at(ratio_limit);
+        assert!(fails.is_empty(), "{name} on {}: {fails:?}", r.adapter);
     }
 }
 
@@ -86,11 +77,17 @@ fn closed_box_axisymmetric_cpu_matches_gpu() {
 /// then 4e-4 apart in time (measured), and the fields by as much. A fixed step (dt_initial
 /// below the CFL limit, no growth) compares the kernels at the same times, which is what
 /// this test is for.
+///
+/// The GPU differs from the CPU by up to 11.6× the f32-vs-f64 difference here (energy
+/// density 7.6e-5 of the total energy, at the impact on the wall; f32 vs f64 6.6e-6): the
+/// largest ratio of any deck. Bound: 3× that. Unexplained so far, and a lead: every other
+/// deck stays below 10.
 #[test]
 fn void_block_cpu_matches_gpu() {
-    cross_check_with(
+    cross_check_at(
         "void_block.toml",
         &["time.dt_initial=1.0e-8", "time.growth=1.0"],
+        35.0,
     );
 }
 
@@ -165,6 +162,54 @@ fn bench_scene_cpu_matches_gpu() {
     let s = ballista::scene::Scene::build(d, &src).unwrap();
     for r in ballista::check::check_scene(&s, STEPS).unwrap() {
         println!("bench 64² on {}: worst {:.3e}", r.adapter, r.worst());
-        assert!(r.worst() <= TOLERANCE, "{}: {}", r.adapter, r.worst());
+        let fails = r.failures();
+        assert!(fails.is_empty(), "bench on {}: {fails:?}", r.adapter);
     }
+}
+
+/// Waves and material through every boundary kind: Sod along y out of open (non-reflecting)
+/// sides and out of transmitting ones (planar y sides), the 123 problem out of transmitting
+/// x sides (1D), and the axisymmetric closed box opened at r and z (axisymmetric x and y
+/// sides, open and transmitting).
+#[test]
+fn open_sides_cpu_matches_gpu() {
+    cross_check("open_box_sod.toml");
+}
+
+#[test]
+fn transmitting_y_sides_cpu_matches_gpu() {
+    cross_check_with(
+        "open_box_sod.toml",
+        &[
+            "boundary.y_low=\"transmit\"",
+            "boundary.y_high=\"transmit\"",
+        ],
+    );
+}
+
+#[test]
+fn toro_123_cpu_matches_gpu() {
+    cross_check_with("toro_123.toml", &["grid.cells=[400]"]);
+}
+
+#[test]
+fn axisymmetric_open_sides_cpu_matches_gpu() {
+    cross_check_with(
+        "closed_box_axi.toml",
+        &[
+            "boundary.x_high={ kind = \"non_reflecting\", pressure = 1.0 }",
+            "boundary.y_high=\"transmit\"",
+        ],
+    );
+}
+
+#[test]
+fn axisymmetric_transmitting_sides_cpu_matches_gpu() {
+    cross_check_with(
+        "closed_box_axi.toml",
+        &[
+            "boundary.x_high=\"transmit\"",
+            "boundary.y_low={ kind = \"non_reflecting\", pressure = 1.0 }",
+        ],
+    );
 }

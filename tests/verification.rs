@@ -176,3 +176,67 @@ fn f32_round_off_is_small_on_sod() {
     assert!(worst < 1e-2);
     assert!((l32 - l64).abs() < 1e-2 * l64);
 }
+
+/// Toro's test 2 (the 123 problem): a strong double rarefaction with a near-vacuum centre.
+/// The remap's kinetic-energy defect goes back into internal energy (DeBar) through the face
+/// KE flux of `advect_mom::ke_flux`; with DeBar's ½ nf u_f² the centre was +28 % dense and
+/// −21 % cold at 800, 1600 and 3200 cells alike. Measured now (CPU f32): centre ρ −1.5 /
+/// +0.2 / +0.8 %, e −2.0 / −1.3 / −1.1 % at 800 / 1600 / 3200 cells; L1(e) 2.3e-3 / 1.4e-3
+/// / 7e-4. Asserted: centre ρ and e within 4 % at 1600 cells (3× the larger measured
+/// error; the issue asks for 5 %), and L1 of ρ and e falling at every refinement.
+#[test]
+fn toro_123_centre_converges_with_the_ke_fix() {
+    let mut l1 = Vec::new();
+    for n in [400, 800, 1600, 3200] {
+        let set = format!("grid.cells=[{n}]");
+        let (_, r) = run_cpu("toro_123.toml", &[&set]);
+        let (er, ee) = (
+            result(&r, "riemann", "centre_density_error"),
+            result(&r, "riemann", "centre_energy_error"),
+        );
+        let (lr, le) = (
+            result(&r, "riemann", "l1_density"),
+            result(&r, "riemann", "l1_energy"),
+        );
+        println!(
+            "toro 123 {n:4} cells: centre rho {er:+.4} e {ee:+.4}, L1 rho {lr:.3e} e {le:.3e}, run time {:.3} s",
+            r.wall_s
+        );
+        if n == 1600 {
+            assert!(er.abs() <= 0.04, "centre density error {er} at 1600 cells");
+            assert!(ee.abs() <= 0.04, "centre energy error {ee} at 1600 cells");
+        }
+        l1.push((lr, le));
+    }
+    for w in l1.windows(2) {
+        assert!(w[1].0 < w[0].0 && w[1].1 < w[0].1, "L1 not falling: {l1:?}");
+    }
+}
+
+/// Sod's tube along y leaving a 16 × 64 box through its y sides by t = 0.6 (the shock and
+/// contact through the top, the rarefaction through the bottom), against the exact
+/// solution of the infinite tube. Measured (CPU f32): L1(ρ) 0.021 with non-reflecting
+/// sides, 0.118 with transmitting (zero-gradient) ones, 0.135 with walls; at the lower side
+/// ρ = 0.648 non-reflecting and 0.284 transmitting against the exact 0.597. Asserted:
+/// non-reflecting L1(ρ) ≤ 0.04, and at least 3× below the transmitting sides (measured 5.7×).
+#[test]
+fn open_sides_let_waves_leave() {
+    let (_, open) = run_cpu("open_box_sod.toml", &[]);
+    let (_, tr) = run_cpu(
+        "open_box_sod.toml",
+        &[
+            "boundary.y_low=\"transmit\"",
+            "boundary.y_high=\"transmit\"",
+        ],
+    );
+    let (lo, lt) = (
+        result(&open, "riemann", "l1_density"),
+        result(&tr, "riemann", "l1_density"),
+    );
+    println!(
+        "open box: L1(rho) non-reflecting {lo:.4e} ({:.3} s), transmitting {lt:.4e}",
+        open.wall_s
+    );
+    assert!(lo <= 0.04, "non-reflecting L1(rho) {lo}");
+    assert!(lt >= 3.0 * lo, "transmitting {lt} vs non-reflecting {lo}");
+}
