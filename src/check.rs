@@ -78,7 +78,7 @@ impl CheckResult {
                 ("scaled", d.max_rel, r.max_rel),
                 ("local", d.max_local, r.max_local),
             ] {
-                if !(g <= Self::allowed(f, ratio_limit)) {
+                if g.is_nan() || g > Self::allowed(f, ratio_limit) {
                     out.push(format!(
                         "{} ({what}): gpu {:.3e} > allowed {:.3e} (f32 vs f64 {:.3e})",
                         d.field,

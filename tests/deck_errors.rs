@@ -154,3 +154,45 @@ fn every_shipped_deck_parses() {
         }
     }
 }
+
+/// Values the f32 solver cannot hold are refused at the deck, not turned into inf at step 0.
+#[test]
+fn values_that_overflow_f32_are_refused() {
+    let e = err(&GOOD.replace("pressure = 1.0", "pressure = 1.0\nvelocity = [1e39]"));
+    assert!(e.message.contains("overflows f32"), "{e}");
+    let e = err(&format!(
+        "{GOOD}\n[boundary]\nx_low = {{ velocity = 1e308 }}\n"
+    ));
+    assert!(e.message.contains("overflows f32"), "{e}");
+}
+
+/// A region outside the grid fills nothing: an error naming the region.
+#[test]
+fn region_outside_the_grid_is_refused() {
+    let text = format!(
+        "{GOOD}\n[[region]]\nmaterial = \"gas\"\nshape = \"box\"\nlower = [2.0]\nupper = [3.0]\npressure = 2.0\n"
+    );
+    let (d, src) = deck::parse("test.toml", text, None).unwrap();
+    let e = match ballista::scene::Scene::build(d, &src) {
+        Ok(_) => panic!("region outside the grid accepted"),
+        Err(e) => e,
+    };
+    println!("{e}");
+    assert!(e.message.contains("fills no cell"), "{e}");
+}
+
+#[test]
+fn non_reflecting_boundary_parses_and_bad_kind_is_named() {
+    let d = parse(&format!(
+        "{GOOD}\n[boundary]\nx_low = {{ kind = \"non_reflecting\", pressure = 1.0 }}\nx_high = \"non_reflecting\"\n"
+    ))
+    .unwrap();
+    assert_eq!(
+        d.boundaries[0],
+        deck::Bc::NonReflecting { pressure_pa: 1.0 }
+    );
+    let e = err(&format!(
+        "{GOOD}\n[boundary]\nx_low = {{ kind = \"absorbing\" }}\n"
+    ));
+    assert!(e.message.contains("non_reflecting"), "{e}");
+}

@@ -628,10 +628,16 @@ fn positive(src: &Source, key: &str, v: f64) -> Result<f64, DeckError> {
 }
 
 fn finite(src: &Source, key: &str, v: f64) -> Result<f64, DeckError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
+    if !v.is_finite() {
         Err(src.error(key, format!("expected a finite number, got {v}")))
+    } else if v.abs() > f32::MAX as f64 {
+        // The solver runs in f32: the value would be infinite from step 0.
+        Err(src.error(
+            key,
+            format!("{v:e} overflows f32 (the solver's precision, |x| ≤ 3.4e38)"),
+        ))
+    } else {
+        Ok(v)
     }
 }
 
@@ -1069,6 +1075,7 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
                 if !v.velocity.is_finite() || !v.t_start.is_finite() || t_stop < v.t_start {
                     return Err(src.error(key, "expected finite velocity and t_stop ≥ t_start"));
                 }
+                finite(src, &format!("{key}.velocity"), v.velocity)?;
                 Bc::Velocity {
                     velocity_m_s: v.velocity,
                     t_start_s: v.t_start,

@@ -126,6 +126,9 @@ impl Scene {
         let s_x = SAMPLES_PER_AXIS;
         let nreg = deck.regions.len();
         let mut w = vec![0f64; nreg];
+        // Sample weight each region got over the whole grid: a region with none is outside
+        // the grid (or entirely under later regions) and fills nothing.
+        let mut filled = vec![0f64; nreg];
         for j in GHOST..GHOST + l.ny {
             for i in GHOST..GHOST + l.nx {
                 w.iter_mut().for_each(|x| *x = 0.0);
@@ -173,6 +176,9 @@ impl Scene {
                         }
                     }
                 }
+                for (k, x) in filled.iter_mut().enumerate() {
+                    *x += w[k];
+                }
                 let c = l.idx(i, j);
                 let vol = l.volume(i).abs() as f64;
                 let mut mmass = vec![0f64; nm];
@@ -202,6 +208,12 @@ impl Scene {
                     }
                 }
             }
+        }
+        if let Some(k) = (0..nreg).find(|&k| filled[k] == 0.0) {
+            return Err(src.error(
+                &format!("region.{k}"),
+                "this region fills no cell: it lies outside the grid or under the regions after it",
+            ));
         }
         let mut ux = vec![0f32; l.n];
         let mut uy = vec![0f32; l.n];
