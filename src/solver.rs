@@ -162,12 +162,7 @@ impl<R: Real> CpuBackend<R> {
                 dst,
                 first,
             } => cpu::advect_mom::advect_mom(l, prm, f, dir, src, dst, first, self.ke_fix),
-            Pass::CopyState => {
-                f.vf.swap(0, 1);
-                f.rho.swap(0, 1);
-                f.e.swap(0, 1);
-                f.sv.swap(0, 1);
-            }
+            Pass::CopyState => cpu::copy_state::copy_state(f),
             Pass::KeFix => cpu::ke_fix::ke_fix(l, prm, f),
             Pass::Advance => cpu::dt::advance(&mut f.ctrl),
         }

@@ -6,6 +6,7 @@ pub mod accelerate;
 pub mod advect_cell;
 pub mod advect_mom;
 pub mod common;
+pub mod copy_state;
 pub mod damage;
 pub mod dt;
 pub mod eos;

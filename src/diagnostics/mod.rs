@@ -50,36 +50,35 @@ pub fn cell_density_energy(scene: &Scene, f: &HostFields, c: usize) -> (f64, f64
 
 /// Profile along x at row `row` (interior index).
 pub fn profile_x(scene: &Scene, f: &HostFields, row: usize) -> Profile {
-    let l = &scene.layout;
-    let j = GHOST + row;
-    let mut pr = Profile::default();
-    for i in GHOST..GHOST + l.nx {
-        let c = l.idx(i, j);
-        let (rho, e) = cell_density_energy(scene, f, c);
-        pr.x_m.push(l.x_cell(i) as f64);
-        pr.rho.push(rho);
-        pr.e.push(e);
-        pr.p.push(cell_pressure(scene, f, c));
-        let ux = 0.25 * (f.ux[c] + f.ux[c + 1] + f.ux[c + l.w] + f.ux[c + l.w + 1]) as f64;
-        pr.u.push(ux);
-    }
-    pr
+    profile(scene, f, 0, row)
 }
 
-/// Profile along y at column `col` (interior index): cell centres, values and u_y.
+/// Profile along y at column `col` (interior index), with u_y as the velocity.
 pub fn profile_y(scene: &Scene, f: &HostFields, col: usize) -> Profile {
+    profile(scene, f, 1, col)
+}
+
+/// Cell centres and values along axis `axis` at interior index `at` of the other axis; the
+/// velocity is the corner average of the component along `axis`.
+fn profile(scene: &Scene, f: &HostFields, axis: usize, at: usize) -> Profile {
     let l = &scene.layout;
-    let i = GHOST + col;
+    let len = if axis == 0 { l.nx } else { l.ny };
+    let u = if axis == 0 { &f.ux } else { &f.uy };
     let mut pr = Profile::default();
-    for j in GHOST..GHOST + l.ny {
+    for k in GHOST..GHOST + len {
+        let (i, j) = if axis == 0 {
+            (k, GHOST + at)
+        } else {
+            (GHOST + at, k)
+        };
         let c = l.idx(i, j);
         let (rho, e) = cell_density_energy(scene, f, c);
-        pr.x_m.push(l.y_cell(j) as f64);
+        pr.x_m
+            .push(if axis == 0 { l.x_cell(i) } else { l.y_cell(j) } as f64);
         pr.rho.push(rho);
         pr.e.push(e);
         pr.p.push(cell_pressure(scene, f, c));
-        let uy = 0.25 * (f.uy[c] + f.uy[c + 1] + f.uy[c + l.w] + f.uy[c + l.w + 1]) as f64;
-        pr.u.push(uy);
+        pr.u.push(0.25 * (u[c] + u[c + 1] + u[c + l.w] + u[c + l.w + 1]) as f64);
     }
     pr
 }
