@@ -38,10 +38,19 @@ fn face_velocity_y(k: u32, nf: f32) -> f32 {
     return limited_face(uy_in[up], uy_in[d], uy_in[w], sigma);
 }
 
-// Kinetic energy through a dual face (advect_mom.rs::ke_flux): ½ nf [u_f·(u_a + u_b) − ½(|u_a|² + |u_b|²)].
-fn ke_flux(nf: f32, uf: vec2<f32>, ua: vec2<f32>, ub: vec2<f32>) -> f32 {
-    return 0.5 * nf * (uf.x * (ua.x + ub.x) + uf.y * (ua.y + ub.y)
-                       - 0.5 * (ua.x * ua.x + ua.y * ua.y + ub.x * ub.x + ub.y * ub.y));
+// Kinetic energy through a dual face (advect_mom.rs::ke_flux):
+// ½ nf [2 u_f·ū − (w_a|u_a|² + w_b|u_b|²)], ū = w_a u_a + w_b u_b, w = m/(m_a + m_b).
+fn ke_flux(nf: f32, uf: vec2<f32>, ua: vec2<f32>, ub: vec2<f32>, ma_in: f32, mb_in: f32) -> f32 {
+    let ma = max(ma_in, 0.0);
+    let mb = max(mb_in, 0.0);
+    let msum = ma + mb;
+    var wa = 0.5;
+    if (msum > 0.0) { wa = ma / msum; }
+    let wb = 1.0 - wa;
+    let ubx = wa * ua.x + wb * ub.x;
+    let uby = wa * ua.y + wb * ub.y;
+    return 0.5 * nf * (2.0 * (uf.x * ubx + uf.y * uby)
+                       - (wa * (ua.x * ua.x + ua.y * ua.y) + wb * (ub.x * ub.x + ub.y * ub.y)));
 }
 
 @compute @workgroup_size(256)
@@ -72,8 +81,8 @@ fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         let a = ux_in[n];
         let b = uy_in[n];
         let u_n = vec2<f32>(a, b);
-        let k_lo = ke_flux(nf_lo, vec2<f32>(ulx, uly), vec2<f32>(ux_in[n - STRIDE], uy_in[n - STRIDE]), u_n);
-        let k_hi = ke_flux(nf_hi, vec2<f32>(uhx, uhy), u_n, vec2<f32>(ux_in[n + STRIDE], uy_in[n + STRIDE]));
+        let k_lo = ke_flux(nf_lo, vec2<f32>(ulx, uly), vec2<f32>(ux_in[n - STRIDE], uy_in[n - STRIDE]), u_n, nm_pre[n - STRIDE], m_pre);
+        let k_hi = ke_flux(nf_hi, vec2<f32>(uhx, uhy), u_n, vec2<f32>(ux_in[n + STRIDE], uy_in[n + STRIDE]), m_pre, nm_pre[n + STRIDE]);
         let defect = 0.5 * (m_pre * (a * a + b * b)) + k_lo - k_hi - 0.5 * (m_post * (v.x * v.x + v.y * v.y));
         if (FIRST) { dke[n] = defect; } else { dke[n] = dke[n] + defect; }
     }

@@ -142,6 +142,9 @@ pub fn words_per_cell(p: &Pass, nm: usize) -> usize {
         Pass::Plasticity => 4 * nm + 4 + 2 * 5 * nm + nm,
         Pass::Damage => 3 * nm + 2 * 5 * nm + nm,
         Pass::CopyState => 6 * nm,
+        Pass::SliverTarget => 2 * nm + 1,
+        Pass::SliverGather => 3 * nm + 3,
+        Pass::SliverClear => 1,
         _ => 0,
     }
 }

@@ -34,6 +34,9 @@ pub struct FieldDiff {
     /// Where the largest difference is: (material, i, j) interior indices, and both values.
     pub at: (usize, usize, usize),
     pub values: (f32, f32),
+    /// Where the largest local difference is, and both values.
+    pub at_local: (usize, usize, usize),
+    pub values_local: (f32, f32),
 }
 
 #[derive(Clone, Debug)]
@@ -121,14 +124,18 @@ fn diff(
         }
     }
     let mut local = 0f64;
+    let mut at_local = (0, 0, 0);
+    let mut values_local = (0.0, 0.0);
     for m in 0..count {
         for j in GHOST..GHOST + l.ny + extra {
             for i in GHOST..GHOST + l.nx + extra {
                 let k = m * l.n + l.idx(i, j);
                 let (x, y) = (a[k] as f64, b[k] as f64);
                 let mag = x.abs().max(y.abs()).max(LOCAL_FLOOR * scale);
-                if mag > 0.0 {
-                    local = local.max((x - y).abs() / mag);
+                if mag > 0.0 && (x - y).abs() / mag > local {
+                    local = (x - y).abs() / mag;
+                    at_local = (m, i - GHOST, j - GHOST);
+                    values_local = (a[k], b[k]);
                 }
             }
         }
@@ -140,6 +147,8 @@ fn diff(
         scale,
         at,
         values,
+        at_local,
+        values_local,
     }
 }
 
@@ -322,11 +331,12 @@ pub fn check_deck(path: &Path, sets: &[String], steps: u64) -> Result<(String, b
             r.adapter, r.steps_cpu, r.steps_gpu, r.t_cpu, r.t_gpu
         );
         s +=
-            "    field            scaled (f32 vs f64)    local (f32 vs f64)    worst (scaled) at\n";
+            "    field            scaled (f32 vs f64)    local (f32 vs f64)    worst scaled at; worst local at\n";
         for (d, f) in r.diffs.iter().zip(&r.reference) {
             s += &format!(
-                "    {:16} {:.3e} ({:.3e})    {:.3e} ({:.3e})    material {} cell ({}, {}): cpu {:e}, gpu {:e}\n",
-                d.field, d.max_rel, f.max_rel, d.max_local, f.max_local, d.at.0, d.at.1, d.at.2, d.values.0, d.values.1
+                "    {:16} {:.3e} ({:.3e})    {:.3e} ({:.3e})    material {} cell ({}, {}): cpu {:e}, gpu {:e}; material {} cell ({}, {}): cpu {:e}, gpu {:e}\n",
+                d.field, d.max_rel, f.max_rel, d.max_local, f.max_local, d.at.0, d.at.1, d.at.2, d.values.0, d.values.1,
+                d.at_local.0, d.at_local.1, d.at_local.2, d.values_local.0, d.values_local.1
             );
         }
         let fails = r.failures();

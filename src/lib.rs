@@ -18,3 +18,4 @@ pub mod scene;
 pub mod schedule;
 pub mod solver;
 pub mod state;
+pub mod watchdog;

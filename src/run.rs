@@ -8,7 +8,8 @@ use serde_json::json;
 use crate::deck::{self, DeckError};
 use crate::output;
 use crate::scene::Scene;
-use crate::solver::{instability, Backend, CpuBackend};
+use crate::solver::{instability, instability_at, Backend, CpuBackend, Instability};
+use crate::watchdog::{DtWatch, Verdict};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum BackendChoice {
@@ -150,6 +151,8 @@ pub fn run(
     let mut stop_reason = "t_end";
     // Time to rest: the first sampled time the kinetic energy is below 1 % of its start.
     let mut t_rest: Option<f64> = None;
+    let mut watch = DtWatch::new(deck.time.dt_watch_fraction, deck.time.dt_stop_fraction);
+    let mut dt_warnings = Vec::new();
     for (t_stop, png_here) in stops {
         if stop_reason == "max_steps" {
             break;
@@ -165,16 +168,39 @@ pub fn run(
                 let f = backend.fields();
                 let inst =
                     instability(&scene.layout, &ctrl, &f, deck.time.dt_min_s).expect("error set");
-                if let Some(b) = &bar {
-                    b.abandon();
-                }
-                if let Some(d) = &opts.out_dir {
-                    let _ = output::write_json(
-                        &d.join("summary.json"),
-                        &json!({"deck": deck.file, "error": inst.to_string(), "step": inst.step, "t": inst.t_s}),
+                return Err(fail(scene, opts, &bar, &f, ctrl.t, inst));
+            }
+            // A step cut short to land on t_stop is not a sample of the stable step.
+            if ctrl.active && ctrl.dt > 0.0 {
+                let verdict = watch.check(ctrl.dt);
+                if verdict != Verdict::Fine {
+                    let f = backend.fields();
+                    let c = ctrl.dt_cell as usize;
+                    let (cs, q) = backend.cell_cs_q(c);
+                    let med = match verdict {
+                        Verdict::Warn { median_s } | Verdict::Stop { median_s } => median_s,
+                        Verdict::Fine => unreachable!(),
+                    };
+                    let (frac, what) = match verdict {
+                        Verdict::Stop { .. } => (deck.time.dt_stop_fraction, "time step collapsed"),
+                        _ => (deck.time.dt_watch_fraction, "time step dropped"),
+                    };
+                    let reason = format!(
+                        "{what}: dt = {:.3e} s is below {frac:e} of its running median {med:.3e} s, controlled by c = {cs:.4e} m/s, q = {q:.4e} Pa, max corner |u| = {:.4e} m/s",
+                        ctrl.dt,
+                        corner_speed(&scene.layout, &f, c)
                     );
+                    let inst = instability_at(&scene.layout, ctrl.step, ctrl.t, reason, c, &f);
+                    if let Verdict::Stop { .. } = verdict {
+                        return Err(fail(scene, opts, &bar, &f, ctrl.t, inst));
+                    }
+                    let line = inst.to_string().replacen("run unstable", "warning", 1);
+                    match &bar {
+                        Some(b) => b.println(&line),
+                        None => eprintln!("{line}"),
+                    }
+                    dt_warnings.push(line);
                 }
-                return Err(RunError::Unstable(inst));
             }
             let s = backend.sums();
             if t_rest.is_none() && s0[2] > 0.0 && s[2] <= REST_KE_FRACTION * s0[2] {
@@ -221,6 +247,7 @@ pub fn run(
         b.finish();
     }
     let s1 = backend.sums();
+    let discarded = backend.discarded();
     let fields = backend.fields();
     let mut results = crate::diagnostics::results(scene, &fields, ctrl.t, &recorded);
     if let Some(serde_json::Value::Object(t)) = results.get_mut("taylor") {
@@ -253,6 +280,9 @@ pub fn run(
         "closed_domain": closed,
         "mass_error": (s1[0] - s0[0]) / s0[0],
         "energy_error": if e0.abs().max(e1.abs()) > 0.0 { (e1 - e0) / e0.abs().max(e1.abs()) } else { 0.0 },
+        "discarded_mass_kg": discarded[0],
+        "discarded_energy_j": discarded[1],
+        "dt_warnings": dt_warnings,
         "mass_kg": s1[0],
         "internal_energy_j": s1[1],
         "kinetic_energy_j": s1[2],
@@ -269,4 +299,37 @@ pub fn run(
         steps: ctrl.step,
         wall_s: wall,
     })
+}
+
+/// Largest corner speed of cell c (padded index).
+fn corner_speed(l: &crate::state::Layout, f: &crate::solver::HostFields, c: usize) -> f64 {
+    [c, c + 1, c + l.w, c + l.w + 1]
+        .iter()
+        .filter(|&&n| n < f.ux.len())
+        .map(|&n| (f.ux[n] as f64).hypot(f.uy[n] as f64))
+        .fold(0.0, f64::max)
+}
+
+/// A run that went wrong: abandon the bar, dump the fields and a summary naming the cell.
+fn fail(
+    scene: &Scene,
+    opts: &RunOptions,
+    bar: &Option<indicatif::ProgressBar>,
+    f: &crate::solver::HostFields,
+    t_s: f64,
+    inst: Instability,
+) -> RunError {
+    if let Some(b) = bar {
+        b.abandon();
+    }
+    if let Some(d) = &opts.out_dir {
+        let dump = output::vtk::write_vti(scene, f, t_s, d)
+            .map(|p| p.file_name().unwrap().to_string_lossy().to_string())
+            .ok();
+        let _ = output::write_json(
+            &d.join("summary.json"),
+            &json!({"deck": scene.deck.file, "error": inst.to_string(), "step": inst.step, "t": inst.t_s, "dump": dump}),
+        );
+    }
+    RunError::Unstable(inst)
 }

@@ -42,6 +42,10 @@ pub enum Pass {
     /// Copy state 1 → 0 (a 1D step has one sweep, which ends in copy 1).
     CopyState,
     KeFix,
+    /// Sliver cleanup (cpu/sliver.rs): pick targets, gather, clear.
+    SliverTarget,
+    SliverGather,
+    SliverClear,
     Advance,
 }
 
@@ -67,6 +71,9 @@ impl Pass {
             Pass::AdvectMom { .. } => "advect_mom",
             Pass::CopyState => "copy_state",
             Pass::KeFix => "ke_fix",
+            Pass::SliverTarget => "sliver_target",
+            Pass::SliverGather => "sliver_gather",
+            Pass::SliverClear => "sliver_clear",
             Pass::Advance => "advance",
         }
     }
@@ -138,6 +145,10 @@ impl Schedule {
             }
             if ke {
                 p.push(Pass::KeFix);
+            }
+            // One material without void cannot leave a sliver.
+            if !scene.layout.pure1 {
+                p.extend([Pass::SliverTarget, Pass::SliverGather, Pass::SliverClear]);
             }
             p.push(Pass::HaloState(0));
             p.push(Pass::Advance);

@@ -44,6 +44,10 @@ pub trait Backend {
     fn control(&mut self) -> ControlHost;
     /// [mass, internal energy, kinetic energy, x-momentum, y-momentum] over the interior.
     fn sums(&mut self) -> [f64; 5];
+    /// [mass kg, energy J] of slivers discarded so far (cpu/sliver.rs), grid total.
+    fn discarded(&mut self) -> [f64; 2];
+    /// Sound speed [m/s] and viscosity [Pa] of cell c from this step's EOS and q passes.
+    fn cell_cs_q(&mut self, c: usize) -> (f64, f64);
     fn fields(&mut self) -> HostFields;
 }
 
@@ -164,6 +168,9 @@ impl<R: Real> CpuBackend<R> {
             } => cpu::advect_mom::advect_mom(l, prm, f, dir, src, dst, first, self.ke_fix),
             Pass::CopyState => cpu::copy_state::copy_state(f),
             Pass::KeFix => cpu::ke_fix::ke_fix(l, prm, f),
+            Pass::SliverTarget => cpu::sliver::sliver_target(l, prm, f),
+            Pass::SliverGather => cpu::sliver::sliver_gather(l, prm, f),
+            Pass::SliverClear => cpu::sliver::sliver_clear(l, f),
             Pass::Advance => cpu::dt::advance(&mut f.ctrl),
         }
     }
@@ -222,6 +229,12 @@ impl<R: Real> Backend for CpuBackend<R> {
     }
     fn sums(&mut self) -> [f64; 5] {
         cpu::reduce::reduce(&self.layout, &self.f)
+    }
+    fn discarded(&mut self) -> [f64; 2] {
+        cpu::sliver::discarded(&self.layout, &self.f)
+    }
+    fn cell_cs_q(&mut self, c: usize) -> (f64, f64) {
+        (self.f.cs[c].f64(), self.f.q[c].f64())
     }
     fn fields(&mut self) -> HostFields {
         let cv = |b: &[R]| b.iter().map(|x| x.f64() as f32).collect::<Vec<f32>>();
@@ -282,7 +295,25 @@ pub fn instability(
         }
         e => format!("error code {e}"),
     };
-    let c = ctrl.error_cell as usize;
+    Some(instability_at(
+        l,
+        ctrl.step,
+        ctrl.t,
+        reason,
+        ctrl.error_cell as usize,
+        fields,
+    ))
+}
+
+/// The report of cell c (padded index) at a given step: position and per-material state.
+pub fn instability_at(
+    l: &Layout,
+    step: u64,
+    t_s: f64,
+    reason: String,
+    c: usize,
+    fields: &HostFields,
+) -> Instability {
     let (i, j) = (c % l.w, c / l.w);
     let mut state = String::new();
     for m in 0..l.nmat {
@@ -303,9 +334,9 @@ pub fn instability(
             fields.ux[c + l.w + 1]
         );
     }
-    Some(Instability {
-        step: ctrl.step,
-        t_s: ctrl.t,
+    Instability {
+        step,
+        t_s,
         reason,
         cell: (i.saturating_sub(GHOST), j.saturating_sub(GHOST)),
         position_m: (
@@ -313,5 +344,5 @@ pub fn instability(
             if l.dim > 1 { l.y_cell(j) as f64 } else { 0.0 },
         ),
         state,
-    })
+    }
 }

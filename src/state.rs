@@ -54,6 +54,12 @@ pub fn bc_copies(kind: u32) -> bool {
 }
 
 /// Error codes written into the control block.
+/// Sliver cleanup codes (cpu/sliver.rs): what the step's cleanup does with a cell.
+/// 0: the cell keeps its material; 1..=4: a lone sliver cell that goes to its face neighbour
+/// at −x, +x, −y, +y; SLIVER_DISCARD: a lone sliver cell with no neighbour to take it.
+pub const SLIVER_KEEP: u32 = 0;
+pub const SLIVER_DISCARD: u32 = 5;
+
 pub const ERR_NONE: u32 = 0;
 pub const ERR_NAN: u32 = 1;
 pub const ERR_DT_MIN: u32 = 2;
@@ -349,6 +355,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
          const TWO_PI: f32 = {tp};\nconst PURE_TOL: f32 = {pt};\nconst DT_DIV_SAFE: f32 = {dds};\nconst GAS_MASK: u32 = {gm}u;\nconst GAS_MAX_SHRINK: f32 = {gms};\n\
          const DT_FIRST_FRACTION: f32 = {dff};\nconst QLEN: f32 = {ql};\n\
          const BC_WALL: u32 = {bw}u;\nconst BC_TRANSMIT: u32 = {bt}u;\nconst BC_VELOCITY: u32 = {bv}u;\nconst BC_OPEN: u32 = {bo}u;\n\
+         const SLIVER_KEEP: u32 = {sk}u;\nconst SLIVER_DISCARD: u32 = {sd}u;\n\
          const ERR_NAN: u32 = {en}u;\nconst ERR_DT_MIN: u32 = {edt}u;\nconst ERR_VOLUME: u32 = {ev}u;\n",
         g = GHOST,
         nx = l.nx,
@@ -382,6 +389,8 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
         bt = BC_TRANSMIT,
         bv = BC_VELOCITY,
         bo = BC_OPEN,
+        sk = SLIVER_KEEP,
+        sd = SLIVER_DISCARD,
         en = ERR_NAN,
         edt = ERR_DT_MIN,
         ev = ERR_VOLUME,

@@ -196,3 +196,14 @@ fn non_reflecting_boundary_parses_and_bad_kind_is_named() {
     ));
     assert!(e.message.contains("non_reflecting"), "{e}");
 }
+
+#[test]
+fn watchdog_fractions_out_of_order_are_rejected() {
+    let text = GOOD.replace(
+        "[time]",
+        "[time]\ndt_watch_fraction = 1e-4\ndt_stop_fraction = 1e-3",
+    );
+    let e = err(&text);
+    assert_eq!(e.key, "time.dt_watch_fraction");
+    assert!(e.message.contains("dt_stop_fraction < dt_watch_fraction"));
+}

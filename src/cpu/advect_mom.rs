@@ -77,19 +77,29 @@ struct DualFace<R> {
 }
 
 /// Kinetic energy carried through a dual face of node mass flux `nf` and advected velocity
-/// u_f between nodes a and b with pre-sweep velocities u_a, u_b:
-/// K = ½ nf [u_f·(u_a + u_b) − ½(|u_a|² + |u_b|²)] (docs/method.md, "Energy").
-/// Any face value telescopes, so the sum of the node defects (and total energy) does not
-/// depend on it; this one makes a donor-cell face give each of its nodes ¼ nf |u_a − u_b|²
-/// ≥ 0. DeBar's ½ nf |u_f|² charges a donor node whose own velocity differs from u_f with
-/// kinetic energy it never had (the centre of a double rarefaction: −21 % in e at any
-/// resolution).
+/// u_f between nodes a and b with pre-sweep velocities u_a, u_b and masses m_a, m_b:
+/// K = ½ nf [2 u_f·ū − (w_a|u_a|² + w_b|u_b|²)], ū = w_a u_a + w_b u_b, w = m/(m_a + m_b)
+/// (docs/method.md, "Energy"). Any face value telescopes, so the sum of the node defects
+/// (and total energy) does not depend on it; it decides only how a face's dissipation is
+/// split. For a donor-cell face (u_f = u_a) the donor receives w_b ½ nf |u_a − u_b|² and
+/// the receiver ½ nf |u_a − u_b|² [m_b/(m_b + nf) − w_b], both ≥ 0 while nf ≤ m_a.
+/// DeBar's ½ nf |u_f|² charges a donor whose own velocity differs from u_f with kinetic
+/// energy it never had (the centre of a double rarefaction: −21 % in e at any resolution);
+/// equal weights ½ charged a nearly empty receiver with −¼ nf |u_a|² (its velocity, zero
+/// for a massless node, is not a velocity of any mass): −8e5 J/kg in copper spreading over
+/// void at 1.9 km/s, which then collapsed the time step.
 #[inline(always)]
-pub fn ke_flux<R: Real>(nf: R, uf: [R; 2], ua: [R; 2], ub: [R; 2]) -> R {
+pub fn ke_flux<R: Real>(nf: R, uf: [R; 2], ua: [R; 2], ub: [R; 2], ma: R, mb: R) -> R {
     let half = R::of(0.5);
+    let (ma, mb) = (ma.max(R::ZERO), mb.max(R::ZERO));
+    let msum = ma + mb;
+    let wa = if msum > R::ZERO { ma / msum } else { half };
+    let wb = R::ONE - wa;
+    let ubx = wa * ua[0] + wb * ub[0];
+    let uby = wa * ua[1] + wb * ub[1];
     half * nf
-        * (uf[0] * (ua[0] + ub[0]) + uf[1] * (ua[1] + ub[1])
-            - half * (ua[0] * ua[0] + ua[1] * ua[1] + ub[0] * ub[0] + ub[1] * ub[1]))
+        * (R::of(2.0) * (uf[0] * ubx + uf[1] * uby)
+            - (wa * (ua[0] * ua[0] + ua[1] * ua[1]) + wb * (ub[0] * ub[0] + ub[1] * ub[1])))
 }
 
 /// Dual face between node n = idx(i, j) and n + s (s = 1 along x, W along y).
@@ -112,7 +122,14 @@ fn dual_face<R: Real>(
         nf,
         ux: fx,
         uy: fy,
-        ke: ke_flux(nf, [fx, fy], [ux[n], uy[n]], [ux[n + s], uy[n + s]]),
+        ke: ke_flux(
+            nf,
+            [fx, fy],
+            [ux[n], uy[n]],
+            [ux[n + s], uy[n + s]],
+            f.nm_pre[n],
+            f.nm_pre[n + s],
+        ),
     }
 }
 

@@ -17,6 +17,7 @@ pub mod ke_fix;
 pub mod pdv;
 pub mod plasticity;
 pub mod reduce;
+pub mod sliver;
 pub mod viscosity;
 
 use std::ops::{Deref, DerefMut};
@@ -186,6 +187,8 @@ pub struct Fields<R> {
     pub nm_pre: Buf<R>,
     pub nm_post: Buf<R>,
     pub dke: Buf<R>,
+    /// Mass and energy of discarded slivers, accumulated per cell ([M; E], sliver.rs).
+    pub disc: Buf<R>,
     pub ctrl: CpuControl<R>,
     /// hydro.volume_fraction_min (the remap drops void shares below it).
     pub vf_min_cell: f32,
@@ -227,6 +230,7 @@ impl<R: Real> Fields<R> {
             &self.nm_pre,
             &self.nm_post,
             &self.dke,
+            &self.disc,
         ] {
             w += one(b);
         }
@@ -262,6 +266,7 @@ impl<R: Real> Fields<R> {
             nm_pre: b(n),
             nm_post: b(n),
             dke: b(n),
+            disc: b(2 * n),
             ctrl: CpuControl {
                 vol_err: u32::MAX,
                 ..CpuControl::default()

@@ -61,6 +61,18 @@ pub struct TimeRaw {
     /// Steps between host read-backs of t/step (GPU); 0 = automatic.
     #[serde(default)]
     pub sync_interval: i64,
+    /// Time-step watchdog: report the controlling cell once when dt falls below this
+    /// fraction of its running median, stop with a field dump below `dt_stop_fraction`.
+    #[serde(default = "default_dt_watch")]
+    pub dt_watch_fraction: f64,
+    #[serde(default = "default_dt_stop")]
+    pub dt_stop_fraction: f64,
+}
+fn default_dt_watch() -> f64 {
+    0.1
+}
+fn default_dt_stop() -> f64 {
+    1e-3
 }
 fn default_cfl() -> f64 {
     0.5
@@ -442,6 +454,8 @@ pub struct TimeSpec {
     pub dt_min_s: f64,
     pub max_steps: u64,
     pub sync_interval: u32,
+    pub dt_watch_fraction: f64,
+    pub dt_stop_fraction: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -767,6 +781,18 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             "expected sync_interval ≥ 0 (0 = automatic)",
         ));
     }
+    if !(t.dt_stop_fraction > 0.0
+        && t.dt_stop_fraction < t.dt_watch_fraction
+        && t.dt_watch_fraction < 1.0)
+    {
+        return Err(src.error(
+            "time.dt_watch_fraction",
+            format!(
+                "expected 0 < dt_stop_fraction < dt_watch_fraction < 1, got {} and {}",
+                t.dt_stop_fraction, t.dt_watch_fraction
+            ),
+        ));
+    }
     let time = TimeSpec {
         t_end_s,
         cfl: t.cfl,
@@ -776,6 +802,8 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         dt_min_s,
         max_steps: t.max_steps as u64,
         sync_interval: t.sync_interval as u32,
+        dt_watch_fraction: t.dt_watch_fraction,
+        dt_stop_fraction: t.dt_stop_fraction,
     };
 
     // hydro

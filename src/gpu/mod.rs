@@ -280,6 +280,7 @@ impl GpuBackend {
         self.storage("sv1", &zeros(l.strength_len()));
         self.storage("dep", &zeros(if l.strength { nm } else { 1 }));
         self.storage("sh", &zeros(if l.strength { 3 * n } else { 1 }));
+        self.storage("disc", &zeros(2 * n));
         for key in [
             "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke",
         ] {
@@ -398,6 +399,27 @@ impl GpuBackend {
             ),
             Pass::Damage => ("damage", "damage", &[], none(), interior(&l), format!("{rc} vf:vf0:r e:e0:r pm:pm:r sv:sv0:rw dep:dep:r")),
             Pass::KeFix => ("ke_fix", "ke_fix", &[], none(), interior(&l), format!("{rc} mpost:mpost:r dke:dke:r nm_post:nm_post:r vf:vf0:r e:e0:rw")),
+            // Each binds what it writes read-write and the rest read-only, so that every
+            // hand-over (codes, then the state) is a usage change the backend orders.
+            Pass::SliverTarget => {
+                ("sliver", "sliver_target", &["SLIVER_TARGET"], none(), interior(&l), format!("{rc} vf:vf0:r rho:rho0:r mflux:mflux:rw ux:ux0:r uy:uy0:r"))
+            }
+            Pass::SliverGather => (
+                "sliver",
+                "sliver_gather",
+                &["SLIVER_GATHER"],
+                none(),
+                interior(&l),
+                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw sv:sv0:rw mflux:mflux:r ux:ux0:r uy:uy0:r"),
+            ),
+            Pass::SliverClear => (
+                "sliver",
+                "sliver_clear",
+                &["SLIVER_CLEAR"],
+                none(),
+                interior(&l),
+                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw sv:sv0:rw mflux:mflux:r ux:ux0:r uy:uy0:r disc:disc:rw"),
+            ),
             Pass::CopyState => (
                 "copy_state",
                 "copy_state",
@@ -467,7 +489,8 @@ impl GpuBackend {
             "{header}{range_consts}{consts}{}\n{decl}\n{body}",
             shaders::COMMON
         );
-        let key = src.clone();
+        // Entry points of one file share their source text: the entry is part of the key.
+        let key = format!("{entry}\n{src}");
         let pipeline = if let Some(p) = self.pipelines.get(&key) {
             p.clone()
         } else {
@@ -718,6 +741,21 @@ impl Backend for GpuBackend {
             for k in 0..n {
                 s[k] += v[g * n + k] as f64;
             }
+        }
+        s
+    }
+    fn cell_cs_q(&mut self, c: usize) -> (f64, f64) {
+        let n = self.layout.n;
+        let (cs, q) = (self.read_f32("cs", n), self.read_f32("q", n));
+        (cs[c] as f64, q[c] as f64)
+    }
+    fn discarded(&mut self) -> [f64; 2] {
+        let n = self.layout.n;
+        let v = self.read_f32("disc", 2 * n);
+        let mut s = [0f64; 2];
+        for c in 0..n {
+            s[0] += v[c] as f64;
+            s[1] += v[n + c] as f64;
         }
         s
     }

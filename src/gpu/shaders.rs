@@ -21,6 +21,7 @@ pub fn source(file: &str) -> Option<&'static str> {
         "advect_mom" => include_str!("../../shaders/advect_mom.wgsl"),
         "copy_state" => include_str!("../../shaders/copy_state.wgsl"),
         "ke_fix" => include_str!("../../shaders/ke_fix.wgsl"),
+        "sliver" => include_str!("../../shaders/sliver.wgsl"),
         "reduce" => include_str!("../../shaders/reduce.wgsl"),
         "plasticity" => include_str!("../../shaders/plasticity.wgsl"),
         "damage" => include_str!("../../shaders/damage.wgsl"),

@@ -1,0 +1,278 @@
+//! Sliver cleanup passes (shaders/sliver.wgsl), run after the remap and the KE fix
+//! (algorithms.md 11.5: conservative, gather only, no atomics).
+//!
+//! A material share 0 < f_m ≤ f_min (hydro.volume_fraction_min) is a sliver: the EOS,
+//! viscosity, strength and PdV passes treat it as absent, so nothing evolves its state and
+//! the remap's round-off drives it to nonsense (before this pass: 2e5 K, e = −1.8e20 J/kg and
+//! a time step that collapsed on such cells). Three passes remove every sliver each step:
+//! - `sliver_target`: a *lone* cell (material present, none above f_min) picks the face
+//!   neighbour holding the most mass among those with a material above f_min, else none.
+//! - `sliver_gather`: a cell with a material above f_min merges its own slivers into its
+//!   largest material (volume, mass, energy), then gathers the lone cells that picked it:
+//!   their mass into the same material where it is held, else into the largest one; their
+//!   internal energy plus the kinetic
+//!   energy the move changes in the reduce's count (M/8 Σ_corners |u|²), so that total
+//!   energy and mass are unchanged. (Momentum on the nodes shifts by M/4 Σ Δu for a moved
+//!   sliver, ≤ f_min of a cell's.) History stays with its material: plastic strain and
+//!   damage are mass-averaged only with slivers of the same material, the receiver's stress
+//!   is kept; a steel sliver merged into air gives the air none (at a density ratio of 6500
+//!   it would otherwise carry a visible plastic strain).
+//! - `sliver_clear`: lone cells are emptied; one that found no neighbour adds its mass and
+//!   energy to the per-cell discarded counters (`disc`), which the summary reports so the
+//!   balance stays closed (CTH-style bookkeeping).
+//!
+//! The target codes live in `mflux`, free between the momentum remap and the next sweep.
+
+use super::{par_rows, Fields};
+use crate::deck::MAX_MATERIALS;
+use crate::real::Real;
+use crate::state::{Layout, Params, GHOST, NS, SLIVER_DISCARD, SLIVER_KEEP, S_DMG, S_EPS};
+
+/// No material in the cell.
+pub const CLASS_EMPTY: u32 = 0;
+/// Material present, every share ≤ f_min.
+pub const CLASS_LONE: u32 = 1;
+/// At least one material above f_min.
+pub const CLASS_HELD: u32 = 2;
+
+#[inline(always)]
+pub fn cell_class<R: Real>(l: &Layout, vf: &[R], c: usize, f_min: R) -> u32 {
+    let (mut any, mut held) = (false, false);
+    for m in 0..l.nmat {
+        let f = vf[m * l.n + c];
+        any |= f > R::ZERO;
+        held |= f > f_min;
+    }
+    if held {
+        CLASS_HELD
+    } else if any {
+        CLASS_LONE
+    } else {
+        CLASS_EMPTY
+    }
+}
+
+/// Face neighbour k of cell (i, j): 0: −x, 1: +x, 2: −y, 3: +y (i − 1 may be a ghost).
+#[inline(always)]
+pub fn neighbour(i: usize, j: usize, k: usize) -> (usize, usize) {
+    match k {
+        0 => (i - 1, j),
+        1 => (i + 1, j),
+        2 => (i, j - 1),
+        _ => (i, j + 1),
+    }
+}
+
+/// Σ_corners |u|² of cell c (the reduce's kinetic-energy weight, reduce.rs).
+#[inline(always)]
+pub fn corner_u2<R: Real>(l: &Layout, f: &Fields<R>, c: usize) -> R {
+    let (ux, uy) = (&f.ux[0], &f.uy[0]);
+    let mut s = R::ZERO;
+    for n in [c, c + 1, c + l.w, c + l.w + 1] {
+        s += ux[n] * ux[n] + uy[n] * uy[n];
+    }
+    s
+}
+
+pub fn sliver_target<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
+    let ff: &Fields<R> = f;
+    let out = ff.mflux.writer();
+    let f_min = R::of(prm.vf_min as f64);
+    let (vf, rho) = (&ff.vf[0], &ff.rho[0]);
+    par_rows(GHOST, GHOST + l.ny, |j| {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            let mut code = SLIVER_KEEP;
+            if cell_class(l, vf, c, f_min) == CLASS_LONE {
+                code = SLIVER_DISCARD;
+                let mut best = R::ZERO;
+                for k in 0..2 * l.dim {
+                    let (ni, nj) = neighbour(i, j, k);
+                    if !l.interior_cell(ni, nj) {
+                        continue;
+                    }
+                    let nc = l.idx(ni, nj);
+                    if cell_class(l, vf, nc, f_min) != CLASS_HELD {
+                        continue;
+                    }
+                    let mut mass = R::ZERO;
+                    for m in 0..l.nmat {
+                        mass += vf[m * l.n + nc] * rho[m * l.n + nc];
+                    }
+                    mass = mass * R::of(l.volume(ni).abs() as f64);
+                    if mass > best {
+                        best = mass;
+                        code = 1 + k as u32;
+                    }
+                }
+            }
+            out.set(c, R::of(code as f64));
+        }
+    });
+}
+
+pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
+    let ff: &Fields<R> = f;
+    let (vf_o, rho_o, e_o) = ff.state_writers(0);
+    let sv_o = ff.sv[0].writer();
+    let f_min = R::of(prm.vf_min as f64);
+    let (vf, rho, e, sv) = (&ff.vf[0], &ff.rho[0], &ff.e[0], &ff.sv[0]);
+    let code = &ff.mflux;
+    let eighth = R::of(0.125);
+    par_rows(GHOST, GHOST + l.ny, |j| {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            if cell_class(l, vf, c, f_min) != CLASS_HELD {
+                continue;
+            }
+            let vol = R::of(l.volume(i).abs() as f64);
+            // Per material: volume, mass, energy, M·ε_p and M·D of its own mass, that mass.
+            let mut vm = [R::ZERO; MAX_MATERIALS];
+            let mut mm = [R::ZERO; MAX_MATERIALS];
+            let mut em = [R::ZERO; MAX_MATERIALS];
+            let mut mq = [[R::ZERO; 2]; MAX_MATERIALS];
+            let mut mw = [R::ZERO; MAX_MATERIALS];
+            let mut changed = [false; MAX_MATERIALS];
+            let mut r = 0;
+            for m in 0..l.nmat {
+                let k = m * l.n + c;
+                vm[m] = vf[k] * vol;
+                mm[m] = rho[k] * vm[m];
+                em[m] = mm[m] * e[k];
+                if l.strength {
+                    mq[m] = [
+                        sv[l.sidx(S_EPS, m, c)] * mm[m],
+                        sv[l.sidx(S_DMG, m, c)] * mm[m],
+                    ];
+                    mw[m] = mm[m];
+                }
+                if vf[k] > vf[r * l.n + c] {
+                    r = m;
+                }
+            }
+            // The cell's own slivers into its largest material.
+            for m in 0..l.nmat {
+                let f_m = vf[m * l.n + c];
+                if m == r || f_m <= R::ZERO || f_m > f_min {
+                    continue;
+                }
+                vm[r] += vm[m];
+                mm[r] += mm[m];
+                em[r] += em[m];
+                vm[m] = R::ZERO;
+                changed[m] = true;
+                changed[r] = true;
+            }
+            // Lone neighbours that picked this cell (neighbour k picks code 1 + (k ^ 1)).
+            let u2_c = corner_u2(l, ff, c);
+            for k in 0..2 * l.dim {
+                let (ni, nj) = neighbour(i, j, k);
+                if !l.interior_cell(ni, nj) {
+                    continue;
+                }
+                let nc = l.idx(ni, nj);
+                if code[nc] != R::of((1 + (k ^ 1)) as f64) {
+                    continue;
+                }
+                let vol_n = R::of(l.volume(ni).abs() as f64);
+                let u2_n = corner_u2(l, ff, nc);
+                for m in 0..l.nmat {
+                    let kn = m * l.n + nc;
+                    if vf[kn] <= R::ZERO {
+                        continue;
+                    }
+                    let dm = rho[kn] * vf[kn] * vol_n;
+                    let de = dm * e[kn] + eighth * dm * (u2_n - u2_c);
+                    let same = vm[m] > R::ZERO;
+                    let t = if same { m } else { r };
+                    mm[t] += dm;
+                    em[t] += de;
+                    if l.strength && same {
+                        mq[t][0] += dm * sv[l.sidx(S_EPS, m, nc)];
+                        mq[t][1] += dm * sv[l.sidx(S_DMG, m, nc)];
+                        mw[t] += dm;
+                    }
+                    changed[t] = true;
+                }
+            }
+            for m in 0..l.nmat {
+                if !changed[m] {
+                    continue;
+                }
+                let k = m * l.n + c;
+                let alive = vm[m] > R::ZERO && mm[m] > R::ZERO;
+                if alive {
+                    vf_o.set(k, vm[m] / vol);
+                    rho_o.set(k, mm[m] / vm[m]);
+                    e_o.set(k, em[m] / mm[m]);
+                } else {
+                    vf_o.set(k, R::ZERO);
+                    rho_o.set(k, R::ZERO);
+                    e_o.set(k, R::ZERO);
+                }
+                if l.strength {
+                    if alive {
+                        sv_o.set(l.sidx(S_EPS, m, c), mq[m][0] / mw[m]);
+                        sv_o.set(l.sidx(S_DMG, m, c), mq[m][1] / mw[m]);
+                    } else {
+                        for q in 0..NS {
+                            sv_o.set(l.sidx(q, m, c), R::ZERO);
+                        }
+                    }
+                }
+            }
+        }
+    });
+}
+
+pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
+    let ff: &Fields<R> = f;
+    let (vf_o, rho_o, e_o) = ff.state_writers(0);
+    let sv_o = ff.sv[0].writer();
+    let disc = ff.disc.writer();
+    let (vf, rho, e) = (&ff.vf[0], &ff.rho[0], &ff.e[0]);
+    let eighth = R::of(0.125);
+    par_rows(GHOST, GHOST + l.ny, |j| {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            let code = ff.mflux[c];
+            if code == R::of(SLIVER_KEEP as f64) {
+                continue;
+            }
+            if code == R::of(SLIVER_DISCARD as f64) {
+                let vol = R::of(l.volume(i).abs() as f64);
+                let (mut dm, mut de) = (R::ZERO, R::ZERO);
+                for m in 0..l.nmat {
+                    let k = m * l.n + c;
+                    let mass = rho[k] * vf[k] * vol;
+                    dm += mass;
+                    de += mass * e[k];
+                }
+                de += eighth * dm * corner_u2(l, ff, c);
+                disc.set(c, ff.disc[c] + dm);
+                disc.set(l.n + c, ff.disc[l.n + c] + de);
+            }
+            for m in 0..l.nmat {
+                let k = m * l.n + c;
+                vf_o.set(k, R::ZERO);
+                rho_o.set(k, R::ZERO);
+                e_o.set(k, R::ZERO);
+                if l.strength {
+                    for q in 0..NS {
+                        sv_o.set(l.sidx(q, m, c), R::ZERO);
+                    }
+                }
+            }
+        }
+    });
+}
+
+/// [discarded mass kg, discarded energy J] summed over the grid.
+pub fn discarded<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; 2] {
+    let mut s = [0f64; 2];
+    for c in 0..l.n {
+        s[0] += f.disc[c].f64();
+        s[1] += f.disc[l.n + c].f64();
+    }
+    s
+}

@@ -1,0 +1,81 @@
+//! Sliver cleanup (src/cpu/sliver.rs, algorithms.md 11.5) on the four-material bullet deck:
+//! no material share at or below hydro.volume_fraction_min survives a step, no material
+//! above it runs away in temperature, and in a closed box mass and energy are conserved
+//! with the discarded slivers booked.
+
+mod common;
+use common::*;
+
+/// The README bullet deck at half resolution (0.3 mm cells) through first contact and
+/// 8 µs of penetration.
+const BULLET: &str = "ballistic/ss109_like_plate_axi.toml";
+const COARSE: [&str; 3] = [
+    "grid.cells=[30, 117]",
+    "time.t_end=8e-6",
+    "output.png_times=[]",
+];
+
+/// Hottest material share above f_min as T / T_melt (T = T_room + e/c_v).
+fn hottest(s: &ballista::scene::Scene, f: &ballista::solver::HostFields) -> (f64, usize) {
+    let l = &s.layout;
+    let mut worst = (0f64, 0);
+    for (m, mat) in s.mats.iter().enumerate() {
+        if mat.cv <= 0.0 || mat.t_melt <= 0.0 {
+            continue;
+        }
+        for c in 0..l.n {
+            let k = m * l.n + c;
+            if f.vf[k] > s.params.vf_min {
+                let t = mat.t_room as f64 + f.e[k] as f64 / mat.cv as f64;
+                if t / mat.t_melt as f64 > worst.0 {
+                    worst = (t / mat.t_melt as f64, m);
+                }
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn bullet_leaves_no_sliver_and_no_runaway_temperature() {
+    let (s, r) = run_cpu(BULLET, &COARSE);
+    let l = &s.layout;
+    let f = &r.fields;
+    assert!(all_finite(f));
+    let slivers = (0..l.nmat * l.n)
+        .filter(|&k| f.vf[k] > 0.0 && f.vf[k] <= s.params.vf_min)
+        .count();
+    let (ratio, m) = hottest(&s, f);
+    println!("slivers {slivers}, hottest material {m} at {ratio:.3} T_melt");
+    assert_eq!(
+        slivers, 0,
+        "material shares at or below volume_fraction_min survive"
+    );
+    // The hottest share is the jacket (material 2) where it shears off the penetrator,
+    // heated by plastic work: measured 1.13 T_melt (T = T_room + e/c_v keeps no latent heat,
+    // so a molten shear band reads above T_melt). Before the cleanup slivers reached 2e5 K
+    // (> 100 T_melt). Bound: 3 T_melt; a shock at 950 m/s heats steel, brass or lead by
+    // ~100 K, so only plastic work can approach it.
+    assert!(ratio < 3.0, "material {m} at {ratio} T_melt");
+}
+
+#[test]
+fn closed_bullet_conserves_mass_and_energy_with_discards_booked() {
+    let mut sets = COARSE.to_vec();
+    sets.extend(["boundary.x_high=\"wall\"", "boundary.y_low=\"wall\""]);
+    let (_, r) = run_cpu(BULLET, &sets);
+    let sm = &r.summary;
+    let (dm, de) = (
+        sm["mass_error"].as_f64().unwrap(),
+        sm["energy_error"].as_f64().unwrap(),
+    );
+    let (mass, disc_m, disc_e) = (
+        sm["mass_kg"].as_f64().unwrap(),
+        sm["discarded_mass_kg"].as_f64().unwrap(),
+        sm["discarded_energy_j"].as_f64().unwrap(),
+    );
+    println!("mass error {dm:.3e}, energy error {de:.3e}, discarded {disc_m:.3e} kg {disc_e:.3e} J of {mass:.3e} kg");
+    // f32 round-off: measured mass error 3.1e-7, energy 8.3e-7, nothing discarded.
+    assert!(dm.abs() + disc_m / mass < 1e-6, "mass {dm:e}");
+    assert!(de.abs() < 3e-6, "energy {de:e}");
+}
