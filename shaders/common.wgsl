@@ -17,7 +17,7 @@ struct Params {
 struct Control {
     t: f32, t_comp: f32, dt: f32, dt_prev: f32,
     step: u32, running: u32, t_stop: f32, error: u32,
-    error_cell: u32, dt_cell: u32, _p0: u32, _p1: u32,
+    error_cell: u32, dt_cell: u32, dt_full: f32, _p1: u32,
     _p2: u32, _p3: u32, _p4: u32, _p5: u32,
 };
 
@@ -37,7 +37,7 @@ const EOS_MIE_GRUNEISEN: u32 = 2u;
 fn idx(i: u32, j: u32) -> u32 { return i + W * j; }
 fn x_node(i: u32) -> f32 { return X0 + (f32(i) - f32(G)) * DX; }
 fn x_cell(i: u32) -> f32 { return X0 + (f32(i) - f32(G) + 0.5) * DX; }
-// Signed cell volume (algorithms.md 3.1); masses use its magnitude.
+// Signed cell volume (method notes §3.1); masses use its magnitude.
 fn volume(i: u32) -> f32 {
     if (AXISYM) { return TWO_PI * x_cell(i) * DX * DY; }
     return DX * DY;
@@ -152,7 +152,7 @@ fn eos_energy_update(m: u32, rho1: f32, e0: f32, p0: f32, q: f32, dv: f32, dw: f
     return (e0 - dv * (0.5 * (ab.x + p0) + q) + dw) / (1.0 + 0.5 * ab.y * dv);
 }
 
-// Van Leer-limited face value (common.rs::limited_face, algorithms.md 2.3).
+// Van Leer-limited face value (common.rs::limited_face, method notes §2.3).
 fn limited_face(phi_u: f32, phi_d: f32, phi_w: f32, sigma: f32) -> f32 {
     let dup = phi_d - phi_u;
     let ddn = phi_w - phi_d;
@@ -206,7 +206,7 @@ fn divergence(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: vec2<
     return (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / volume(i);
 }
 
-// Mixed-cell volume partition (common.rs::volume_split, algorithms.md 9.2).
+// Mixed-cell volume partition (common.rs::volume_split, method notes §9.2).
 struct Split { r: array<f32, NMAT>, void_cell: bool, };
 fn volume_split(vf: array<f32, NMAT>, pm: array<f32, NMAT>, km: array<f32, NMAT>, dvr: f32) -> Split {
     var s: Split;

@@ -138,6 +138,7 @@ fn dt_finalize(@builtin(local_invocation_index) lid: u32) {
         ctrl.dt = 0.0;
         return;
     }
+    ctrl.dt_full = dt;
     ctrl.dt = min(dt, remaining);
 }
 
@@ -151,7 +152,7 @@ fn advance() {
     let t = ctrl.t + y;
     ctrl.t_comp = (t - ctrl.t) - y;
     ctrl.t = t;
-    ctrl.dt_prev = ctrl.dt;
+    ctrl.dt_prev = ctrl.dt_full;
     ctrl.step = ctrl.step + 1u;
 }
 #endif

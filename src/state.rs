@@ -15,15 +15,15 @@ use crate::deck::{Bc, Deck, Geometry};
 
 /// Ghost layers on every side.
 pub const GHOST: usize = 2;
-/// 2π, for axisymmetric volumes and areas (true volumes, not per radian: algorithms.md 3.1).
+/// 2π, for axisymmetric volumes and areas (true volumes, not per radian: method notes §3.1).
 pub const TWO_PI: f32 = std::f32::consts::TAU;
 /// A cell is pure in a material when its fraction exceeds 1 − this.
 pub const PURE_TOLERANCE: f32 = 1e-6;
 /// Node masses below this fraction of the lightest full node are treated as empty (a = 0,
-/// u = 0): algorithms.md 11.2.
+/// u = 0): method notes §11.2.
 pub const NODE_MASS_MIN_FRACTION: f32 = 1e-6;
 /// Divergence limit on dt: a cell may not lose more than this fraction of its volume in a
-/// step (CloverLeaf's dtdiv_safe = 0.7, algorithms.md 4.4).
+/// step (CloverLeaf's dtdiv_safe = 0.7, method notes §4.4).
 pub const DT_DIV_SAFE: f32 = 0.7;
 /// First step as a fraction of the CFL estimate when the deck gives no dt_initial.
 pub const DT_FIRST_FRACTION: f32 = 0.1;
@@ -194,7 +194,7 @@ impl Layout {
             self.dx
         }
     }
-    /// Viscosity length ℓ (algorithms.md 4.1): Δx in 1D, min(Δx, Δy) in 2D.
+    /// Viscosity length ℓ (method notes §4.1): Δx in 1D, min(Δx, Δy) in 2D.
     pub fn q_length(&self) -> f32 {
         if self.dim == 1 {
             self.dx
@@ -264,7 +264,10 @@ pub struct Control {
     pub error_cell: u32,
     /// Index of the cell that controlled the last dt.
     pub dt_cell: u32,
-    pub _pad: [u32; 6],
+    /// This step's dt before it was cut to land on t_stop: the next step grows from it
+    /// (dt_finalize), so a stop neither slows the run nor hands on the clock's round-off.
+    pub dt_full: f32,
+    pub _pad: [u32; 5],
 }
 
 impl Params {

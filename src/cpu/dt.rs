@@ -2,6 +2,7 @@
 //! block, and the end-of-step time advance. Algorithms.md 5 / 4.4:
 //! dt_c = CFL · min_d Δx_d / (c_e + max|u_d|), c_e = sqrt(c² + 2q/ρ) (viscous limit),
 //! dt_div = DT_DIV_SAFE/|tr D| in compression, then growth, dt_max and t_stop limits.
+//! The growth limit applies to the last full dt: a step cut to land on t_stop is not one.
 
 use super::common::divergence;
 use super::{CpuControl, Fields};
@@ -158,6 +159,7 @@ pub fn dt_finalize<R: Real>(
         ctrl.dt = R::ZERO;
         return;
     }
+    ctrl.dt_full = dt;
     ctrl.dt = dt.min(remaining);
 }
 
@@ -170,6 +172,10 @@ pub fn advance<R: Real>(ctrl: &mut CpuControl<R>) {
     let t = ctrl.t + y;
     ctrl.t_comp = (t - ctrl.t) - y;
     ctrl.t = t;
-    ctrl.dt_prev = ctrl.dt;
+    // The next step grows from the uncut dt: a step cut short at an output time is not a
+    // stability limit. Growing from it cost ~7 steps per output time (×1.1 per step) and
+    // turned the f32 clock's round-off (1e-8 s at t = 0.05) into a 5e-5 relative change of
+    // every later step; the GPU and CPU then parted by 1e-4 on the two-gas tube.
+    ctrl.dt_prev = ctrl.dt_full;
     ctrl.step += 1;
 }

@@ -28,7 +28,8 @@ use crate::real::Real;
 use crate::state::Layout;
 
 /// A field array whose start is offset by a field-specific multiple of 64 bytes: equal-size
-/// page-aligned arrays alias in L1 and ran 2.6–6× slower in multi-array stencils (DESIGN.md 8).
+/// page-aligned arrays alias in L1 and ran 2.6–6× slower in multi-array stencils (measured
+/// when the CPU path was written).
 pub struct Buf<R> {
     /// Owns the storage that `ptr` points into.
     _data: Vec<R>,
@@ -145,6 +146,8 @@ pub struct CpuControl<R> {
     pub t_comp: R,
     pub dt: R,
     pub dt_prev: R,
+    /// This step's dt before the cut at t_stop (`Control::dt_full`).
+    pub dt_full: R,
     pub step: u32,
     pub active: u32,
     pub t_stop: R,
