@@ -1,5 +1,5 @@
-// accelerate pass: twin of src/cpu/accelerate.rs (compatible corner forces, algorithms.md
-// 1.4 and 3.3; u^{n+1} = u^n + dt ΣF/m_n; velocity boundary conditions).
+// accelerate pass: twin of src/cpu/accelerate.rs (compatible corner forces, method notes
+// §1.4 and §3.3; u^{n+1} = u^n + dt ΣF/m_n; velocity boundary conditions).
 
 // [p + q, |mass|, s_xx, s_yy, s_xy] of cell (i, j), s the half-step stress (accelerate.rs::cell_load).
 struct Load { pq: f32, mass: f32, s: vec3<f32>, };

@@ -1,5 +1,5 @@
 // Interface reconstruction: twin of src/cpu/interface.rs (Youngs' PLIC with onion-skin
-// ordering, algorithms.md 10.1-10.5). Prepended to advect_cell.wgsl, whose vf_in it reads.
+// ordering, method notes §10.1-10.5). Prepended to advect_cell.wgsl, whose vf_in it reads.
 
 // Fraction of the unit square under m1 xi + m2 eta <= alpha, any signs: branch form on
 // the line scaled to m1 + m2 = 1 (no cancellation for normals along an axis).

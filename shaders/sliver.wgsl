@@ -1,5 +1,5 @@
 // sliver passes: twins of src/cpu/sliver.rs (sliver_target, sliver_gather, sliver_clear;
-// algorithms.md 11.5). The target codes live in mflux; disc holds [M; E] discarded per cell.
+// method notes §11.5). The target codes live in mflux; disc holds [M; E] discarded per cell.
 const CLASS_EMPTY: u32 = 0u;
 const CLASS_LONE: u32 = 1u;
 const CLASS_HELD: u32 = 2u;

@@ -73,7 +73,7 @@ fn axisymmetric_polyline_cone_has_its_true_volume() {
     assert!((v / exact - 1.0).abs() < 1e-2);
 }
 
-/// algorithms.md 12.2: Sod along z of an axisymmetric grid must match the planar 1D result.
+/// method notes §12.2: Sod along z of an axisymmetric grid must match the planar 1D result.
 #[test]
 fn sod_along_axis_of_axisymmetric_grid_matches_planar() {
     let axi = scene_of(

@@ -1,5 +1,5 @@
-//! Multi-material cells and interface reconstruction (issue: Youngs' PLIC, algorithms.md
-//! 9–10): shapes carried through void keep their mass and their outline, a material mixed
+//! Multi-material cells and interface reconstruction (issue: Youngs' PLIC, method notes
+//! §9–10): shapes carried through void keep their mass and their outline, a material mixed
 //! with itself behaves exactly like the pure material, and a material contact resolves a
 //! shock tube as well as a single gas does.
 
@@ -185,7 +185,7 @@ fn impedance_steel_zinc_matches_acoustic_theory() {
     );
 }
 
-/// Shock impedance matching, Cu flyer at 1000 m/s onto Al 6061 (algorithms.md 12.3): the
+/// Shock impedance matching, Cu flyer at 1000 m/s onto Al 6061 (method notes §12.3): the
 /// interface particle velocity and pressure of both shocked plateaux within 1 % of the
 /// crossing of the two linear Us–Up Hugoniots, solved here in closed form.
 #[test]

@@ -128,7 +128,7 @@ fn energy_update_is_the_implicit_trapezoid_rule() {
 
 #[test]
 fn rankine_hugoniot_solver_matches_published_copper_state() {
-    // algorithms.md 12.1: Cu, up = 500 m/s: Us 4684.5 m/s, ρ1 9997.0, p1 20.916 GPa.
+    // method notes §12.1: Cu, up = 500 m/s: Us 4684.5 m/s, ρ1 9997.0, p1 20.916 GPa.
     let j = hugoniot::jump(&copper().params(), 8930.0, 0.0, 500.0);
     assert_relative_eq!(j.us_m_s, 4684.5, max_relative = 1e-4);
     assert_relative_eq!(j.rho1_kg_m3, 9997.0, max_relative = 1e-4);
@@ -138,7 +138,7 @@ fn rankine_hugoniot_solver_matches_published_copper_state() {
 
 #[test]
 fn riemann_solver_matches_toro_test_1() {
-    // Toro table 4.3 / algorithms.md 12.2: p* = 0.30313, u* = 0.92745, ρ*L = 0.42632, ρ*R = 0.26557.
+    // Toro table 4.3 / method notes §12.2: p* = 0.30313, u* = 0.92745, ρ*L = 0.42632, ρ*R = 0.26557.
     let (l, r) = ([1.0, 0.0, 1.0], [0.125, 0.0, 0.1]);
     let st = riemann::star(1.4, l, r);
     assert_relative_eq!(st.p, 0.30313, max_relative = 2e-5);

@@ -1,4 +1,4 @@
-//! Sliver cleanup (src/cpu/sliver.rs, algorithms.md 11.5) on the four-material bullet deck:
+//! Sliver cleanup (src/cpu/sliver.rs, method notes §11.5) on the four-material bullet deck:
 //! no material share at or below hydro.volume_fraction_min survives a step, no material
 //! above it runs away in temperature, and in a closed box mass and energy are conserved
 //! with the discarded slivers booked.

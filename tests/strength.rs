@@ -1,6 +1,6 @@
 //! Strength: the yield, temperature and failure laws against values computed by hand
 //! (edge cases included), the radial return and Jaumann rate on single material points, and
-//! the elastic-precursor wave (algorithms.md 12.4).
+//! the elastic-precursor wave (method notes §12.4).
 
 mod common;
 
@@ -30,7 +30,7 @@ fn solid(strength: Strength, g: f64, t_melt: f64, damage: Option<Damage>) -> Mat
     .params()
 }
 
-/// AISI 4340 Johnson-Cook (materials.md: A 792, B 510 MPa, n 0.26, C 0.014, m 1.03, Tm 1793 K).
+/// AISI 4340 Johnson-Cook ([JC83]: A 792, B 510 MPa, n 0.26, C 0.014, m 1.03, Tm 1793 K).
 fn jc_4340() -> MaterialParams {
     solid(
         Strength::JohnsonCook {
@@ -99,7 +99,7 @@ fn elastic_plastic_steinberg_guinan_and_zerilli_armstrong_by_hand() {
         450e6,
         max_relative = 1e-6
     );
-    // Steinberg-Guinan, OFHC copper (materials.md): G0 47.7 GPa, Y0 0.12, Ymax 0.64 GPa, β 36,
+    // Steinberg-Guinan, OFHC copper ([Steinberg96]): G0 47.7 GPa, Y0 0.12, Ymax 0.64 GPa, β 36,
     // n 0.45, G'p/G0 2.83/Mbar, G'T/G0 −3.77e-4/K (G softens with T), Tm0 1790 K, Γ0 2.02,
     // a 1.5. (The helper's ρ0 is 7830 kg/m³.)
     let sg = solid(
@@ -139,7 +139,7 @@ fn elastic_plastic_steinberg_guinan_and_zerilli_armstrong_by_hand() {
         max_relative = 1e-6
     );
     assert_eq!(yield_stress::<f64>(&sg, 0.1, 1e3, 5000.0, 7830.0, 0.0), 0.0);
-    // Zerilli-Armstrong fcc copper: C2 890 MPa, C3 0.0028, C4 1.15e-4 (materials.md).
+    // Zerilli-Armstrong fcc copper: C2 890 MPa, C3 0.0028, C4 1.15e-4 ([ZA87]).
     let za = solid(
         Strength::ZerilliArmstrong {
             bcc: false,
@@ -291,7 +291,7 @@ fn pure_spin_keeps_stress_magnitude() {
     assert!((s[2] - 30e6).abs() > 1e4, "no rotation happened");
 }
 
-/// algorithms.md 12.4: elastic precursor speed and amplitude within 2 % of small-strain
+/// method notes §12.4: elastic precursor speed and amplitude within 2 % of small-strain
 /// theory, the plastic plateau likewise.
 #[test]
 fn elastic_precursor_matches_theory() {

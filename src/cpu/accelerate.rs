@@ -1,5 +1,5 @@
 //! `accelerate` pass (shaders/accelerate.wgsl): compatible corner forces from σ = −(p+q) I
-//! at the half step (algorithms.md 1.4, axisymmetric 3.3 with its hoop term) and the nodal
+//! at the half step (method notes §1.4, axisymmetric 3.3 with its hoop term) and the nodal
 //! velocity update uⁿ⁺¹ = uⁿ + dt ΣF/m_n, then the velocity boundary conditions.
 //! Nodal mass m_n = ¼ Σ M_c over the 4 cells around the node (ghosts by the boundary rule).
 
@@ -33,7 +33,7 @@ pub fn cell_load<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> [R; 
     ]
 }
 
-/// Corner force of a cell on the node at its corner (a, b) = (±1, ±1) (algorithms.md 1.4,
+/// Corner force of a cell on the node at its corner (a, b) = (±1, ±1) (method notes §1.4,
 /// 3.3): F_x = −V[σ_xx a/(2Δx) + σ_xy b/(2Δy)] − V/(4 r_c) σ_θθ,
 /// F_y = −|V|[σ_yy b/(2Δy) + σ_xy a/(2Δx)], σ = −(p+q) I + s. The radial force takes the
 /// signed volume (odd under the axis mirror), the axial one the mirror cell's |V| (even).
@@ -66,7 +66,7 @@ pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     let half = R::of(0.5);
     let inv2dx = half / R::of(l.dx as f64);
     let inv2dy = half / R::of(l.dy as f64);
-    // V_c/(4 r_c) = (π/2) Δr Δz: the hoop part of the radial corner force (algorithms.md 3.3).
+    // V_c/(4 r_c) = (π/2) Δr Δz: the hoop part of the radial corner force (method notes §3.3).
     let hoop = if l.axisymmetric {
         R::of((0.25 * crate::state::TWO_PI * l.dx * l.dy) as f64)
     } else {

@@ -1,5 +1,5 @@
 //! `advect_cell` pass (shaders/advect_cell.wgsl): one directional remap sweep of the cell
-//! quantities (algorithms.md 2.2–2.3, 10.5).
+//! quantities (method notes §2.2–2.3, 10.5).
 //! Each material's volume flux through a face comes from the interface reconstruction of
 //! the donor (Youngs' PLIC, interface.rs; the plain donor fraction where the donor is pure).
 //! Its mass and energy fluxes use the van Leer-limited, Courant-aware face values of ρ_m
@@ -93,7 +93,7 @@ pub fn face_flux<R: Real>(
         let dv = dvm[m];
         // Second order where the material is present in the donor, upwind and downwind
         // cells (a mixture of a material with itself then advects like the pure one), donor
-        // values at its interfaces (algorithms.md 10.5 step 2). The mass sent is capped at
+        // values at its interfaces (method notes §10.5 step 2). The mass sent is capped at
         // what the donor holds.
         let vfd = if l.pure1 { R::ONE } else { vf[kd] };
         let present = l.pure1 || (vfd > vf_min && vf[ku] > vf_min && vf[kw] > vf_min);
@@ -120,7 +120,7 @@ pub fn face_flux<R: Real>(
         o[2] = sign * dm * e_f;
         if l.strength {
             // Stress by material volume, plastic strain and damage by mass; donor values
-            // (algorithms.md 2.5, 10.5).
+            // (method notes §2.5, 10.5).
             let sv = &f.sv[src];
             for q in 0..3 {
                 o[3 + q] = sign * dv * sv[l.sidx(q, m, d)];
@@ -179,7 +179,7 @@ fn update_cell<R: Real>(
     // Without void the materials fill the cell exactly; with void they may not overfill
     // it. Densities follow from the renormalised fractions, so mass is exact.
     // A void share below volume_fraction_min is round-off, not void: it is dropped (the
-    // materials fill the cell), so it cannot nucleate void in tension (algorithms.md 11.5).
+    // materials fill the cell), so it cannot nucleate void in tension (method notes §11.5).
     let vf_min = R::of(f.vf_min_cell as f64);
     let norm = if !has_void || vsum > post || post - vsum < vf_min * post {
         vsum

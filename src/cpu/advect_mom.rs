@@ -1,6 +1,6 @@
 //! `advect_mom` passes (shaders/advect_mom.wgsl): momentum remap on the dual (node) mesh,
-//! CloverLeaf advec_mom (algorithms.md 2.4), with DeBar's kinetic-energy defect recorded
-//! per node for `ke_fix` (algorithms.md 1.6).
+//! CloverLeaf advec_mom (method notes §2.4), with DeBar's kinetic-energy defect recorded
+//! per node for `ke_fix` (method notes §1.6).
 //! - `advect_mom_mass`: node mass after the sweep (¼ Σ post-sweep cell masses) and before it
 //!   (after − in + out through the dual faces).
 //! - `advect_mom`: limited donor velocity on each dual face, momentum update, boundary

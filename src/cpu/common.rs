@@ -4,7 +4,7 @@ use super::Buf;
 use crate::real::Real;
 use crate::state::{bc_copies, Layout, Params, BC_OPEN, GHOST};
 
-/// Van Leer-limited, Courant-aware face value (algorithms.md 2.3, CloverLeaf advec_cell):
+/// Van Leer-limited, Courant-aware face value (method notes §2.3, CloverLeaf advec_cell):
 /// φ_face = φ_D + sign(Δdn)(1−σ) min(|Δup|, |Δdn|, [(1+σ)|Δup| + (2−σ)|Δdn|]/6) where the
 /// upwind and downwind differences have the same sign, else the donor value.
 #[inline(always)]
@@ -22,10 +22,10 @@ pub fn limited_face<R: Real>(phi_u: R, phi_d: R, phi_w: R, sigma: R) -> R {
 }
 
 /// A gas in a cell with a condensed material shrinks by at most this share of its volume
-/// in one step (algorithms.md 9.2: V_m + ΔV_m ≥ ½ V_m); the rest goes to the others.
+/// in one step (method notes §9.2: V_m + ΔV_m ≥ ½ V_m); the rest goes to the others.
 pub const GAS_MAX_SHRINK: f32 = 0.5;
 
-/// Mixed-cell volume partition (algorithms.md 9.2): the relative volume change r_m = ΔV_m/V_m
+/// Mixed-cell volume partition (method notes §9.2): the relative volume change r_m = ΔV_m/V_m
 /// of each material for a cell relative change dvr = ΔV/V (Σ f_m r_m = dvr).
 /// - One kind of matter (all condensed or all gas), no void: equal strain rate, r_m = dvr
 ///   (closure A).
@@ -117,7 +117,7 @@ pub fn volume_split<R: Real>(
 }
 
 /// Cell volume change rate ΔV/(V dt) = Σ_faces ±A ū / V from node velocities: the flux form
-/// that equals tr D exactly (algorithms.md 1.6 (iii), 3.3), so q, ΔV and the work agree.
+/// that equals tr D exactly (method notes §1.6 (iii), 3.3), so q, ΔV and the work agree.
 #[inline(always)]
 pub fn divergence<R: Real>(l: &Layout, ux: &Buf<R>, uy: &Buf<R>, i: usize, j: usize) -> R {
     let n00 = l.idx(i, j);
@@ -168,7 +168,7 @@ pub fn apply_node_bc<R: Real>(
 }
 
 /// Velocity gradient of cell (i, j) at the cell centre from its 4 corner velocities of
-/// (ux, uy) (algorithms.md 1.4 / 3.3): [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y, D_θθ] with
+/// (ux, uy) (method notes §1.4 / 3.3): [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y, D_θθ] with
 /// D_θθ = ū_r / r_c in axisymmetry (0 in plane strain).
 #[inline(always)]
 pub fn velocity_gradient<R: Real>(l: &Layout, ux: &[R; 4], uy: &[R; 4], i: usize) -> [R; 5] {

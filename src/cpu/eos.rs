@@ -26,7 +26,7 @@ pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut F
                     let mut c2 = eos_sound_speed2(mat, rho[k], e[k], pk);
                     if l.strength && mat.strength_kind != STRENGTH_NONE {
                         // Failed material carries no tension; an intact solid adds its shear
-                        // stiffness to the CFL speed: c_L² = c² + 4G/(3ρ) (algorithms.md 5).
+                        // stiffness to the CFL speed: c_L² = c² + 4G/(3ρ) (method notes §5).
                         if f.sv[0][l.sidx(S_DMG, m, c)] >= R::ONE {
                             pk = pk.max(R::ZERO);
                         } else {

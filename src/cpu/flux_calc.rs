@@ -1,5 +1,5 @@
 //! `flux_calc` pass (shaders/flux_calc.wgsl): face volume fluxes of this step,
-//! F = dt A_f ū_f with ū the face average of (uⁿ + uⁿ⁺¹)/2 (algorithms.md 2.1, 3.5). The
+//! F = dt A_f ū_f with ū the face average of (uⁿ + uⁿ⁺¹)/2 (method notes §2.1, 3.5). The
 //! same numbers give the corrector's ΔV, so PdV work and remap agree.
 
 use super::{par_rows, Fields};

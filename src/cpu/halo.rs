@@ -1,5 +1,5 @@
 //! `halo` passes (shaders/halo.wgsl): fill the ghost layers from the interior by the
-//! boundary rule (algorithms.md 11.6). Walls, the axis and velocity boundaries mirror
+//! boundary rule (method notes §11.6). Walls, the axis and velocity boundaries mirror
 //! (normal velocity and normal fluxes odd, about the prescribed boundary velocity);
 //! transmitting sides copy the nearest interior value.
 

@@ -1,6 +1,6 @@
 //! Interface reconstruction (shaders/interface.wgsl): Youngs' PLIC with onion-skin ordering,
 //! used by the `advect_cell` sweep to split a face's volume flux among the materials of a
-//! mixed donor cell (algorithms.md 10.1–10.5).
+//! mixed donor cell (method notes §10.1–10.5).
 //!
 //! - Normal: Youngs' 3×3 stencil on the cumulative fraction F_k = Σ_{m≤k} f_m (10.1),
 //!   n = −∇F_k, in cell-normalised coordinates (m1 = n_x Δx, m2 = n_y Δy), scaled to
@@ -23,7 +23,7 @@
 //! No orientation (|m1| + |m2| below `NORMAL_MIN`, e.g. a uniform mixture): the donor's
 //! content is fluxed as a homogeneous mixture, F·f_k. This differs from the reference's
 //! SLIC fallback on purpose: with no gradient there is no layer to prefer, and a mixture of
-//! a material with itself then advects exactly like the pure material (DESIGN.md test).
+//! a material with itself then advects exactly like the pure material (tests/interface.rs).
 
 use crate::deck::MAX_MATERIALS;
 use crate::real::Real;

@@ -1,4 +1,4 @@
-//! `ke_fix` pass (shaders/ke_fix.wgsl): DeBar's correction (algorithms.md 1.6). The kinetic
+//! `ke_fix` pass (shaders/ke_fix.wgsl): DeBar's correction (method notes §1.6). The kinetic
 //! energy that the momentum remap removed at each node goes back into the internal energy
 //! of the node's cells, by mass: cell c receives Σ_corners δKE_n (M_c/4)/m_n, so the
 //! shares of a node sum to its defect and a void cell receives nothing.

@@ -4,7 +4,7 @@
 //!   p^{n+1/2} for the forces. Every cell including ghosts.
 //! - `pdv_correct`: full step from the face volume fluxes (ū = (uⁿ+uⁿ⁺¹)/2) with the same
 //!   p^{n+1/2} + q the forces used, so the Lagrangian step conserves total energy to
-//!   round-off (algorithms.md 1.5–1.6). Interior cells.
+//!   round-off (method notes §1.5–1.6). Interior cells.
 
 use super::common::{divergence, open_ghost, volume_split};
 use super::halo::compute_source;

@@ -2,7 +2,7 @@
 //! Elastic predictor with the Jaumann rate, s* = sⁿ + dt [2G D' + W s − s W], then von
 //! Mises radial return (seed eqs 3.17–3.21) to the current yield (1 − D) σ_y (seed eq 4.19;
 //! D from the previous step, the operator split of seed 4.4.1), Δε_p = (σ_eq* − Y)/(3G)
-//! (algorithms.md 7.2–7.3). Y is evaluated explicitly from ε_pⁿ, Tⁿ⁺ and the total
+//! (method notes §7.2–7.3). Y is evaluated explicitly from ε_pⁿ, Tⁿ⁺ and the total
 //! equivalent strain rate sqrt(2/3 D':D') of this step (no start-up problem at ε̇_p = 0).
 //! Kinematics from ū = (uⁿ + uⁿ⁺¹)/2, the same ū as the PdV work. Runs before
 //! `pdv_correct`, on the state at tⁿ: it first adds the deviatoric work dt s^{n+1/2}:D(ū)
@@ -50,7 +50,7 @@ pub fn radial_return<R: Real>(
     let t = temperature(mat, e);
     let g = shear_modulus(mat, rho, p, t);
     if dmg >= R::ONE || g <= R::ZERO {
-        // Failed or molten: no deviatoric stress (algorithms.md 7.5, 8.3).
+        // Failed or molten: no deviatoric stress (method notes §7.5, 8.3).
         return [R::ZERO; 4];
     }
     let two = R::of(2.0);
@@ -170,7 +170,7 @@ pub fn plasticity<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f:
             let cy = corners_mid(l, &ff.uy[0], &ff.uy[1], c);
             let grad = velocity_gradient(l, &cx, &cy, i);
             let d = deformation(&grad);
-            // Deviatoric work with the s^{n+1/2} the forces used (algorithms.md 1.5): per
+            // Deviatoric work with the s^{n+1/2} the forces used (method notes §1.5): per
             // material, or by mass where void shares the cell.
             let d_n = deformation_at(l, ff, c, i);
             let (mut fmat, mut rho_c, mut dev_cell) = (R::ZERO, R::ZERO, R::ZERO);

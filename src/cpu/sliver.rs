@@ -1,5 +1,5 @@
 //! Sliver cleanup passes (shaders/sliver.wgsl), run after the remap and the KE fix
-//! (algorithms.md 11.5: conservative, gather only, no atomics).
+//! (method notes §11.5: conservative, gather only, no atomics).
 //!
 //! A material share 0 < f_m ≤ f_min (hydro.volume_fraction_min) is a sliver: the EOS,
 //! viscosity, strength and PdV passes treat it as absent, so nothing evolves its state and

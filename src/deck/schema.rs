@@ -232,7 +232,7 @@ pub struct DamageRaw {
 fn default_damage_mode() -> String {
     "softening".into()
 }
-/// Johnson & Cook (1985) fitted their failure data up to σ* ≈ 1.5 (algorithms.md 8.1).
+/// Johnson & Cook (1985) fitted their failure data up to σ* ≈ 1.5 (method notes §8.1).
 fn default_triax_max() -> f64 {
     1.5
 }

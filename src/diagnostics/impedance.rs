@@ -1,4 +1,4 @@
-//! Material interfaces in 1D (algorithms.md 12.3, seed 4.3.1 / 4.3.3):
+//! Material interfaces in 1D (method notes §12.3, seed 4.3.1 / 4.3.3):
 //! - `impedance`: an acoustic pulse crossing from material 1 into material 2. Reflected and
 //!   transmitted amplitudes against R = (Z2 − Z1)/(Z1 + Z2), T = 2Z2/(Z1 + Z2), Z = ρ0 c0
 //!   (seed eq 4.17), and the reflected energy share R² (seed eq 4.18: 1 − 4Z1Z2/(Z1+Z2)²).

@@ -1,4 +1,4 @@
-//! Kinematic translation of a material (interface-reconstruction check, algorithms.md 10):
+//! Kinematic translation of a material (interface-reconstruction check, method notes §10):
 //! after moving with a uniform velocity for a whole number of cells, the material's volume
 //! fraction is compared with its initial field shifted by the same number of cells.
 

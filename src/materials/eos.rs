@@ -19,7 +19,7 @@ fn mg_state<R: Real>(m: &MaterialParams, rho: R) -> (R, R, R, R, R) {
     )
 }
 
-/// The EOS written as p = A(ρ) + B(ρ)·e (algorithms.md 6.2), which every supported EOS is.
+/// The EOS written as p = A(ρ) + B(ρ)·e (method notes §6.2), which every supported EOS is.
 /// Returns (A [Pa], B [Pa·kg/J]).
 ///
 /// - Ideal gas: A = 0, B = (γ−1) ρ.
@@ -55,7 +55,7 @@ pub fn eos_ab<R: Real>(m: &MaterialParams, rho: R) -> (R, R) {
     }
 }
 
-/// Pressure with the tension cutoff p ≥ p_cut (algorithms.md 6.5 "cutoff" mode; ideal gas
+/// Pressure with the tension cutoff p ≥ p_cut (method notes §6.5 "cutoff" mode; ideal gas
 /// has p_cut = 0, the 6.4 floor).
 #[inline(always)]
 pub fn eos_pressure<R: Real>(m: &MaterialParams, rho: R, e: R) -> R {
@@ -65,7 +65,7 @@ pub fn eos_pressure<R: Real>(m: &MaterialParams, rho: R, e: R) -> R {
 
 /// Square of the bulk sound speed, c² = (∂p/∂ρ)_e + (p/ρ²)(∂p/∂e)_ρ, floored at c2_min.
 /// For Mie-Grüneisen this is seed eq 4.8 plus the energy term: c² = (ρ0/ρ²)(dξ/dη + Γ0 p),
-/// dξ/dη = ρ0c0²[1 + (s − Γ0)η]/(1 − sη)³ (algorithms.md 6.1).
+/// dξ/dη = ρ0c0²[1 + (s − Γ0)η]/(1 − sη)³ (method notes §6.1).
 #[inline(always)]
 pub fn eos_sound_speed2<R: Real>(m: &MaterialParams, rho: R, e: R, p: R) -> R {
     let rho0 = R::of(m.rho0 as f64);
@@ -99,7 +99,7 @@ pub fn eos_sound_speed2<R: Real>(m: &MaterialParams, rho: R, e: R, p: R) -> R {
     c2.max(R::of(m.c2_min as f64))
 }
 
-/// Seed eq 4.7 generalised to any EOS linear in e (algorithms.md 6.2): the new specific
+/// Seed eq 4.7 generalised to any EOS linear in e (method notes §6.2): the new specific
 /// internal energy from a trapezoid-rule PdV update that is implicit in the new pressure,
 /// e¹ = [e⁰ − Δv(½(A(ρ¹) + p⁰) + q) + Δw] / (1 + ½ B(ρ¹) Δv),   Δv = 1/ρ¹ − 1/ρ⁰.
 #[inline(always)]

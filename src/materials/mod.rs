@@ -102,7 +102,7 @@ pub struct Material {
     pub source: String,
 }
 
-/// Floor on c² as a fraction of the reference c0² (algorithms.md 6.1: clamp c² ≥ (0.1 c0)²
+/// Floor on c² as a fraction of the reference c0² (method notes §6.1: clamp c² ≥ (0.1 c0)²
 /// in strong tension so the CFL never sees c = 0 inside a solid).
 pub const SOUND_SPEED_FLOOR_FRACTION: f64 = 0.1;
 
@@ -268,7 +268,7 @@ impl Material {
             y,
             d,
             rho0: self.rho0_kg_m3 as f32,
-            // A gas carries no tension whatever the caller asked (algorithms.md 6.4 floor).
+            // A gas carries no tension whatever the caller asked (method notes §6.4 floor).
             p_cut: if eos_kind == EOS_IDEAL_GAS {
                 0.0
             } else {

@@ -23,16 +23,16 @@ pub const DAMAGE_JC_SOFTENING: u32 = 1;
 pub const DAMAGE_JC_DISCRETE: u32 = 2;
 
 /// Rates below this are clamped before taking a logarithm (Zerilli-Armstrong has no
-/// reference rate; JC clamps ε̇* ≥ 1 itself): algorithms.md 7.5.
+/// reference rate; JC clamps ε̇* ≥ 1 itself): method notes §7.5.
 pub const ZA_RATE_MIN: f64 = 1.0;
-/// ε_f floor: a failure strain below this is treated as this (algorithms.md 8.1).
+/// ε_f floor: a failure strain below this is treated as this (method notes §8.1).
 pub const FAILURE_STRAIN_MIN: f64 = 1e-4;
 /// Below this equivalent stress the triaxiality is undefined and no damage accrues [Pa].
 pub const SIGMA_EQ_TINY: f64 = 1.0;
 /// Steinberg-Guinan's model is written for a 300 K reference.
 pub const SG_T_REF_K: f64 = 300.0;
 
-/// Temperature from specific internal energy (algorithms.md 7.4, simple closure):
+/// Temperature from specific internal energy (method notes §7.4, simple closure):
 /// T = T_room + e / c_v, with e = 0 at room temperature. Taylor–Quinney χ = 1 implicitly:
 /// all the deviatoric work stays in e and heats.
 #[inline(always)]
