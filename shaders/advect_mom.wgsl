@@ -53,6 +53,16 @@ fn ke_flux(nf: f32, uf: vec2<f32>, ua: vec2<f32>, ub: vec2<f32>, ma_in: f32, mb_
                        - (wa * (ua.x * ua.x + ua.y * ua.y) + wb * (ub.x * ub.x + ub.y * ub.y)));
 }
 
+// Share of a node's KE defect that ke_fix may heat with (advect_mom.rs::defect_bound).
+fn defect_bound(defect: f32, m_post: f32, n: u32) -> f32 {
+    let d_lo = vec2<f32>(ux_in[n] - ux_in[n - STRIDE], uy_in[n] - uy_in[n - STRIDE]);
+    let d_hi = vec2<f32>(ux_in[n] - ux_in[n + STRIDE], uy_in[n] - uy_in[n + STRIDE]);
+    let j_lo = d_lo.x * d_lo.x + d_lo.y * d_lo.y;
+    let j_hi = d_hi.x * d_hi.x + d_hi.y * d_hi.y;
+    let cap = 0.5 * max(m_post, 0.0) * max(j_lo, j_hi);
+    return min(max(defect, -cap), cap);
+}
+
 @compute @workgroup_size(256)
 fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
@@ -73,6 +83,13 @@ fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     if (m_post > params.node_mass_min) {
         v = vec2<f32>((ux_in[n] * m_pre + ulx * nf_lo - uhx * nf_hi) / m_post,
                       (uy_in[n] * m_pre + uly * nf_lo - uhy * nf_hi) / m_post);
+        // A draining node keeps a local average (advect_mom.rs::local_bound).
+        if (m_post < DRAINED_NODE * m_pre) {
+            let bx = vec3<f32>(ux_in[n - STRIDE], ux_in[n], ux_in[n + STRIDE]);
+            let by = vec3<f32>(uy_in[n - STRIDE], uy_in[n], uy_in[n + STRIDE]);
+            v = vec2<f32>(min(max(v.x, min(min(bx.x, bx.y), bx.z)), max(max(bx.x, bx.y), bx.z)),
+                          min(max(v.y, min(min(by.x, by.y), by.z)), max(max(by.x, by.y), by.z)));
+        }
     }
     v = apply_node_bc(ctrl.t, i, j, v);
     ux_out[n] = v.x;
@@ -84,7 +101,9 @@ fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         let k_lo = ke_flux(nf_lo, vec2<f32>(ulx, uly), vec2<f32>(ux_in[n - STRIDE], uy_in[n - STRIDE]), u_n, nm_pre[n - STRIDE], m_pre);
         let k_hi = ke_flux(nf_hi, vec2<f32>(uhx, uhy), u_n, vec2<f32>(ux_in[n + STRIDE], uy_in[n + STRIDE]), m_pre, nm_pre[n + STRIDE]);
         let defect = 0.5 * (m_pre * (a * a + b * b)) + k_lo - k_hi - 0.5 * (m_post * (v.x * v.x + v.y * v.y));
-        if (FIRST) { dke[n] = defect; } else { dke[n] = dke[n] + defect; }
+        let placed = defect_bound(defect, m_post, n);
+        if (FIRST) { dke[n] = placed; } else { dke[n] = dke[n] + placed; }
+        disc[2u * N + n] = disc[2u * N + n] + (defect - placed);
     }
 }
 #endif

@@ -262,6 +262,7 @@ pub fn run(
     }
     let e0 = s0[1] + s0[2];
     let e1 = s1[1] + s1[2];
+    let e_scale = e0.abs().max(e1.abs());
     let closed = !crate::state::has_open_boundary(&scene.params, scene.layout.dim);
     let cells = scene.layout.cells() as u64;
     let summary = json!({
@@ -279,9 +280,14 @@ pub fn run(
         "stop_reason": stop_reason,
         "closed_domain": closed,
         "mass_error": (s1[0] - s0[0]) / s0[0],
-        "energy_error": if e0.abs().max(e1.abs()) > 0.0 { (e1 - e0) / e0.abs().max(e1.abs()) } else { 0.0 },
+        "energy_error": if e_scale > 0.0 { (e1 - e0) / e_scale } else { 0.0 },
+        // The balance: change plus what the run booked (discarded slivers, KE defect kept
+        // out of the heat), same normalisation. Flows through open sides are not booked yet.
+        "mass_balance": (s1[0] + discarded[0] - s0[0]) / s0[0],
+        "energy_balance": if e_scale > 0.0 { (e1 + discarded[1] + discarded[2] - e0) / e_scale } else { 0.0 },
         "discarded_mass_kg": discarded[0],
         "discarded_energy_j": discarded[1],
+        "ke_defect_unplaced_j": discarded[2],
         "dt_warnings": dt_warnings,
         "mass_kg": s1[0],
         "internal_energy_j": s1[1],

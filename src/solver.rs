@@ -44,8 +44,9 @@ pub trait Backend {
     fn control(&mut self) -> ControlHost;
     /// [mass, internal energy, kinetic energy, x-momentum, y-momentum] over the interior.
     fn sums(&mut self) -> [f64; 5];
-    /// [mass kg, energy J] of slivers discarded so far (cpu/sliver.rs), grid total.
-    fn discarded(&mut self) -> [f64; 2];
+    /// Booked so far, grid totals: [mass kg, energy J] of discarded slivers (cpu/sliver.rs)
+    /// and the KE defect [J] kept out of the internal energy (advect_mom::defect_bound).
+    fn discarded(&mut self) -> [f64; 3];
     /// Sound speed [m/s] and viscosity [Pa] of cell c from this step's EOS and q passes.
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64);
     fn fields(&mut self) -> HostFields;
@@ -230,7 +231,7 @@ impl<R: Real> Backend for CpuBackend<R> {
     fn sums(&mut self) -> [f64; 5] {
         cpu::reduce::reduce(&self.layout, &self.f)
     }
-    fn discarded(&mut self) -> [f64; 2] {
+    fn discarded(&mut self) -> [f64; 3] {
         cpu::sliver::discarded(&self.layout, &self.f)
     }
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64) {

@@ -358,6 +358,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
          const TWO_PI: f32 = {tp};\nconst PURE_TOL: f32 = {pt};\nconst DT_DIV_SAFE: f32 = {dds};\nconst GAS_MASK: u32 = {gm}u;\nconst GAS_MAX_SHRINK: f32 = {gms};\n\
          const DT_FIRST_FRACTION: f32 = {dff};\nconst QLEN: f32 = {ql};\n\
          const BC_WALL: u32 = {bw}u;\nconst BC_TRANSMIT: u32 = {bt}u;\nconst BC_VELOCITY: u32 = {bv}u;\nconst BC_OPEN: u32 = {bo}u;\n\
+         const DRAINED_NODE: f32 = {dn};\n\
          const SLIVER_KEEP: u32 = {sk}u;\nconst SLIVER_DISCARD: u32 = {sd}u;\n\
          const ERR_NAN: u32 = {en}u;\nconst ERR_DT_MIN: u32 = {edt}u;\nconst ERR_VOLUME: u32 = {ev}u;\n",
         g = GHOST,
@@ -392,6 +393,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
         bt = BC_TRANSMIT,
         bv = BC_VELOCITY,
         bo = BC_OPEN,
+        dn = wgsl_f32(crate::cpu::advect_mom::DRAINED_NODE as f32),
         sk = SLIVER_KEEP,
         sd = SLIVER_DISCARD,
         en = ERR_NAN,

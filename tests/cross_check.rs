@@ -223,3 +223,10 @@ fn axisymmetric_transmitting_sides_cpu_matches_gpu() {
         ],
     );
 }
+
+/// The copper rod onto steel with transmitting sides (axisymmetric, two materials, void,
+/// strength, damage): the sliver passes and the bounds of nearly empty nodes on the GPU.
+#[test]
+fn copper_rod_cpu_matches_gpu() {
+    cross_check("ballistic/copper_rod_steel_axi.toml");
+}

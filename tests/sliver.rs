@@ -66,16 +66,68 @@ fn closed_bullet_conserves_mass_and_energy_with_discards_booked() {
     let (_, r) = run_cpu(BULLET, &sets);
     let sm = &r.summary;
     let (dm, de) = (
-        sm["mass_error"].as_f64().unwrap(),
-        sm["energy_error"].as_f64().unwrap(),
+        sm["mass_balance"].as_f64().unwrap(),
+        sm["energy_balance"].as_f64().unwrap(),
     );
     let (mass, disc_m, disc_e) = (
         sm["mass_kg"].as_f64().unwrap(),
         sm["discarded_mass_kg"].as_f64().unwrap(),
         sm["discarded_energy_j"].as_f64().unwrap(),
     );
-    println!("mass error {dm:.3e}, energy error {de:.3e}, discarded {disc_m:.3e} kg {disc_e:.3e} J of {mass:.3e} kg");
-    // f32 round-off: measured mass error 3.1e-7, energy 8.3e-7, nothing discarded.
-    assert!(dm.abs() + disc_m / mass < 1e-6, "mass {dm:e}");
-    assert!(de.abs() < 3e-6, "energy {de:e}");
+    println!("mass balance {dm:.3e}, energy balance {de:.3e}, discarded {disc_m:.3e} kg {disc_e:.3e} J of {mass:.3e} kg");
+    // f32 round-off: measured mass 2.0e-7, energy 5.6e-7, nothing discarded.
+    assert!(dm.abs() < 1e-6, "mass {dm:e}");
+    assert!(de.abs() < 2e-6, "energy {de:e}");
+}
+
+/// The copper rod onto steel with open sides: before the mass-weighted KE flux, the KE
+/// defect bound and the bounded velocity of draining nodes, dt fell from 7e-9 to 1e-11 s
+/// at 4.2 µs (f32) and the run stopped. Now dt stays at or above its first (ramped) step,
+/// 4.0e-9 s, through 8 µs on the CPU in f32 and f64 alike (1156 and 1155 steps).
+#[test]
+fn copper_rod_keeps_its_time_step() {
+    let (s, r) = run_cpu(
+        "ballistic/copper_rod_steel_axi.toml",
+        &["output.png_times=[]"],
+    );
+    assert!(all_finite(&r.fields));
+    assert!(
+        r.t_s >= s.deck.time.t_end_s * (1.0 - 1e-6),
+        "stopped at {}",
+        r.t_s
+    );
+    let dt_mean = r.t_s / r.steps as f64;
+    println!(
+        "{} steps, mean dt {dt_mean:.3e} s, summary {}",
+        r.steps, r.summary["dt_warnings"]
+    );
+    // Measured mean 6.9e-9 s against 7.0e-9 s over the first microsecond; no watchdog report.
+    assert!(dt_mean > 5e-9, "mean dt {dt_mean:e}");
+    assert_eq!(
+        r.summary["dt_warnings"].as_array().map(|a| a.len()),
+        Some(0)
+    );
+}
+
+/// The same rod in a closed box: the energy balance (change plus the booked KE defect) to
+/// 1e-3, the bound; measured 2.8e-4 (f32), mass 1.5e-7.
+#[test]
+fn copper_rod_in_a_box_balances_energy() {
+    let sets = [
+        "output.png_times=[]",
+        "boundary.x_high=\"wall\"",
+        "boundary.y_low=\"wall\"",
+        "boundary.y_high=\"wall\"",
+    ];
+    let (_, r) = run_cpu("ballistic/copper_rod_steel_axi.toml", &sets);
+    let (dm, de) = (
+        r.summary["mass_balance"].as_f64().unwrap(),
+        r.summary["energy_balance"].as_f64().unwrap(),
+    );
+    println!(
+        "mass {dm:.2e}, energy {de:.2e}, raw energy {}",
+        r.summary["energy_error"]
+    );
+    assert!(dm.abs() < 1e-6, "mass {dm:e}");
+    assert!(de.abs() < 1e-3, "energy {de:e}");
 }

@@ -102,6 +102,46 @@ pub fn ke_flux<R: Real>(nf: R, uf: [R; 2], ua: [R; 2], ub: [R; 2], ma: R, mb: R)
             - (wa * (ua[0] * ua[0] + ua[1] * ua[1]) + wb * (ub[0] * ub[0] + ub[1] * ub[1])))
 }
 
+/// A node left with less than this fraction of its pre-sweep mass is draining.
+pub const DRAINED_NODE: f64 = 0.5;
+
+/// The post-sweep velocity of a draining node, bounded by the pre-sweep velocities of the
+/// node and its sweep neighbours. Its update divides face terms of the size of the mass that
+/// left by the small mass that stayed, so a limited face velocity a little off the node's own
+/// is amplified (m_pre/m_post = 60 gave 2.8e4 m/s at the edge of copper-rod ejecta, and the
+/// run collapsed). A bounded remap keeps the velocity a local average, as a donor-cell remap
+/// at Courant number ≤ 1 does; the momentum the bound removes is small (the node is nearly
+/// empty) and its kinetic energy goes through the KE defect.
+#[inline(always)]
+pub fn local_bound<R: Real>(v: R, u: &Buf<R>, n: usize, s: usize) -> R {
+    let lo = u[n - s].min(u[n]).min(u[n + s]);
+    let hi = u[n - s].max(u[n]).max(u[n + s]);
+    v.max(lo).min(hi)
+}
+
+/// The part of a node's KE defect that ke_fix may turn into heat: at most the dissipation of
+/// mixing its post-sweep mass across the largest velocity jump to its sweep neighbours,
+/// ½ m_post max|u_n − u_{n±s}|² (a donor-cell remap at Courant number ≤ 1 stays within it).
+/// Where a node holds almost no mass its defect is a small difference of large face terms;
+/// turned into heat unbounded it gave fragments of 1e-7–1e-5 of a cell 1e7–1e10 J/kg and
+/// then node speeds of 2e4 m/s (copper rod onto steel, open sides). The rest is booked.
+#[inline(always)]
+pub fn defect_bound<R: Real>(
+    defect: R,
+    m_post: R,
+    ux: &Buf<R>,
+    uy: &Buf<R>,
+    n: usize,
+    s: usize,
+) -> R {
+    let jump = |k: usize| {
+        let (dx, dy) = (ux[n] - ux[k], uy[n] - uy[k]);
+        dx * dx + dy * dy
+    };
+    let cap = R::of(0.5) * m_post.max(R::ZERO) * jump(n - s).max(jump(n + s));
+    defect.max(-cap).min(cap)
+}
+
 /// Dual face between node n = idx(i, j) and n + s (s = 1 along x, W along y).
 #[inline(always)]
 fn dual_face<R: Real>(
@@ -149,6 +189,10 @@ pub fn advect_mom<R: Real>(
     let ff: &Fields<R> = f;
     let (ox, oy) = (ff.ux[dst].writer(), ff.uy[dst].writer());
     let dke = ff.dke.writer();
+    // The KE defect the bound keeps out of the internal energy, booked per node.
+    let kex = ff.disc.writer();
+    let kx = 2 * l.n;
+    let s = if dir == 0 { 1 } else { l.w };
     let (ux, uy) = (&ff.ux[src], &ff.uy[src]);
     let t = ff.ctrl.t.f64() as f32;
     let m_min = R::of(prm.node_mass_min as f64);
@@ -160,6 +204,10 @@ pub fn advect_mom<R: Real>(
         if m_post > m_min {
             vx = (ux[n] * m_pre + lo.ux * lo.nf - hi.ux * hi.nf) / m_post;
             vy = (uy[n] * m_pre + lo.uy * lo.nf - hi.uy * hi.nf) / m_post;
+            if m_post < R::of(DRAINED_NODE) * m_pre {
+                vx = local_bound(vx, ux, n, s);
+                vy = local_bound(vy, uy, n, s);
+            }
         }
         apply_node_bc(l, prm, t, i, j, &mut vx, &mut vy);
         ox.set(n, vx);
@@ -168,7 +216,9 @@ pub fn advect_mom<R: Real>(
             let defect = half * (m_pre * (ux[n] * ux[n] + uy[n] * uy[n])) + lo.ke
                 - hi.ke
                 - half * (m_post * (vx * vx + vy * vy));
-            dke.set(n, if first { defect } else { dke.get(n) + defect });
+            let placed = defect_bound(defect, m_post, ux, uy, n, s);
+            dke.set(n, if first { placed } else { dke.get(n) + placed });
+            kex.set(kx + n, kex.get(kx + n) + (defect - placed));
         }
     };
     let nodes_x = l.nx + 1;

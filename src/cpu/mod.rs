@@ -190,7 +190,8 @@ pub struct Fields<R> {
     pub nm_pre: Buf<R>,
     pub nm_post: Buf<R>,
     pub dke: Buf<R>,
-    /// Mass and energy of discarded slivers, accumulated per cell ([M; E], sliver.rs).
+    /// Accumulated per cell: mass and energy of discarded slivers (sliver.rs), and per node
+    /// the KE defect kept out of the internal energy (advect_mom::defect_bound): [M; E; K].
     pub disc: Buf<R>,
     pub ctrl: CpuControl<R>,
     /// hydro.volume_fraction_min (the remap drops void shares below it).
@@ -269,7 +270,7 @@ impl<R: Real> Fields<R> {
             nm_pre: b(n),
             nm_post: b(n),
             dke: b(n),
-            disc: b(2 * n),
+            disc: b(3 * n),
             ctrl: CpuControl {
                 vol_err: u32::MAX,
                 ..CpuControl::default()

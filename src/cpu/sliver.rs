@@ -267,12 +267,14 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
     });
 }
 
-/// [discarded mass kg, discarded energy J] summed over the grid.
-pub fn discarded<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; 2] {
-    let mut s = [0f64; 2];
+/// [discarded sliver mass kg, discarded sliver energy J, KE defect not turned into heat J]
+/// summed over the grid.
+pub fn discarded<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; 3] {
+    let mut s = [0f64; 3];
     for c in 0..l.n {
-        s[0] += f.disc[c].f64();
-        s[1] += f.disc[l.n + c].f64();
+        for (k, sk) in s.iter_mut().enumerate() {
+            *sk += f.disc[k * l.n + c].f64();
+        }
     }
     s
 }

@@ -280,7 +280,7 @@ impl GpuBackend {
         self.storage("sv1", &zeros(l.strength_len()));
         self.storage("dep", &zeros(if l.strength { nm } else { 1 }));
         self.storage("sh", &zeros(if l.strength { 3 * n } else { 1 }));
-        self.storage("disc", &zeros(2 * n));
+        self.storage("disc", &zeros(3 * n));
         for key in [
             "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke",
         ] {
@@ -378,7 +378,7 @@ impl GpuBackend {
                 ("advect_mom", "advect_mom_mass", &["MOM_MASS"], sweep(dir, false), range, b)
             }
             Pass::AdvectMom { dir, src, dst, first } => {
-                let b = format!("{rc} mflux:mflux:r nm_pre:nm_pre:r nm_post:nm_post:r ux_in:ux{src}:r uy_in:uy{src}:r ux_out:ux{dst}:rw uy_out:uy{dst}:rw dke:dke:rw");
+                let b = format!("{rc} mflux:mflux:r nm_pre:nm_pre:r nm_post:nm_post:r ux_in:ux{src}:r uy_in:uy{src}:r ux_out:ux{dst}:rw uy_out:uy{dst}:rw dke:dke:rw disc:disc:rw");
                 ("advect_mom", "advect_mom", &[], sweep(dir, first), nodes, b)
             }
             Pass::StressPredict => (
@@ -749,13 +749,14 @@ impl Backend for GpuBackend {
         let (cs, q) = (self.read_f32("cs", n), self.read_f32("q", n));
         (cs[c] as f64, q[c] as f64)
     }
-    fn discarded(&mut self) -> [f64; 2] {
+    fn discarded(&mut self) -> [f64; 3] {
         let n = self.layout.n;
-        let v = self.read_f32("disc", 2 * n);
-        let mut s = [0f64; 2];
+        let v = self.read_f32("disc", 3 * n);
+        let mut s = [0f64; 3];
         for c in 0..n {
-            s[0] += v[c] as f64;
-            s[1] += v[n + c] as f64;
+            for (k, sk) in s.iter_mut().enumerate() {
+                *sk += v[k * n + c] as f64;
+            }
         }
         s
     }
