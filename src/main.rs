@@ -92,6 +92,9 @@ fn main() -> ExitCode {
                 b.adapter(),
                 scene.layout.cells()
             );
+            for w in &scene.warnings {
+                eprintln!("warning: {w}");
+            }
             let opts = RunOptions {
                 out_dir: Some(out.clone()),
                 progress: !quiet,

@@ -90,6 +90,10 @@ pub struct RunReport {
     pub wall_s: f64,
 }
 
+/// Steps after which the step-count estimate is made: 0.1 × CFL grown by 1.1 per step
+/// reaches the CFL limit after 25 steps.
+pub const STEPS_BEFORE_ESTIMATE: u64 = 30;
+
 /// "At rest": kinetic energy below this fraction of its initial value.
 pub const REST_KE_FRACTION: f64 = 0.01;
 
@@ -153,6 +157,8 @@ pub fn run(
     let mut t_rest: Option<f64> = None;
     let mut watch = DtWatch::new(deck.time.dt_watch_fraction, deck.time.dt_stop_fraction);
     let mut dt_warnings = Vec::new();
+    let mut warnings = scene.warnings.clone();
+    let mut steps_checked = false;
     for (t_stop, png_here) in stops {
         if stop_reason == "max_steps" {
             break;
@@ -200,6 +206,25 @@ pub fn run(
                         None => eprintln!("{line}"),
                     }
                     dt_warnings.push(line);
+                }
+            }
+            // Once the first step's ramp (×growth from DT_FIRST_FRACTION) is over: will
+            // max_steps end the run before t_end?
+            if !steps_checked && ctrl.step >= STEPS_BEFORE_ESTIMATE && ctrl.active && ctrl.dt > 0.0
+            {
+                steps_checked = true;
+                let need = ctrl.step as f64 + (t_end - ctrl.t) / ctrl.dt;
+                if need > deck.time.max_steps as f64 {
+                    let t_reach = ctrl.t + (deck.time.max_steps - ctrl.step) as f64 * ctrl.dt;
+                    let line = format!(
+                        "t_end = {t_end:e} s needs about {need:.3e} steps at the present dt = {:.3e} s, more than time.max_steps = {}: the run will stop near t = {t_reach:.3e} s",
+                        ctrl.dt, deck.time.max_steps
+                    );
+                    match &bar {
+                        Some(b) => b.println(format!("warning: {line}")),
+                        None => eprintln!("warning: {line}"),
+                    }
+                    warnings.push(line);
                 }
             }
             let s = backend.sums();
@@ -289,6 +314,7 @@ pub fn run(
         "discarded_energy_j": discarded[1],
         "ke_defect_unplaced_j": discarded[2],
         "dt_warnings": dt_warnings,
+        "warnings": warnings,
         "mass_kg": s1[0],
         "internal_energy_j": s1[1],
         "kinetic_energy_j": s1[2],

@@ -290,6 +290,10 @@ pub fn instability(
     let reason = match ctrl.error {
         0 => return None,
         ERR_NAN => "non-finite field (NaN or Inf)".to_string(),
+        ERR_DT_MIN if ctrl.step == 0 => format!(
+            "the first time step (time.dt_initial, or {} × the CFL limit) is below time.dt_min = {dt_min:e} s: lower dt_min, raise cfl, or check the state of the controlling cell",
+            crate::state::DT_FIRST_FRACTION
+        ),
         ERR_DT_MIN => format!("time step fell below dt_min = {dt_min:e} s"),
         ERR_VOLUME => {
             "a cell volume turned non-positive in the Lagrangian step (step too large)".to_string()

@@ -112,7 +112,10 @@ fn every_deck_matches_its_stored_fingerprint() {
     let mut worst = (0f64, String::new());
     let mut bad = Vec::new();
     let mut seen = 0;
-    for line in stored.lines().filter(|l| !l.starts_with('#') && !l.is_empty()) {
+    for line in stored
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+    {
         let mut it = line.rsplitn(2, ' ');
         let v: f64 = it.next().unwrap().parse().unwrap();
         let key = it.next().unwrap().to_string();
@@ -125,8 +128,10 @@ fn every_deck_matches_its_stored_fingerprint() {
         if rel > worst.0 {
             worst = (rel, key.clone());
         }
-        if !(rel <= FP_TOL) {
-            bad.push(format!("{key}: now {x:.12e}, stored {v:.12e} ({rel:.2e} of scale)"));
+        if rel.is_nan() || rel > FP_TOL {
+            bad.push(format!(
+                "{key}: now {x:.12e}, stored {v:.12e} ({rel:.2e} of scale)"
+            ));
         }
     }
     if seen != now.len() {
@@ -135,6 +140,9 @@ fn every_deck_matches_its_stored_fingerprint() {
             now.len()
         ));
     }
-    println!("{seen} integrals; largest difference {:.2e} of scale ({})", worst.0, worst.1);
+    println!(
+        "{seen} integrals; largest difference {:.2e} of scale ({})",
+        worst.0, worst.1
+    );
     assert!(bad.is_empty(), "fingerprints differ:\n{}", bad.join("\n"));
 }

@@ -55,6 +55,8 @@ pub fn jump(mat: &MaterialParams, rho0: f64, e0: f64, up: f64) -> Jump {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct Measured {
+    /// "ok", or why nothing could be measured (then every error is null).
+    pub status: String,
     pub exact: Jump,
     pub plateau_p_pa: f64,
     pub plateau_rho_kg_m3: f64,
@@ -97,7 +99,28 @@ pub fn measure(scene: &Scene, h: &HugoniotSpec, pr: &Profile, t_s: f64) -> Measu
             break;
         }
     }
-    let (kf, xf) = front.unwrap_or((0, h.origin_m));
+    let Some((kf, xf)) = front else {
+        return Measured {
+            status: format!(
+                "no shock front: no cell along the x profile falls from above to below half the jump pressure p1/2 = {half:.4e} Pa (is a piston or a velocity side driving material {} at {} m/s?)",
+                scene.deck.materials[h.material].name, h.particle_velocity_m_s
+            ),
+            exact: ex,
+            plateau_p_pa: f64::NAN,
+            plateau_rho_kg_m3: f64::NAN,
+            plateau_u_m_s: f64::NAN,
+            shock_position_m: f64::NAN,
+            shock_position_exact_m: x_exact,
+            err_p: f64::NAN,
+            err_rho: f64::NAN,
+            err_u: f64::NAN,
+            err_position: f64::NAN,
+            overshoot: f64::NAN,
+            settle_cells: f64::NAN,
+            rise_cells: f64::NAN,
+            oscillation_after_10_cells: f64::NAN,
+        };
+    };
     let dx = if n > 1 { pr.x_m[1] - pr.x_m[0] } else { 1.0 };
     let (a, b) = (
         h.origin_m + 0.25 * (xf - h.origin_m),
@@ -145,6 +168,7 @@ pub fn measure(scene: &Scene, h: &HugoniotSpec, pr: &Profile, t_s: f64) -> Measu
         }
     }
     Measured {
+        status: "ok".into(),
         exact: ex,
         plateau_p_pa: pp,
         plateau_rho_kg_m3: pr_,

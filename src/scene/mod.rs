@@ -25,6 +25,83 @@ pub struct Scene {
     /// Some cell holds void at the start (ghosts always carry material, so no boundary
     /// brings void in).
     pub has_void: bool,
+    /// Input that runs but is probably not what was meant (printed before the run and
+    /// kept in summary.json).
+    pub warnings: Vec<String>,
+}
+
+/// Extent of a shape per grid axis (None: the whole grid).
+fn shape_bounds(shape: &Shape) -> Option<([f64; 2], [f64; 2])> {
+    match shape {
+        Shape::All => None,
+        Shape::Box { lower, upper } => Some((*lower, *upper)),
+        Shape::Cylinder {
+            radius,
+            center,
+            z_range,
+        } => Some(if z_range[1] > z_range[0] {
+            ([0.0, z_range[0]], [*radius, z_range[1]])
+        } else {
+            (
+                [center[0] - radius, center[1] - radius],
+                [center[0] + radius, center[1] + radius],
+            )
+        }),
+        Shape::Polygon { points } => {
+            let mut lo = [f64::MAX; 2];
+            let mut hi = [f64::MIN; 2];
+            for p in points {
+                for d in 0..2 {
+                    lo[d] = lo[d].min(p[d]);
+                    hi[d] = hi[d].max(p[d]);
+                }
+            }
+            Some((lo, hi))
+        }
+    }
+}
+
+/// Warnings about input that is accepted but probably unintended.
+fn input_warnings(deck: &Deck) -> Vec<String> {
+    let mut w = Vec::new();
+    let g = &deck.grid;
+    let dim = g.cells.len();
+    let axes = ["x", "y"];
+    for (k, r) in deck.regions.iter().enumerate() {
+        let Some((lo, hi)) = shape_bounds(&r.shape) else {
+            continue;
+        };
+        for d in 0..dim.min(2) {
+            let tol = 1e-9 * (g.upper_m[d] - g.lower_m[d]);
+            let below = g.lower_m[d] - lo[d];
+            let above = hi[d] - g.upper_m[d];
+            for (amount, side) in [(below, "low"), (above, "high")] {
+                if amount > tol {
+                    w.push(format!(
+                        "region.{k} extends {amount:.4e} m beyond the grid's {}_{side} side: the part outside is not simulated",
+                        axes[d]
+                    ));
+                }
+            }
+        }
+    }
+    if deck.diagnostics.hugoniot.is_some() {
+        let moving = deck
+            .regions
+            .iter()
+            .any(|r| r.velocity_m_s.iter().any(|v| *v != 0.0));
+        let driven = deck
+            .boundaries
+            .iter()
+            .any(|b| matches!(b, crate::deck::Bc::Velocity { .. }));
+        if !moving && !driven {
+            w.push(
+                "diagnostics.hugoniot: no region moves and no side is a velocity boundary, so nothing drives the shock it measures"
+                    .into(),
+            );
+        }
+    }
+    w
 }
 
 fn inside(shape: &Shape, x: f64, y: f64, dim: usize) -> bool {
@@ -258,6 +335,7 @@ impl Scene {
         }
         let mut layout = layout;
         layout.pure1 = nm == 1 && !has_void;
+        let warnings = input_warnings(&deck);
         Ok(Scene {
             deck,
             layout,
@@ -269,6 +347,7 @@ impl Scene {
             ux,
             uy,
             has_void,
+            warnings,
         })
     }
 }
