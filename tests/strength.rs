@@ -283,7 +283,10 @@ fn pure_spin_keeps_stress_magnitude() {
         s = [r[0], r[1], r[2]];
     }
     let growth = norm(&s) / n0 - 1.0;
-    // Forward Euler on a rotation grows |s|² by (ω dt)² each step: 1000 × 1e-8.
+    println!("pure spin, 1000 steps of ω dt = 1e-4: s:s changed by {growth:.3e}");
+    // Forward Euler on a rotation grows |s|² by up to (2ω dt)² per step (the Jaumann term
+    // turns the in-plane pair (s_xx − s_yy, 2 s_xy) at 2ω): at most 4e-5 over 1000 steps;
+    // measured 3.1e-5. Bound 8e-5 (2.6×).
     assert!(
         growth.abs() < 2.0 * steps as f64 * (2.0 * omega * dt).powi(2),
         "s:s changed by {growth}"
@@ -352,10 +355,12 @@ fn elastic_precursor_matches_theory() {
 }
 
 /// Taylor bar (seed table 4.1): the energy balance — initial kinetic energy = kinetic +
-/// internal (which holds the plastic work) — within 1 % (measured 2e-6), and the final
-/// length within 5 % of Taylor's formula as the seed plots it (measured −2.2 %).
+/// internal (which holds the plastic work) — to 1e-5 (measured −2.3e-6 over 4858 f32
+/// steps; the copper benchmark's 7589 steps reach 3.4e-5, so round-off grows with the step
+/// count), and the final length within 5 % of Taylor's formula as the seed plots it
+/// (measured −2.2 %).
 #[test]
-fn taylor_bar_energy_balance_within_one_percent() {
+fn taylor_bar_energy_balance() {
     let (s, r) = common::run_cpu("taylor_4340.toml", &[]);
     let de = r.summary["energy_error"].as_f64().unwrap();
     let l = &s.layout;
@@ -376,7 +381,7 @@ fn taylor_bar_energy_balance_within_one_percent() {
         r.steps,
         r.wall_s
     );
-    assert!(de.abs() <= 0.01, "energy balance off by {de}");
+    assert!(de.abs() <= 1e-5, "energy balance off by {de}");
     assert!(
         (lf / l0 / taylor - 1.0).abs() < 0.05,
         "Lf/L0 {} vs Taylor {taylor}",
@@ -386,10 +391,9 @@ fn taylor_bar_energy_balance_within_one_percent() {
 
 /// Seed fig 4.2: the Taylor bar at 150–350 m/s against Taylor's formula as the seed plots
 /// it, L_f/L0 = exp(−ρv²/3124e6), plotted (PNG) with the deviation printed. 0.2 mm cells
-/// keep the sweep quick. Measured deviations: −0.5, −0.6, −0.7, −1.0, −0.2 % from 150 to
-/// 350 m/s. The bound of 5 % leaves room for the coarse cells and still fails for a wrong
-/// yield or hardening (Taylor's formula with σy = A alone sits 20–30 % away); L_f/L0 must
-/// fall with speed.
+/// keep the sweep quick. Measured deviations: −0.8, −1.1, −1.2, −1.6, −1.2 % from 150 to
+/// 350 m/s. Bound 4 % (2.5× the largest); it fails for a wrong yield or hardening (Taylor's
+/// formula with σy = A alone sits 20–30 % away); L_f/L0 must fall with speed.
 #[test]
 fn taylor_sweep_follows_taylors_formula() {
     let speeds = [150.0, 200.0, 250.0, 300.0, 350.0];
@@ -422,7 +426,7 @@ fn taylor_sweep_follows_taylors_formula() {
     println!("plot: {}", path.display());
     for k in 0..speeds.len() {
         assert!(
-            (sim[k] / formula[k] - 1.0).abs() < 0.05,
+            (sim[k] / formula[k] - 1.0).abs() < 0.04,
             "{} m/s: {} vs {}",
             speeds[k],
             sim[k],
@@ -561,11 +565,14 @@ fn damage_mesh_study_converges() {
 /// Seed 4.6: Mie-Grüneisen against a constant bulk modulus in the same Taylor bar. Reported:
 /// the pressure oscillation behind the impact shock on the centreline at 1 µs (max |p − p̄| /
 /// p̄ over the shocked part, p̄ its mean) and the peak temperature at the end. Asserted: both
-/// run to the end with their energy balance, and their shocked pressures agree within 10 %
-/// (ρ0c0² = 163.7 GPa for the Steinberg fit against K = 172.5 GPa).
+/// run to the end with their energy balance to 1e-5 (measured −2.3e-6 and −2.5e-6), their
+/// shocked pressures agree within 4 % (measured 7.611 and 7.515 GPa, −1.3 %; ρ0c0² =
+/// 163.7 GPa for the Steinberg fit against K = 172.5 GPa) and their final lengths within
+/// 1 % (measured 0.731 and 0.733).
 #[test]
 fn mie_gruneisen_versus_bulk_modulus_taylor_bar() {
     let mut plateau = Vec::new();
+    let mut lengths = Vec::new();
     for (label, sets) in [
         ("bulk modulus", vec![]),
         (
@@ -607,8 +614,10 @@ fn mie_gruneisen_versus_bulk_modulus_taylor_bar() {
         let eb = common::result(&r2, "taylor", "energy_balance");
         let lf = common::result(&r2, "taylor", "lf_over_l0");
         println!("{label}: shocked centreline pressure {:.3} GPa, oscillation {:.1} %, peak temperature {t_peak:.0} K, Lf/L0 {lf:.3}, energy balance {eb:+.1e}; run time {:.1} s", mean / 1e9, 100.0 * osc, r2.wall_s);
-        assert!(eb.abs() < 0.01);
+        assert!(eb.abs() < 1e-5, "{label}: energy balance {eb}");
         plateau.push(mean);
+        lengths.push(lf);
     }
-    assert!((plateau[1] / plateau[0] - 1.0).abs() < 0.1, "{plateau:?}");
+    assert!((plateau[1] / plateau[0] - 1.0).abs() < 0.04, "{plateau:?}");
+    assert!((lengths[1] / lengths[0] - 1.0).abs() < 0.01, "{lengths:?}");
 }

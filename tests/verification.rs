@@ -95,7 +95,10 @@ fn impulse_artificial_viscosity_damps_post_shock_oscillation() {
     assert!(err_on.abs() <= 0.01);
 }
 
-/// Closed 2D axisymmetric box: mass and total energy drift ≤ 1e-5 over 1000 steps.
+/// Closed 2D axisymmetric box: mass and total energy drift ≤ 1e-5 over 1000 steps, the
+/// acceptance figure a kinetic-energy treatment must meet (measured 4.5e-7 and 3.4e-7 in
+/// f32; 1e-9 in f64). The bound is that requirement rather than 3× the measurement: f32
+/// round-off over 1000 steps is what it allows for.
 #[test]
 fn closed_axisymmetric_box_conserves_mass_and_energy() {
     let (_, r) = run_cpu("closed_box_axi.toml", &[]);
@@ -171,10 +174,11 @@ fn f32_round_off_is_small_on_sod() {
         .as_f64()
         .unwrap();
     println!("sod f32 vs f64: max field difference {worst:.2e}; L1 f32 {l32:.6e} f64 {l64:.6e}");
-    // f32 carries ~7 digits; after ~600 steps at a shock the difference stays far below the
-    // discretisation error (L1 ~1e-3).
-    assert!(worst < 1e-2);
-    assert!((l32 - l64).abs() < 1e-2 * l64);
+    // f32 carries ~7 digits; after 362 steps the largest field difference is 4.4e-6 of its
+    // scale and L1 differs by 5.3e-5 of itself, far below the discretisation error
+    // (L1 1.3e-3). Bounds 2e-5 and 2e-4 (4×).
+    assert!(worst < 2e-5, "f32 vs f64 {worst:e}");
+    assert!((l32 - l64).abs() < 2e-4 * l64, "L1 f32 {l32} f64 {l64}");
 }
 
 /// Toro's test 2 (the 123 problem): a strong double rarefaction with a near-vacuum centre.
