@@ -167,16 +167,17 @@ fn sliver_clear(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
     let code = mflux[c];
     if (code == f32(SLIVER_KEEP)) { return; }
     if (code == f32(SLIVER_DISCARD)) {
+        // Mass and internal plus kinetic energy as the reduce counts them (reduce.rs::cell_sums).
         let vol = abs(volume(i));
         var dm = 0.0;
-        var de = 0.0;
+        var ie = 0.0;
         for (var m = 0u; m < NMAT; m++) {
             let k = m * N + c;
-            let mass = rho[k] * vf[k] * vol;
+            let mass = vf[k] * rho[k] * vol;
             dm += mass;
-            de += mass * e[k];
+            ie += mass * e[k];
         }
-        de += 0.125 * dm * corner_u2(c);
+        let de = ie + 0.125 * dm * corner_u2(c);
         disc[c] = disc[c] + dm;
         disc[N + c] = disc[N + c] + de;
     }

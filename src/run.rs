@@ -201,10 +201,7 @@ pub fn run(
                         return Err(fail(scene, opts, &bar, &f, ctrl.t, inst));
                     }
                     let line = inst.to_string().replacen("run unstable", "warning", 1);
-                    match &bar {
-                        Some(b) => b.println(&line),
-                        None => eprintln!("{line}"),
-                    }
+                    say(&bar, &line);
                     dt_warnings.push(line);
                 }
             }
@@ -220,10 +217,7 @@ pub fn run(
                         "t_end = {t_end:e} s needs about {need:.3e} steps at the present dt = {:.3e} s, more than time.max_steps = {}: the run will stop near t = {t_reach:.3e} s",
                         ctrl.dt, deck.time.max_steps
                     );
-                    match &bar {
-                        Some(b) => b.println(format!("warning: {line}")),
-                        None => eprintln!("warning: {line}"),
-                    }
+                    say(&bar, &format!("warning: {line}"));
                     warnings.push(line);
                 }
             }
@@ -272,7 +266,7 @@ pub fn run(
         b.finish();
     }
     let s1 = backend.sums();
-    let discarded = backend.discarded();
+    let booked = backend.booked();
     let fields = backend.fields();
     let mut results = crate::diagnostics::results(scene, &fields, ctrl.t, &recorded);
     if let Some(serde_json::Value::Object(t)) = results.get_mut("taylor") {
@@ -308,11 +302,11 @@ pub fn run(
         "energy_error": if e_scale > 0.0 { (e1 - e0) / e_scale } else { 0.0 },
         // The balance: change plus what the run booked (discarded slivers, KE defect kept
         // out of the heat), same normalisation. Flows through open sides are not booked yet.
-        "mass_balance": (s1[0] + discarded[0] - s0[0]) / s0[0],
-        "energy_balance": if e_scale > 0.0 { (e1 + discarded[1] + discarded[2] - e0) / e_scale } else { 0.0 },
-        "discarded_mass_kg": discarded[0],
-        "discarded_energy_j": discarded[1],
-        "ke_defect_unplaced_j": discarded[2],
+        "mass_balance": (s1[0] + booked[0] - s0[0]) / s0[0],
+        "energy_balance": if e_scale > 0.0 { (e1 + booked[1] + booked[2] - e0) / e_scale } else { 0.0 },
+        "discarded_mass_kg": booked[0],
+        "discarded_energy_j": booked[1],
+        "ke_defect_unplaced_j": booked[2],
         "dt_warnings": dt_warnings,
         "warnings": warnings,
         "mass_kg": s1[0],
@@ -331,6 +325,14 @@ pub fn run(
         steps: ctrl.step,
         wall_s: wall,
     })
+}
+
+/// A line for the user: above the progress bar if there is one, else on stderr.
+fn say(bar: &Option<indicatif::ProgressBar>, line: &str) {
+    match bar {
+        Some(b) => b.println(line),
+        None => eprintln!("{line}"),
+    }
 }
 
 /// Largest corner speed of cell c (padded index).

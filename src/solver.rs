@@ -46,7 +46,7 @@ pub trait Backend {
     fn sums(&mut self) -> [f64; 5];
     /// Booked so far, grid totals: [mass kg, energy J] of discarded slivers (cpu/sliver.rs)
     /// and the KE defect [J] kept out of the internal energy (advect_mom::defect_bound).
-    fn discarded(&mut self) -> [f64; 3];
+    fn booked(&mut self) -> [f64; 3];
     /// Sound speed [m/s] and viscosity [Pa] of cell c from this step's EOS and q passes.
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64);
     fn fields(&mut self) -> HostFields;
@@ -231,8 +231,8 @@ impl<R: Real> Backend for CpuBackend<R> {
     fn sums(&mut self) -> [f64; 5] {
         cpu::reduce::reduce(&self.layout, &self.f)
     }
-    fn discarded(&mut self) -> [f64; 3] {
-        cpu::sliver::discarded(&self.layout, &self.f)
+    fn booked(&mut self) -> [f64; 3] {
+        cpu::sliver::booked(&self.layout, &self.f)
     }
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64) {
         (self.f.cs[c].f64(), self.f.q[c].f64())

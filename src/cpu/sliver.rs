@@ -23,6 +23,7 @@
 //!
 //! The target codes live in `mflux`, free between the momentum remap and the next sweep.
 
+use super::reduce::cell_sums;
 use super::{par_rows, Fields};
 use crate::deck::MAX_MATERIALS;
 use crate::real::Real;
@@ -230,8 +231,6 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
     let (vf_o, rho_o, e_o) = ff.state_writers(0);
     let sv_o = ff.sv[0].writer();
     let disc = ff.disc.writer();
-    let (vf, rho, e) = (&ff.vf[0], &ff.rho[0], &ff.e[0]);
-    let eighth = R::of(0.125);
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
@@ -240,17 +239,10 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
                 continue;
             }
             if code == R::of(SLIVER_DISCARD as f64) {
-                let vol = R::of(l.volume(i).abs() as f64);
-                let (mut dm, mut de) = (R::ZERO, R::ZERO);
-                for m in 0..l.nmat {
-                    let k = m * l.n + c;
-                    let mass = rho[k] * vf[k] * vol;
-                    dm += mass;
-                    de += mass * e[k];
-                }
-                de += eighth * dm * corner_u2(l, ff, c);
-                disc.set(c, ff.disc[c] + dm);
-                disc.set(l.n + c, ff.disc[l.n + c] + de);
+                // Its mass and its internal plus kinetic energy as the reduce counts them.
+                let s = cell_sums(l, ff, i, j);
+                disc.set(c, ff.disc[c] + s[0]);
+                disc.set(l.n + c, ff.disc[l.n + c] + (s[1] + s[2]));
             }
             for m in 0..l.nmat {
                 let k = m * l.n + c;
@@ -269,7 +261,7 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
 
 /// [discarded sliver mass kg, discarded sliver energy J, KE defect not turned into heat J]
 /// summed over the grid.
-pub fn discarded<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; 3] {
+pub fn booked<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; 3] {
     let mut s = [0f64; 3];
     for c in 0..l.n {
         for (k, sk) in s.iter_mut().enumerate() {

@@ -749,7 +749,7 @@ impl Backend for GpuBackend {
         let (cs, q) = (self.read_f32("cs", n), self.read_f32("q", n));
         (cs[c] as f64, q[c] as f64)
     }
-    fn discarded(&mut self) -> [f64; 3] {
+    fn booked(&mut self) -> [f64; 3] {
         let n = self.layout.n;
         let v = self.read_f32("disc", 3 * n);
         let mut s = [0f64; 3];
