@@ -66,6 +66,20 @@ fn sliver_target(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
 #endif
 
 #ifdef SLIVER_GATHER
+// A sliver of its own, or a lone neighbour that picked this cell (sliver.rs::has_work).
+fn has_work(i: u32, j: u32) -> bool {
+    let c = idx(i, j);
+    for (var m = 0u; m < NMAT; m++) {
+        let f = vf[m * N + c];
+        if (f > 0.0 && f <= params.vf_min) { return true; }
+    }
+    for (var k = 0u; k < 2u * DIM; k++) {
+        let nb = neighbour(i, j, k);
+        if (interior_cell(nb.x, nb.y) && mflux[idx(nb.x, nb.y)] == f32(1u + (k ^ 1u))) { return true; }
+    }
+    return false;
+}
+
 @compute @workgroup_size(256)
 fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
@@ -73,7 +87,7 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     if (!at.ok) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
-    if (cell_class(c) != CLASS_HELD) { return; }
+    if (cell_class(c) != CLASS_HELD || !has_work(i, j)) { return; }
     let vol = abs(volume(i));
     var vm: array<f32, NMAT>;
     var mm: array<f32, NMAT>;

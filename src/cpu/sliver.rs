@@ -112,6 +112,26 @@ pub fn sliver_target<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     });
 }
 
+/// Whether a cell holding material has anything to gather: a sliver of its own, or a lone
+/// neighbour that picked it. Most cells have neither and are left untouched (bit for bit).
+#[inline(always)]
+pub fn has_work<R: Real>(l: &Layout, vf: &[R], code: &[R], i: usize, j: usize, f_min: R) -> bool {
+    let c = l.idx(i, j);
+    for m in 0..l.nmat {
+        let f = vf[m * l.n + c];
+        if f > R::ZERO && f <= f_min {
+            return true;
+        }
+    }
+    for k in 0..2 * l.dim {
+        let (ni, nj) = neighbour(i, j, k);
+        if l.interior_cell(ni, nj) && code[l.idx(ni, nj)] == R::of((1 + (k ^ 1)) as f64) {
+            return true;
+        }
+    }
+    false
+}
+
 pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     let ff: &Fields<R> = f;
     let (vf_o, rho_o, e_o) = ff.state_writers(0);
@@ -123,7 +143,7 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
-            if cell_class(l, vf, c, f_min) != CLASS_HELD {
+            if cell_class(l, vf, c, f_min) != CLASS_HELD || !has_work(l, vf, code, i, j, f_min) {
                 continue;
             }
             let vol = R::of(l.volume(i).abs() as f64);
