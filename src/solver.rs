@@ -47,6 +47,9 @@ pub trait Backend {
     /// Booked so far, grid totals: [mass kg, energy J] of discarded slivers (cpu/sliver.rs)
     /// and the KE defect [J] kept out of the internal energy (advect_mom::defect_bound).
     fn booked(&mut self) -> [f64; 3];
+    /// Mass of each material that entered through the domain's sides so far [kg] (negative:
+    /// left), from the remap's boundary-face fluxes.
+    fn inflow(&mut self) -> Vec<f64>;
     /// Sound speed [m/s] and viscosity [Pa] of cell c from this step's EOS and q passes.
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64);
     fn fields(&mut self) -> HostFields;
@@ -230,6 +233,12 @@ impl<R: Real> Backend for CpuBackend<R> {
     }
     fn sums(&mut self) -> [f64; 5] {
         cpu::reduce::reduce(&self.layout, &self.f)
+    }
+    fn inflow(&mut self) -> Vec<f64> {
+        let (nm, p) = (self.layout.nmat, self.layout.perimeter());
+        (0..nm)
+            .map(|m| (0..p).map(|s| self.f.bflux[m * p + s].f64()).sum())
+            .collect()
     }
     fn booked(&mut self) -> [f64; 3] {
         cpu::sliver::booked(&self.layout, &self.f)

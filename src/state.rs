@@ -215,6 +215,30 @@ impl Layout {
             1
         }
     }
+    /// Faces on the domain boundary, one accumulator slot each: x-low by row, x-high by row,
+    /// y-low by column, y-high by column.
+    pub fn perimeter(&self) -> usize {
+        2 * self.ny + 2 * self.nx
+    }
+    /// Slots of the low and high faces of interior cell (i, j) along `dir` that lie on the
+    /// domain boundary (`boundary_slots` in advect_cell.wgsl).
+    #[inline(always)]
+    pub fn boundary_slots(&self, dir: usize, i: usize, j: usize) -> (Option<usize>, Option<usize>) {
+        let (k, n, row) = if dir == 0 {
+            (i - GHOST, self.nx, j - GHOST)
+        } else {
+            (j - GHOST, self.ny, i - GHOST)
+        };
+        let (base, len) = if dir == 0 {
+            (0, self.ny)
+        } else {
+            (2 * self.ny, self.nx)
+        };
+        (
+            (k == 0).then_some(base + row),
+            (k + 1 == n).then_some(base + len + row),
+        )
+    }
     pub fn interior_cell(&self, i: usize, j: usize) -> bool {
         i >= GHOST && i < GHOST + self.nx && j >= GHOST && j < GHOST + self.ny
     }

@@ -107,6 +107,15 @@ fn copper_rod_keeps_its_time_step() {
         r.summary["dt_warnings"].as_array().map(|a| a.len()),
         Some(0)
     );
+    // Plate material comes in through the transmitting sides (measured 0.80 g, +18 % of the
+    // initial mass); booked per face, the mass balance is round-off (measured 1.9e-7).
+    let (inflow, bal) = (
+        r.summary["inflow_mass_kg"]["plate"].as_f64().unwrap(),
+        r.summary["mass_balance"].as_f64().unwrap(),
+    );
+    println!("plate inflow {inflow:.3e} kg, mass balance {bal:.2e}");
+    assert!(inflow > 5e-4, "plate inflow {inflow}");
+    assert!(bal.abs() < 1e-6, "mass balance {bal}");
 }
 
 /// The same rod in a closed box: the energy balance (change plus the booked KE defect) to

@@ -223,6 +223,9 @@ fn toro_123_centre_converges_with_the_ke_fix() {
 /// sides, 0.118 with transmitting (zero-gradient) ones, 0.135 with walls; at the lower side
 /// ρ = 0.648 non-reflecting and 0.284 transmitting against the exact 0.597. Asserted:
 /// non-reflecting L1(ρ) ≤ 0.04, and at least 3× below the transmitting sides (measured 5.7×).
+/// The mass that crosses the sides (net +14 % non-reflecting, −4.3 % transmitting) is booked
+/// per boundary face: the mass balance, change minus net inflow over the initial mass,
+/// stays at f32 round-off (measured 1.6e-6 and 1.7e-6; bound 5e-6).
 #[test]
 fn open_sides_let_waves_leave() {
     let (_, open) = run_cpu("open_box_sod.toml", &[]);
@@ -243,4 +246,15 @@ fn open_sides_let_waves_leave() {
     );
     assert!(lo <= 0.04, "non-reflecting L1(rho) {lo}");
     assert!(lt >= 3.0 * lo, "transmitting {lt} vs non-reflecting {lo}");
+    for r in [&open, &tr] {
+        let (raw, bal) = (
+            r.summary["mass_error"].as_f64().unwrap(),
+            r.summary["mass_balance"].as_f64().unwrap(),
+        );
+        println!("open box: mass change {raw:.3e}, balance {bal:.2e}");
+        assert!(
+            raw.abs() > 0.02 && bal.abs() < 5e-6,
+            "mass change {raw}, balance {bal}"
+        );
+    }
 }

@@ -131,8 +131,9 @@ pub fn face_flux<R: Real>(
     }
 }
 
-/// Writers of the sweep's outputs: vf, ρ, e, post-sweep cell mass, strength state.
-type CellOut<R> = (Out<R>, Out<R>, Out<R>, Out<R>, Out<R>);
+/// Writers of the sweep's outputs: vf, ρ, e, post-sweep cell mass, strength state, and the
+/// boundary-face mass accumulators.
+type CellOut<R> = (Out<R>, Out<R>, Out<R>, Out<R>, Out<R>, Out<R>);
 
 /// Per material: volume, mass, energy, 3 stress, plastic-strain and damage fluxes.
 type FaceFlux<R> = [[R; 8]; MAX_MATERIALS];
@@ -154,7 +155,7 @@ fn update_cell<R: Real>(
     hi: &FaceFlux<R>,
     out: CellOut<R>,
 ) {
-    let (vf_o, rho_o, e_o, mp, sv_o) = out;
+    let (vf_o, rho_o, e_o, mp, sv_o, bf) = out;
     let c = l.idx(i, j);
     let pre = pre_volume(l, f, i, j, dir, first);
     let div = if dir == 0 {
@@ -224,6 +225,17 @@ fn update_cell<R: Real>(
         }
     }
     mp.set(c, mcell);
+    // Book what crossed the domain boundary (positive: in).
+    let p = l.perimeter();
+    let (s_lo, s_hi) = l.boundary_slots(dir, i, j);
+    for m in 0..l.nmat {
+        if let Some(s) = s_lo {
+            bf.set(m * p + s, bf.get(m * p + s) + lo[m][1]);
+        }
+        if let Some(s) = s_hi {
+            bf.set(m * p + s, bf.get(m * p + s) - hi[m][1]);
+        }
+    }
 }
 
 #[inline(always)]
@@ -249,7 +261,7 @@ pub fn advect_cell<R: Real>(
     let dst = 1 - src;
     let (vf_o, rho_o, e_o) = ff.state_writers(dst);
     let (mf, mp) = (ff.mflux.writer(), ff.mpost.writer());
-    let out = (vf_o, rho_o, e_o, mp, ff.sv[dst].writer());
+    let out = (vf_o, rho_o, e_o, mp, ff.sv[dst].writer(), ff.bflux.writer());
     let zero = [[R::ZERO; 8]; MAX_MATERIALS];
     if dir == 0 {
         par_row_chunks(GHOST, GHOST + l.ny, |rows| {

@@ -193,6 +193,9 @@ pub struct Fields<R> {
     /// Accumulated per cell: mass and energy of discarded slivers (sliver.rs), and per node
     /// the KE defect kept out of the internal energy (advect_mom::defect_bound): [M; E; K].
     pub disc: Buf<R>,
+    /// Mass of each material that entered through each boundary face (Layout::perimeter
+    /// slots, index m·P + slot; negative: left), accumulated by advect_cell.
+    pub bflux: Buf<R>,
     pub ctrl: CpuControl<R>,
     /// hydro.volume_fraction_min (the remap drops void shares below it).
     pub vf_min_cell: f32,
@@ -235,6 +238,7 @@ impl<R: Real> Fields<R> {
             &self.nm_post,
             &self.dke,
             &self.disc,
+            &self.bflux,
         ] {
             w += one(b);
         }
@@ -271,6 +275,7 @@ impl<R: Real> Fields<R> {
             nm_post: b(n),
             dke: b(n),
             disc: b(3 * n),
+            bflux: b(l.nmat * l.perimeter()),
             ctrl: CpuControl {
                 vol_err: u32::MAX,
                 ..CpuControl::default()

@@ -281,6 +281,7 @@ impl GpuBackend {
         self.storage("dep", &zeros(if l.strength { nm } else { 1 }));
         self.storage("sh", &zeros(if l.strength { 3 * n } else { 1 }));
         self.storage("disc", &zeros(3 * n));
+        self.storage("bflux", &zeros(l.nmat * l.perimeter()));
         for key in [
             "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke",
         ] {
@@ -367,7 +368,7 @@ impl GpuBackend {
             Pass::AdvectCell { dir, first, src } => {
                 let range = if dir == 0 { Range::new(GHOST, l.nx + 1, GHOST, l.ny) } else { Range::new(GHOST, l.nx, GHOST, l.ny + 1) };
                 let d = 1 - src;
-                let b = format!("{rc} vf_in:vf{src}:r rho_in:rho{src}:r e_in:e{src}:r vf_out:vf{d}:rw rho_out:rho{d}:rw e_out:e{d}:rw vflux_x:vflux_x:r vflux_y:vflux_y:r mflux:mflux:rw mpost:mpost:rw sv_in:sv{src}:r sv_out:sv{d}:rw");
+                let b = format!("{rc} vf_in:vf{src}:r rho_in:rho{src}:r e_in:e{src}:r vf_out:vf{d}:rw rho_out:rho{d}:rw e_out:e{d}:rw vflux_x:vflux_x:r vflux_y:vflux_y:r mflux:mflux:rw mpost:mpost:rw sv_in:sv{src}:r sv_out:sv{d}:rw bflux:bflux:rw");
                 ("advect_cell", "advect_cell", &[], sweep(dir, first), range, b)
             }
             Pass::HaloSweep { dir } => ("halo", "halo_sweep", &["HALO_SWEEP"], sweep(dir, false), frame, format!("{rc} mflux:mflux:rw mpost:mpost:rw")),
@@ -748,6 +749,13 @@ impl Backend for GpuBackend {
         let n = self.layout.n;
         let (cs, q) = (self.read_f32("cs", n), self.read_f32("q", n));
         (cs[c] as f64, q[c] as f64)
+    }
+    fn inflow(&mut self) -> Vec<f64> {
+        let (nm, p) = (self.layout.nmat, self.layout.perimeter());
+        let v = self.read_f32("bflux", nm * p);
+        (0..nm)
+            .map(|m| v[m * p..(m + 1) * p].iter().map(|x| *x as f64).sum())
+            .collect()
     }
     fn booked(&mut self) -> [f64; 3] {
         let n = self.layout.n;
