@@ -183,13 +183,14 @@ pub fn run(
                     let f = backend.fields();
                     let c = ctrl.dt_cell as usize;
                     let (cs, q) = backend.cell_cs_q(c);
-                    let med = match verdict {
-                        Verdict::Warn { median_s } | Verdict::Stop { median_s } => median_s,
+                    let (med, frac, what) = match verdict {
+                        Verdict::Stop { median_s } => {
+                            (median_s, deck.time.dt_stop_fraction, "time step collapsed")
+                        }
+                        Verdict::Warn { median_s } => {
+                            (median_s, deck.time.dt_watch_fraction, "time step dropped")
+                        }
                         Verdict::Fine => unreachable!(),
-                    };
-                    let (frac, what) = match verdict {
-                        Verdict::Stop { .. } => (deck.time.dt_stop_fraction, "time step collapsed"),
-                        _ => (deck.time.dt_watch_fraction, "time step dropped"),
                     };
                     let reason = format!(
                         "{what}: dt = {:.3e} s is below {frac:e} of its running median {med:.3e} s, controlled by c = {cs:.4e} m/s, q = {q:.4e} Pa, max corner |u| = {:.4e} m/s",
