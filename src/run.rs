@@ -332,11 +332,12 @@ pub fn run(
     })
 }
 
-/// A line for the user: above the progress bar if there is one, else on stderr.
+/// A line for the user: above the progress bar if one is drawn, else on stderr (a bar
+/// without a terminal is hidden and would swallow it).
 fn say(bar: &Option<indicatif::ProgressBar>, line: &str) {
     match bar {
-        Some(b) => b.println(line),
-        None => eprintln!("{line}"),
+        Some(b) if !b.is_hidden() => b.println(line),
+        _ => eprintln!("{line}"),
     }
 }
 
