@@ -44,7 +44,24 @@ fn sliver_target(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     let i = at.i; let j = at.j;
     let c = idx(i, j);
     var code = SLIVER_KEEP;
-    if (cell_class(c) == CLASS_LONE) {
+    let cls = cell_class(c);
+    // A sliver in a held cell: the face neighbour with the most of the same material.
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        var code_m = SLIVER_KEEP;
+        if (cls == CLASS_HELD && vf[k] > 0.0 && vf[k] <= params.vf_min) {
+            var best_f = params.vf_min;
+            for (var d = 0u; d < 2u * DIM; d++) {
+                let nb = neighbour(i, j, d);
+                if (interior_cell(nb.x, nb.y) && vf[m * N + idx(nb.x, nb.y)] > best_f) {
+                    best_f = vf[m * N + idx(nb.x, nb.y)];
+                    code_m = 1u + d;
+                }
+            }
+        }
+        ph[k] = f32(code_m);
+    }
+    if (cls == CLASS_LONE) {
         code = SLIVER_DISCARD;
         var best = 0.0;
         for (var k = 0u; k < 2u * DIM; k++) {
@@ -75,7 +92,11 @@ fn has_work(i: u32, j: u32) -> bool {
     }
     for (var k = 0u; k < 2u * DIM; k++) {
         let nb = neighbour(i, j, k);
-        if (interior_cell(nb.x, nb.y) && mflux[idx(nb.x, nb.y)] == f32(1u + (k ^ 1u))) { return true; }
+        if (!interior_cell(nb.x, nb.y)) { continue; }
+        let nc = idx(nb.x, nb.y);
+        let here = f32(1u + (k ^ 1u));
+        if (mflux[nc] == here) { return true; }
+        for (var m = 0u; m < NMAT; m++) { if (ph[m * N + nc] == here) { return true; } }
     }
     return false;
 }
@@ -108,10 +129,14 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
         }
         if (vf[k] > vf[r * N + c]) { r = m; }
     }
-    // The cell's own slivers into its largest material.
+    // The cell's own slivers into its largest material, unless one goes to a neighbour.
     for (var m = 0u; m < NMAT; m++) {
         let f_m = vf[m * N + c];
         if (m == r || f_m <= 0.0 || f_m > params.vf_min) { continue; }
+        if (ph[m * N + c] != f32(SLIVER_KEEP)) {
+            vm[m] = 0.0;
+            continue;
+        }
         vm[r] += vm[m];
         mm[r] += mm[m];
         em[r] += em[m];
@@ -119,18 +144,23 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
         changed[m] = true;
         changed[r] = true;
     }
-    // Lone neighbours that picked this cell (neighbour k picks code 1 + (k ^ 1)).
+    // Neighbours that send this cell their lone content or a sliver (neighbour k picks
+    // code 1 + (k ^ 1)).
     let u2_c = corner_u2(c);
     for (var k = 0u; k < 2u * DIM; k++) {
         let nb = neighbour(i, j, k);
         if (!interior_cell(nb.x, nb.y)) { continue; }
         let nc = idx(nb.x, nb.y);
-        if (mflux[nc] != f32(1u + (k ^ 1u))) { continue; }
+        let here = f32(1u + (k ^ 1u));
+        let whole = mflux[nc] == here;
+        var any_m = false;
+        for (var m = 0u; m < NMAT; m++) { any_m = any_m || ph[m * N + nc] == here; }
+        if (!whole && !any_m) { continue; }
         let vol_n = abs(volume(nb.x));
         let u2_n = corner_u2(nc);
         for (var m = 0u; m < NMAT; m++) {
             let kn = m * N + nc;
-            if (vf[kn] <= 0.0) { continue; }
+            if (vf[kn] <= 0.0 || !(whole || ph[kn] == here)) { continue; }
             let dm = rho[kn] * vf[kn] * vol_n;
             let de = dm * e[kn] + 0.125 * dm * (u2_n - u2_c);
             let same = vm[m] > 0.0;
@@ -179,7 +209,21 @@ fn sliver_clear(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
     let i = at.i; let j = at.j;
     let c = idx(i, j);
     let code = mflux[c];
-    if (code == f32(SLIVER_KEEP)) { return; }
+    if (code == f32(SLIVER_KEEP)) {
+        // A held cell: remove the slivers it gave to a neighbour.
+        for (var m = 0u; m < NMAT; m++) {
+            let k = m * N + c;
+            if (ph[k] != f32(SLIVER_KEEP)) {
+                vf[k] = 0.0;
+                rho[k] = 0.0;
+                e[k] = 0.0;
+                if (HAS_STRENGTH) {
+                    for (var q = 0u; q < NS; q++) { sv[sidx(q, m, c)] = 0.0; }
+                }
+            }
+        }
+        return;
+    }
     if (code == f32(SLIVER_DISCARD)) {
         // Mass and internal plus kinetic energy as the reduce counts them (reduce.rs::cell_sums).
         let vol = abs(volume(i));

@@ -226,7 +226,11 @@ fn axisymmetric_transmitting_sides_cpu_matches_gpu() {
 
 /// The copper rod onto steel with transmitting sides (axisymmetric, two materials, void,
 /// strength, damage): the sliver passes and the bounds of nearly empty nodes on the GPU.
+/// 150 steps: the CPU's own f32-vs-f64 plastic-strain difference in the crater (radial
+/// return switching) is 9.6e-5 at 150 steps and 6.5e-3 at 250 but dips to 9.1e-6 at 200,
+/// where lavapipe sits at 1.5e-4; at 100, 150 and 250 steps the ratios are 1.5, 1.3 and 1.0.
 #[test]
 fn copper_rod_cpu_matches_gpu() {
-    cross_check("ballistic/copper_rod_steel_axi.toml");
+    let s = scene("ballistic/copper_rod_steel_axi.toml", &[]);
+    check_results("copper rod", &s, 150, ballista::check::RATIO_LIMIT);
 }

@@ -6,22 +6,26 @@
 //! the remap's round-off drives it to nonsense (before this pass: 2e5 K, e = −1.8e20 J/kg and
 //! a time step that collapsed on such cells). Three passes remove every sliver each step:
 //! - `sliver_target`: a *lone* cell (material present, none above f_min) picks the face
-//!   neighbour holding the most mass among those with a material above f_min, else none.
-//! - `sliver_gather`: a cell with a material above f_min merges its own slivers into its
-//!   largest material (volume, mass, energy), then gathers the lone cells that picked it:
-//!   their mass into the same material where it is held, else into the largest one; their
-//!   internal energy plus the kinetic
+//!   neighbour holding the most mass among those with a material above f_min, else none
+//!   (code in `mflux`); a sliver of material m in a held cell picks the face neighbour
+//!   holding the most of m above f_min, else none (code per material in `ph`, free between
+//!   pdv_correct and the next step's pdv_predict).
+//! - `sliver_gather`: a cell with a material above f_min merges those of its own slivers
+//!   that found no neighbour into its largest material (volume, mass, energy), then gathers
+//!   the lone cells and the slivers that picked it: their mass into the same material where
+//!   it is held, else into the largest one; their internal energy plus the kinetic
 //!   energy the move changes in the reduce's count (M/8 Σ_corners |u|²), so that total
 //!   energy and mass are unchanged. (Momentum on the nodes shifts by M/4 Σ Δu for a moved
 //!   sliver, ≤ f_min of a cell's.) History stays with its material: plastic strain and
 //!   damage are mass-averaged only with slivers of the same material, the receiver's stress
 //!   is kept; a steel sliver merged into air gives the air none (at a density ratio of 6500
 //!   it would otherwise carry a visible plastic strain).
-//! - `sliver_clear`: lone cells are emptied; one that found no neighbour adds its mass and
-//!   energy to the per-cell discarded counters (`disc`), which the summary reports so the
-//!   balance stays closed (CTH-style bookkeeping).
+//! - `sliver_clear`: lone cells are emptied, and slivers sent to a neighbour are removed;
+//!   a lone cell that found no neighbour adds its mass and energy to the per-cell discarded
+//!   counters (`disc`), which the summary reports so the balance stays closed (CTH-style
+//!   bookkeeping).
 //!
-//! The target codes live in `mflux`, free between the momentum remap and the next sweep.
+//! The whole-cell codes live in `mflux`, free between the momentum remap and the next sweep.
 
 use super::reduce::cell_sums;
 use super::{par_rows, Fields};
@@ -78,13 +82,32 @@ pub fn corner_u2<R: Real>(l: &Layout, f: &Fields<R>, c: usize) -> R {
 pub fn sliver_target<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     let ff: &Fields<R> = f;
     let out = ff.mflux.writer();
+    let out_m = ff.ph.writer();
     let f_min = R::of(prm.vf_min as f64);
     let (vf, rho) = (&ff.vf[0], &ff.rho[0]);
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
             let mut code = SLIVER_KEEP;
-            if cell_class(l, vf, c, f_min) == CLASS_LONE {
+            let class = cell_class(l, vf, c, f_min);
+            // A sliver in a cell that holds other material goes to the face neighbour with
+            // the most of the same material above f_min; with none it merges in the cell.
+            for m in 0..l.nmat {
+                let k = m * l.n + c;
+                let mut code_m = SLIVER_KEEP;
+                if class == CLASS_HELD && vf[k] > R::ZERO && vf[k] <= f_min {
+                    let mut best = f_min;
+                    for d in 0..2 * l.dim {
+                        let (ni, nj) = neighbour(i, j, d);
+                        if l.interior_cell(ni, nj) && vf[m * l.n + l.idx(ni, nj)] > best {
+                            best = vf[m * l.n + l.idx(ni, nj)];
+                            code_m = 1 + d as u32;
+                        }
+                    }
+                }
+                out_m.set(k, R::of(code_m as f64));
+            }
+            if class == CLASS_LONE {
                 code = SLIVER_DISCARD;
                 let mut best = R::ZERO;
                 for k in 0..2 * l.dim {
@@ -115,7 +138,15 @@ pub fn sliver_target<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
 /// Whether a cell holding material has anything to gather: a sliver of its own, or a lone
 /// neighbour that picked it. Most cells have neither and are left untouched (bit for bit).
 #[inline(always)]
-pub fn has_work<R: Real>(l: &Layout, vf: &[R], code: &[R], i: usize, j: usize, f_min: R) -> bool {
+pub fn has_work<R: Real>(
+    l: &Layout,
+    vf: &[R],
+    code: &[R],
+    code_m: &[R],
+    i: usize,
+    j: usize,
+    f_min: R,
+) -> bool {
     let c = l.idx(i, j);
     for m in 0..l.nmat {
         let f = vf[m * l.n + c];
@@ -125,7 +156,11 @@ pub fn has_work<R: Real>(l: &Layout, vf: &[R], code: &[R], i: usize, j: usize, f
     }
     for k in 0..2 * l.dim {
         let (ni, nj) = neighbour(i, j, k);
-        if l.interior_cell(ni, nj) && code[l.idx(ni, nj)] == R::of((1 + (k ^ 1)) as f64) {
+        if !l.interior_cell(ni, nj) {
+            continue;
+        }
+        let (nc, here) = (l.idx(ni, nj), R::of((1 + (k ^ 1)) as f64));
+        if code[nc] == here || (0..l.nmat).any(|m| code_m[m * l.n + nc] == here) {
             return true;
         }
     }
@@ -138,12 +173,14 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     let sv_o = ff.sv[0].writer();
     let f_min = R::of(prm.vf_min as f64);
     let (vf, rho, e, sv) = (&ff.vf[0], &ff.rho[0], &ff.e[0], &ff.sv[0]);
-    let code = &ff.mflux;
+    let (code, code_m) = (&ff.mflux, &ff.ph);
     let eighth = R::of(0.125);
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
-            if cell_class(l, vf, c, f_min) != CLASS_HELD || !has_work(l, vf, code, i, j, f_min) {
+            if cell_class(l, vf, c, f_min) != CLASS_HELD
+                || !has_work(l, vf, code, code_m, i, j, f_min)
+            {
                 continue;
             }
             let vol = R::of(l.volume(i).abs() as f64);
@@ -171,10 +208,15 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                     r = m;
                 }
             }
-            // The cell's own slivers into its largest material.
+            // The cell's own slivers into its largest material, unless one goes to a
+            // neighbour (sliver_clear removes it; this pass leaves it to be read there).
             for m in 0..l.nmat {
                 let f_m = vf[m * l.n + c];
                 if m == r || f_m <= R::ZERO || f_m > f_min {
+                    continue;
+                }
+                if code_m[m * l.n + c] != R::of(SLIVER_KEEP as f64) {
+                    vm[m] = R::ZERO;
                     continue;
                 }
                 vm[r] += vm[m];
@@ -184,7 +226,8 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                 changed[m] = true;
                 changed[r] = true;
             }
-            // Lone neighbours that picked this cell (neighbour k picks code 1 + (k ^ 1)).
+            // Neighbours that send this cell their lone content or a sliver (neighbour k
+            // picks code 1 + (k ^ 1)).
             let u2_c = corner_u2(l, ff, c);
             for k in 0..2 * l.dim {
                 let (ni, nj) = neighbour(i, j, k);
@@ -192,14 +235,16 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                     continue;
                 }
                 let nc = l.idx(ni, nj);
-                if code[nc] != R::of((1 + (k ^ 1)) as f64) {
+                let here = R::of((1 + (k ^ 1)) as f64);
+                let whole = code[nc] == here;
+                if !whole && !(0..l.nmat).any(|m| code_m[m * l.n + nc] == here) {
                     continue;
                 }
                 let vol_n = R::of(l.volume(ni).abs() as f64);
                 let u2_n = corner_u2(l, ff, nc);
                 for m in 0..l.nmat {
                     let kn = m * l.n + nc;
-                    if vf[kn] <= R::ZERO {
+                    if vf[kn] <= R::ZERO || !(whole || code_m[kn] == here) {
                         continue;
                     }
                     let dm = rho[kn] * vf[kn] * vol_n;
@@ -256,6 +301,20 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
             let c = l.idx(i, j);
             let code = ff.mflux[c];
             if code == R::of(SLIVER_KEEP as f64) {
+                // A held cell: remove the slivers it gave to a neighbour.
+                for m in 0..l.nmat {
+                    let k = m * l.n + c;
+                    if ff.ph[k] != R::of(SLIVER_KEEP as f64) {
+                        vf_o.set(k, R::ZERO);
+                        rho_o.set(k, R::ZERO);
+                        e_o.set(k, R::ZERO);
+                        if l.strength {
+                            for q in 0..NS {
+                                sv_o.set(l.sidx(q, m, c), R::ZERO);
+                            }
+                        }
+                    }
+                }
                 continue;
             }
             if code == R::of(SLIVER_DISCARD as f64) {

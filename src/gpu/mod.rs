@@ -403,7 +403,7 @@ impl GpuBackend {
             // Each binds what it writes read-write and the rest read-only, so that every
             // hand-over (codes, then the state) is a usage change the backend orders.
             Pass::SliverTarget => {
-                ("sliver", "sliver_target", &["SLIVER_TARGET"], none(), interior(&l), format!("{rc} vf:vf0:r rho:rho0:r mflux:mflux:rw ux:ux0:r uy:uy0:r"))
+                ("sliver", "sliver_target", &["SLIVER_TARGET"], none(), interior(&l), format!("{rc} vf:vf0:r rho:rho0:r mflux:mflux:rw ph:ph:rw ux:ux0:r uy:uy0:r"))
             }
             Pass::SliverGather => (
                 "sliver",
@@ -411,7 +411,7 @@ impl GpuBackend {
                 &["SLIVER_GATHER"],
                 none(),
                 interior(&l),
-                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw sv:sv0:rw mflux:mflux:r ux:ux0:r uy:uy0:r"),
+                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw sv:sv0:rw mflux:mflux:r ph:ph:r ux:ux0:r uy:uy0:r"),
             ),
             Pass::SliverClear => (
                 "sliver",
@@ -419,7 +419,7 @@ impl GpuBackend {
                 &["SLIVER_CLEAR"],
                 none(),
                 interior(&l),
-                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw sv:sv0:rw mflux:mflux:r ux:ux0:r uy:uy0:r disc:disc:rw"),
+                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw sv:sv0:rw mflux:mflux:r ph:ph:r ux:ux0:r uy:uy0:r disc:disc:rw"),
             ),
             Pass::CopyState => (
                 "copy_state",
