@@ -73,4 +73,31 @@ fn accelerate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     u = apply_node_bc(ctrl.t, i, j, u);
     ux1[n] = u.x;
     uy1[n] = u.y;
+    let slot = boundary_node_slot(i, j);
+    if (slot != NO_SLOT) {
+        // Work of the outside on the node (accelerate.rs::boundary_work): the interior
+        // cells' corner forces and mass shares only.
+        var fi = vec2<f32>(0.0);
+        var m_int = 0.0;
+        if (interior_cell(i - 1u, j - 1u)) {
+            fi += corner_force(l00, v_lo, a_lo, 1.0, 1.0, inv2dx, inv2dy, hoop);
+            m_int += 0.25 * l00.mass;
+        }
+        if (interior_cell(i, j - 1u)) {
+            fi += corner_force(l10, v_hi, a_hi, -1.0, 1.0, inv2dx, inv2dy, hoop);
+            m_int += 0.25 * l10.mass;
+        }
+        if (interior_cell(i - 1u, j)) {
+            fi += corner_force(l01, v_lo, a_lo, 1.0, -1.0, inv2dx, inv2dy, hoop);
+            m_int += 0.25 * l01.mass;
+        }
+        if (interior_cell(i, j)) {
+            fi += corner_force(l11, v_hi, a_hi, -1.0, -1.0, inv2dx, inv2dy, hoop);
+            m_int += 0.25 * l11.mass;
+        }
+        let u0 = vec2<f32>(ux[n], uy[n]);
+        let w = 0.5 * (u0.x + u.x) * (m_int * (u.x - u0.x) - dt * fi.x)
+              + 0.5 * (u0.y + u.y) * (m_int * (u.y - u0.y) - dt * fi.y);
+        bnode[slot] = bnode[slot] + w;
+    }
 }

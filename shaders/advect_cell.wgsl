@@ -138,8 +138,15 @@ fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
     var k: u32; var n: u32; var row: u32; var base: u32; var len: u32;
     if (DIR == 0u) { k = i - G; n = NX; row = j - G; base = 0u; len = NY; }
     else { k = j - G; n = NY; row = i - G; base = 2u * NY; len = NX; }
+    let ie = NMAT * p;
     for (var m = 0u; m < NMAT; m++) {
-        if (k == 0u) { bflux[m * p + base + row] = bflux[m * p + base + row] + lo.dm[m]; }
-        if (k + 1u == n) { bflux[m * p + base + len + row] = bflux[m * p + base + len + row] - hi.dm[m]; }
+        if (k == 0u) {
+            bflux[m * p + base + row] = bflux[m * p + base + row] + lo.dm[m];
+            bflux[ie + base + row] = bflux[ie + base + row] + lo.de[m];
+        }
+        if (k + 1u == n) {
+            bflux[m * p + base + len + row] = bflux[m * p + base + len + row] - hi.dm[m];
+            bflux[ie + base + len + row] = bflux[ie + base + len + row] - hi.de[m];
+        }
     }
 }

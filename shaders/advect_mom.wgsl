@@ -53,6 +53,46 @@ fn ke_flux(nf: f32, uf: vec2<f32>, ua: vec2<f32>, ub: vec2<f32>, ma_in: f32, mb_
                        - (wa * (ua.x * ua.x + ua.y * ua.y) + wb * (ub.x * ub.x + ub.y * ub.y)));
 }
 
+// Interior cells' shares of the node mass after and before this sweep
+// (advect_mom.rs::interior_node_mass).
+fn interior_node_mass(i: u32, j: u32) -> vec2<f32> {
+    var m = vec2<f32>(0.0);
+    for (var t = 0u; t < 4u; t++) {
+        let ci = i + (t & 1u) - 1u;
+        let cj = j + (t >> 1u) - 1u;
+        if (interior_cell(ci, cj)) {
+            let c = idx(ci, cj);
+            m += 0.25 * vec2<f32>(mpost[c], mpost[c] - mflux[c] + mflux[c + STRIDE]);
+        }
+    }
+    return m;
+}
+
+// advect_mom.rs::counted_share
+fn counted_share(m_int_post: f32, m_post: f32, boundary: bool) -> f32 {
+    if (boundary) {
+        if (m_post > 0.0) { return m_int_post / m_post; }
+        return 0.0;
+    }
+    if (DIM == 1u) { return 0.5; }
+    return 1.0;
+}
+
+fn inside_node(a: u32, b: u32) -> bool {
+    return a >= G && a <= G + NX && b >= G && b <= G + NY && boundary_node_slot(a, b) == NO_SLOT;
+}
+
+// advect_mom.rs::boundary_remap_energy
+fn boundary_remap_energy(i: u32, j: u32, m_int: vec2<f32>, u: vec2<f32>, v: vec2<f32>, k_lo: f32, k_hi: f32) -> f32 {
+    var e = 0.5 * m_int.x * (v.x * v.x + v.y * v.y) - 0.5 * m_int.y * (u.x * u.x + u.y * u.y);
+    var hi_n = vec2<u32>(i + 1u, j);
+    var lo_n = vec2<u32>(i - 1u, j);
+    if (DIR == 1u) { hi_n = vec2<u32>(i, j + 1u); lo_n = vec2<u32>(i, j - 1u); }
+    if (inside_node(hi_n.x, hi_n.y)) { e += counted_share(0.0, 0.0, false) * k_hi; }
+    if (inside_node(lo_n.x, lo_n.y)) { e -= counted_share(0.0, 0.0, false) * k_lo; }
+    return e;
+}
+
 // Share of a node's KE defect that ke_fix may heat with (advect_mom.rs::defect_bound).
 fn defect_bound(defect: f32, m_post: f32, n: u32) -> f32 {
     let d_lo = vec2<f32>(ux_in[n] - ux_in[n - STRIDE], uy_in[n] - uy_in[n - STRIDE]);
@@ -94,16 +134,32 @@ fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     v = apply_node_bc(ctrl.t, i, j, v);
     ux_out[n] = v.x;
     uy_out[n] = v.y;
+    let slot = boundary_node_slot(i, j);
+    let boundary = slot != NO_SLOT;
+    var m_int = vec2<f32>(0.0);
+    if (boundary) { m_int = interior_node_mass(i, j); }
+    let share = counted_share(m_int.x, m_post, boundary);
+    let a = ux_in[n];
+    let b = uy_in[n];
+    let u_n = vec2<f32>(a, b);
+    let k_lo = ke_flux(nf_lo, vec2<f32>(ulx, uly), vec2<f32>(ux_in[n - STRIDE], uy_in[n - STRIDE]), u_n, nm_pre[n - STRIDE], m_pre);
+    let k_hi = ke_flux(nf_hi, vec2<f32>(uhx, uhy), u_n, vec2<f32>(ux_in[n + STRIDE], uy_in[n + STRIDE]), m_pre, nm_pre[n + STRIDE]);
+    var e_in = 0.0;
     if (KE_FIX) {
-        let a = ux_in[n];
-        let b = uy_in[n];
-        let u_n = vec2<f32>(a, b);
-        let k_lo = ke_flux(nf_lo, vec2<f32>(ulx, uly), vec2<f32>(ux_in[n - STRIDE], uy_in[n - STRIDE]), u_n, nm_pre[n - STRIDE], m_pre);
-        let k_hi = ke_flux(nf_hi, vec2<f32>(uhx, uhy), u_n, vec2<f32>(ux_in[n + STRIDE], uy_in[n + STRIDE]), m_pre, nm_pre[n + STRIDE]);
         let defect = 0.5 * (m_pre * (a * a + b * b)) + k_lo - k_hi - 0.5 * (m_post * (v.x * v.x + v.y * v.y));
         let placed = defect_bound(defect, m_post, n);
-        if (FIRST) { dke[n] = placed; } else { dke[n] = dke[n] + placed; }
-        disc[2u * N + n] = disc[2u * N + n] + (defect - placed);
+        var total = placed;
+        if (!FIRST) { total = dke[n] + placed; }
+        dke[n] = total;
+        // The domain's share of what is not placed (advect_mom.rs).
+        let unplaced = share * (defect - placed);
+        disc[2u * N + n] = disc[2u * N + n] + unplaced;
+        e_in += unplaced;
+        if ((!FIRST || DIM == 1u) && m_post > params.node_mass_min) { e_in += share * total; }
+    }
+    if (boundary) {
+        e_in += boundary_remap_energy(i, j, m_int, u_n, v, k_lo, k_hi);
+        bnode[slot] = bnode[slot] + e_in;
     }
 }
 #endif

@@ -57,6 +57,17 @@ fn area_y(i: u32) -> f32 {
     if (AXISYM) { return TWO_PI * x_cell(i) * DX; }
     return DX;
 }
+// Energy slot of a node on the domain boundary, NONE inside (state.rs::boundary_node_slot).
+const NO_SLOT: u32 = 0xffffffffu;
+fn boundary_node_slot(i: u32, j: u32) -> u32 {
+    let a = i - G;
+    let b = j - G;
+    if (a == 0u) { return b; }
+    if (a == NX) { return NY + 1u + b; }
+    if (DIM > 1u && b == 0u) { return 2u * (NY + 1u) + a; }
+    if (DIM > 1u && b == NY) { return 2u * (NY + 1u) + NX + 1u + a; }
+    return NO_SLOT;
+}
 fn interior_cell(i: u32, j: u32) -> bool {
     return i >= G && i < G + NX && j >= G && j < G + NY;
 }

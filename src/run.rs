@@ -270,6 +270,7 @@ pub fn run(
     let booked = backend.booked();
     let inflow = backend.inflow();
     let inflow_total: f64 = inflow.iter().sum();
+    let inflow_energy = backend.inflow_energy();
     let fields = backend.fields();
     let mut results = crate::diagnostics::results(scene, &fields, ctrl.t, &recorded);
     if let Some(serde_json::Value::Object(t)) = results.get_mut("taylor") {
@@ -303,12 +304,13 @@ pub fn run(
         "closed_domain": closed,
         "mass_error": (s1[0] - s0[0]) / s0[0],
         "energy_error": if e_scale > 0.0 { (e1 - e0) / e_scale } else { 0.0 },
-        // The balance: change plus what the run booked (discarded slivers, KE defect kept
-        // out of the heat) minus the mass that came in through the sides, same
-        // normalisation. Energy that crosses open sides is not booked yet.
+        // The balances: change plus what the run booked (discarded slivers, KE defect kept
+        // out of the heat) minus what came in through the sides, same normalisation as
+        // the raw errors.
         "mass_balance": (s1[0] + booked[0] - s0[0] - inflow_total) / s0[0],
         "inflow_mass_kg": deck.materials.iter().zip(&inflow).map(|(m, x)| (m.name.clone(), json!(x))).collect::<serde_json::Map<_, _>>(),
-        "energy_balance": if e_scale > 0.0 { (e1 + booked[1] + booked[2] - e0) / e_scale } else { 0.0 },
+        "energy_balance": if e_scale > 0.0 { (e1 + booked[1] + booked[2] - e0 - inflow_energy) / e_scale } else { 0.0 },
+        "inflow_energy_j": inflow_energy,
         "discarded_mass_kg": booked[0],
         "discarded_energy_j": booked[1],
         "ke_defect_unplaced_j": booked[2],

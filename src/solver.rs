@@ -50,6 +50,11 @@ pub trait Backend {
     /// Mass of each material that entered through the domain's sides so far [kg] (negative:
     /// left), from the remap's boundary-face fluxes.
     fn inflow(&mut self) -> Vec<f64>;
+    /// Energy that entered through the domain's sides so far [J] (negative: left): the
+    /// internal energy the remap moved through the boundary faces, and per boundary node
+    /// the work of the outside in the Lagrangian step and the kinetic energy the remap moved
+    /// past the node's interior share (advect_mom.rs::boundary_remap_energy).
+    fn inflow_energy(&mut self) -> f64;
     /// Sound speed [m/s] and viscosity [Pa] of cell c from this step's EOS and q passes.
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64);
     fn fields(&mut self) -> HostFields;
@@ -239,6 +244,11 @@ impl<R: Real> Backend for CpuBackend<R> {
         (0..nm)
             .map(|m| (0..p).map(|s| self.f.bflux[m * p + s].f64()).sum())
             .collect()
+    }
+    fn inflow_energy(&mut self) -> f64 {
+        let (nm, p) = (self.layout.nmat, self.layout.perimeter());
+        let faces: f64 = (0..p).map(|s| self.f.bflux[nm * p + s].f64()).sum();
+        faces + self.f.bnode.iter().map(|x| x.f64()).sum::<f64>()
     }
     fn booked(&mut self) -> [f64; 3] {
         cpu::sliver::booked(&self.layout, &self.f)

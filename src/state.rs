@@ -239,6 +239,29 @@ impl Layout {
             (k + 1 == n).then_some(base + len + row),
         )
     }
+    /// Nodes on the domain boundary, one energy accumulator slot each: x-low by node row,
+    /// x-high by node row, y-low by node column, y-high by node column (corner nodes in the
+    /// x slots; the y slots of the corner columns stay empty; in 1D only the x sides).
+    pub fn node_perimeter(&self) -> usize {
+        2 * (self.ny + 1) + 2 * (self.nx + 1)
+    }
+    /// Slot of node (i, j) when it lies on the domain boundary (`boundary_node_slot` in
+    /// common.wgsl).
+    #[inline(always)]
+    pub fn boundary_node_slot(&self, i: usize, j: usize) -> Option<usize> {
+        let (a, b) = (i - GHOST, j - GHOST);
+        if a == 0 {
+            Some(b)
+        } else if a == self.nx {
+            Some(self.ny + 1 + b)
+        } else if self.dim > 1 && b == 0 {
+            Some(2 * (self.ny + 1) + a)
+        } else if self.dim > 1 && b == self.ny {
+            Some(2 * (self.ny + 1) + self.nx + 1 + a)
+        } else {
+            None
+        }
+    }
     pub fn interior_cell(&self, i: usize, j: usize) -> bool {
         i >= GHOST && i < GHOST + self.nx && j >= GHOST && j < GHOST + self.ny
     }

@@ -108,18 +108,24 @@ fn copper_rod_keeps_its_time_step() {
         Some(0)
     );
     // Plate material comes in through the transmitting sides (measured 0.80 g, +18 % of the
-    // initial mass); booked per face, the mass balance is round-off (measured 1.9e-7).
+    // initial mass); booked per face, the mass balance is round-off (measured 1.7e-7).
+    // The energy it brings (raw change +22.6 %) is booked too: balance measured −8.1e-7.
+    let g = |k: &str| r.summary[k].as_f64().unwrap();
     let (inflow, bal) = (
         r.summary["inflow_mass_kg"]["plate"].as_f64().unwrap(),
-        r.summary["mass_balance"].as_f64().unwrap(),
+        g("mass_balance"),
     );
-    println!("plate inflow {inflow:.3e} kg, mass balance {bal:.2e}");
+    let (e_raw, e_bal) = (g("energy_error"), g("energy_balance"));
+    println!("plate inflow {inflow:.3e} kg, mass balance {bal:.2e}; energy raw {e_raw:.3e}, balance {e_bal:.2e}");
     assert!(inflow > 5e-4, "plate inflow {inflow}");
     assert!(bal.abs() < 1e-6, "mass balance {bal}");
+    assert!(e_raw > 0.1, "raw energy change {e_raw}");
+    assert!(e_bal.abs() < 3e-6, "energy balance {e_bal:e}");
 }
 
-/// The same rod in a closed box: the energy balance (change plus the booked KE defect) to
-/// 1e-3, the bound; measured 2.8e-4 (f32), mass 1.5e-7.
+/// The same rod in a closed box: the energy balance (change plus the booked KE defect, less
+/// what the walls book: the ghost cells' share of the wall nodes' defect, −0.016 J of
+/// 1570 J) measured −2.0e-6 (f32), mass 2.6e-7; bounds 6e-6 and 1e-6.
 #[test]
 fn copper_rod_in_a_box_balances_energy() {
     let sets = [
@@ -138,5 +144,5 @@ fn copper_rod_in_a_box_balances_energy() {
         r.summary["energy_error"]
     );
     assert!(dm.abs() < 1e-6, "mass {dm:e}");
-    assert!(de.abs() < 1e-3, "energy {de:e}");
+    assert!(de.abs() < 6e-6, "energy {de:e}");
 }

@@ -258,3 +258,45 @@ fn open_sides_let_waves_leave() {
         );
     }
 }
+
+/// Energy that crosses open sides is booked (summary `inflow_energy_j`): the internal
+/// energy the remap moves through the boundary faces, and per boundary node the work of the
+/// outside in the Lagrangian step (ghost-cell forces, a prescribed piston velocity) and the
+/// kinetic energy the remap moves past the node's interior share. The balance, change minus
+/// inflow over the larger of the initial and final total energy, is then round-off where the
+/// raw change is of order one. Measured on CPU f64 (the booking is exact, so the balance is
+/// f64 round-off): ≤ 3.3e-15 on these decks (raw changes 0.093–0.999); CPU f32 ≤ 3.2e-6
+/// (Toro 1-2-3's near-vacuum centre). Asserted: 1e-14 (f64), 1e-5 (f32), and the raw change
+/// above 0.03 so the case is one where the booking matters.
+#[test]
+fn open_sides_book_energy() {
+    use ballista::run::BackendChoice;
+    let cases: [(&str, &[&str]); 5] = [
+        ("open_box_sod.toml", &[]),
+        (
+            "open_box_sod.toml",
+            &[
+                "boundary.y_low=\"transmit\"",
+                "boundary.y_high=\"transmit\"",
+            ],
+        ),
+        ("toro_123.toml", &[]),
+        ("piston_bronze.toml", &[]),
+        ("impulse_bronze_av.toml", &[]),
+    ];
+    for (name, sets) in cases {
+        let s = scene(name, sets);
+        for (backend, bound) in [(BackendChoice::Cpu64, 1e-14), (BackendChoice::Cpu, 1e-5)] {
+            let r = run_scene(&s, backend);
+            let g = |k: &str| r.summary[k].as_f64().unwrap();
+            let (raw, bal, e_in) = (g("energy_error"), g("energy_balance"), g("inflow_energy_j"));
+            println!(
+                "{name} {sets:?} {backend:?}: raw energy change {raw:.3e}, inflow {e_in:.4e} J, \
+                 balance {bal:.2e} ({:.2} s)",
+                r.wall_s
+            );
+            assert!(raw.abs() > 0.03, "{name}: raw change {raw}");
+            assert!(bal.abs() <= bound, "{name} {backend:?}: balance {bal:e}");
+        }
+    }
+}

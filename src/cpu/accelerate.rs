@@ -58,9 +58,23 @@ pub fn corner_force<R: Real>(
     (fx, fy)
 }
 
+/// Work of the outside on boundary node n in this Lagrangian step (method notes §1.5):
+/// the change of the kinetic energy the domain counts at the node (its interior mass
+/// share m_int) less the work of the interior cells' corner forces F_int, whose PdV twin
+/// is taken from their internal energy: W = ½(uⁿ + uⁿ⁺¹)·[m_int (uⁿ⁺¹ − uⁿ) − dt F_int].
+/// With no ghosts it is zero to round-off; it holds the ghost cells' forces and what a
+/// prescribed boundary velocity does.
+#[inline(always)]
+pub fn boundary_work<R: Real>(m_int: R, f_int: (R, R), u0: (R, R), u1: (R, R), dt: R) -> R {
+    let half = R::of(0.5);
+    half * (u0.0 + u1.0) * (m_int * (u1.0 - u0.0) - dt * f_int.0)
+        + half * (u0.1 + u1.1) * (m_int * (u1.1 - u0.1) - dt * f_int.1)
+}
+
 pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     let ff: &Fields<R> = f;
     let (ux1, uy1) = (ff.ux[1].writer(), ff.uy[1].writer());
+    let bn = ff.bnode.writer();
     let dt = ff.ctrl.dt;
     let t = ff.ctrl.t.f64() as f32;
     let half = R::of(0.5);
@@ -112,6 +126,26 @@ pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             apply_node_bc(l, prm, t, i, j, &mut ux, &mut uy);
             ux1.set(n, ux);
             uy1.set(n, uy);
+            if let Some(slot) = l.boundary_node_slot(i, j) {
+                // The corner forces and mass shares of the interior cells only.
+                let (mut fi, mut m_int) = ((R::ZERO, R::ZERO), R::ZERO);
+                let corners = [
+                    (i - 1, j - 1, &l00, v_lo, a_lo, one, one),
+                    (i, j - 1, &l10, v_hi, a_hi, mone, one),
+                    (i - 1, j, &l01, v_lo, a_lo, one, mone),
+                    (i, j, &l11, v_hi, a_hi, mone, mone),
+                ];
+                for (ci, cj, ld, v, av, a, b) in corners {
+                    if l.interior_cell(ci, cj) {
+                        let fc = corner_force(ld, v, av, a, b, inv2dx, inv2dy, hoop);
+                        fi = (fi.0 + fc.0, fi.1 + fc.1);
+                        m_int += R::of(0.25) * ld[1];
+                    }
+                }
+                let u0 = (ff.ux[0][n], ff.uy[0][n]);
+                let w = boundary_work(m_int, fi, u0, (ux, uy), dt);
+                bn.set(slot, bn.get(slot) + w);
+            }
         }
     });
 }

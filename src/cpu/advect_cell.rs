@@ -225,15 +225,18 @@ fn update_cell<R: Real>(
         }
     }
     mp.set(c, mcell);
-    // Book what crossed the domain boundary (positive: in).
+    // Book the mass and internal energy that crossed the domain boundary (positive: in).
     let p = l.perimeter();
     let (s_lo, s_hi) = l.boundary_slots(dir, i, j);
+    let ie = l.nmat * p;
     for m in 0..l.nmat {
         if let Some(s) = s_lo {
             bf.set(m * p + s, bf.get(m * p + s) + lo[m][1]);
+            bf.set(ie + s, bf.get(ie + s) + lo[m][2]);
         }
         if let Some(s) = s_hi {
             bf.set(m * p + s, bf.get(m * p + s) - hi[m][1]);
+            bf.set(ie + s, bf.get(ie + s) - hi[m][2]);
         }
     }
 }

@@ -142,6 +142,92 @@ pub fn defect_bound<R: Real>(
     defect.max(-cap).min(cap)
 }
 
+/// Mass shares of the interior cells around node (i, j) after and before this sweep,
+/// ¼ Σ M_c over those cells (the before from the after less the sweep's face fluxes).
+#[inline(always)]
+fn interior_node_mass<R: Real>(
+    l: &Layout,
+    f: &Fields<R>,
+    dir: usize,
+    i: usize,
+    j: usize,
+) -> (R, R) {
+    let s = if dir == 0 { 1 } else { l.w };
+    let q = R::of(0.25);
+    let (mut post, mut pre) = (R::ZERO, R::ZERO);
+    for (ci, cj) in [(i - 1, j - 1), (i, j - 1), (i - 1, j), (i, j)] {
+        if l.interior_cell(ci, cj) {
+            let c = l.idx(ci, cj);
+            post += q * f.mpost[c];
+            pre += q * (f.mpost[c] - f.mflux[c] + f.mflux[c + s]);
+        }
+    }
+    (post, pre)
+}
+
+/// The share of node n's kinetic energy and KE defect that the domain counts: its interior
+/// cells' share of the post-sweep node mass (reduce.rs counts KE, ke_fix places the defect
+/// with these weights). One inside the 2D domain; ½ inside a 1D one, whose ghost rows
+/// copy the single row of cells.
+#[inline(always)]
+pub fn counted_share<R: Real>(l: &Layout, m_int_post: R, m_post: R, boundary: bool) -> R {
+    if boundary {
+        if m_post > R::ZERO {
+            m_int_post / m_post
+        } else {
+            R::ZERO
+        }
+    } else if l.dim == 1 {
+        R::of(0.5)
+    } else {
+        R::ONE
+    }
+}
+
+/// Energy this sweep moves into the domain past boundary node (i, j) (positive: in), so
+/// that the domain's energy changes by exactly what its sides book: the change of the
+/// kinetic energy the domain counts at the node, its share of the node's KE defect (the
+/// rest is heat the ghost cells take), and the kinetic energy the dual faces pass on to
+/// nodes inside (weighted by their share). The interior nodes' face terms telescope to
+/// these, so the domain's total is exact to round-off.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn boundary_remap_energy<R: Real>(
+    l: &Layout,
+    dir: usize,
+    i: usize,
+    j: usize,
+    m_int: (R, R),
+    u: [R; 2],
+    v: [R; 2],
+    k_lo: R,
+    k_hi: R,
+) -> R {
+    let half = R::of(0.5);
+    let (m_int_post, m_int_pre) = m_int;
+    let mut e = half * m_int_post * (v[0] * v[0] + v[1] * v[1])
+        - half * m_int_pre * (u[0] * u[0] + u[1] * u[1]);
+    let inside = |a: usize, b: usize| {
+        a >= GHOST
+            && a <= GHOST + l.nx
+            && b >= GHOST
+            && b <= GHOST + l.ny
+            && l.boundary_node_slot(a, b).is_none()
+    };
+    let (hi_n, lo_n) = if dir == 0 {
+        ((i + 1, j), (i - 1, j))
+    } else {
+        ((i, j + 1), (i, j - 1))
+    };
+    if inside(hi_n.0, hi_n.1) {
+        e += counted_share(l, R::ZERO, R::ZERO, false) * k_hi;
+    }
+    if inside(lo_n.0, lo_n.1) {
+        e -= counted_share(l, R::ZERO, R::ZERO, false) * k_lo;
+    }
+    e
+}
+
 /// Dual face between node n = idx(i, j) and n + s (s = 1 along x, W along y).
 #[inline(always)]
 fn dual_face<R: Real>(
@@ -192,6 +278,7 @@ pub fn advect_mom<R: Real>(
     // The KE defect the bound keeps out of the internal energy, booked per node.
     let kex = ff.disc.writer();
     let kx = 2 * l.n;
+    let bn = ff.bnode.writer();
     let s = if dir == 0 { 1 } else { l.w };
     let (ux, uy) = (&ff.ux[src], &ff.uy[src]);
     let t = ff.ctrl.t.f64() as f32;
@@ -212,13 +299,35 @@ pub fn advect_mom<R: Real>(
         apply_node_bc(l, prm, t, i, j, &mut vx, &mut vy);
         ox.set(n, vx);
         oy.set(n, vy);
+        let slot = l.boundary_node_slot(i, j);
+        let m_int = if slot.is_some() {
+            interior_node_mass(l, ff, dir, i, j)
+        } else {
+            (R::ZERO, R::ZERO)
+        };
+        let share = counted_share(l, m_int.0, m_post, slot.is_some());
+        let mut e_in = R::ZERO;
         if ke_fix {
             let defect = half * (m_pre * (ux[n] * ux[n] + uy[n] * uy[n])) + lo.ke
                 - hi.ke
                 - half * (m_post * (vx * vx + vy * vy));
             let placed = defect_bound(defect, m_post, ux, uy, n, s);
-            dke.set(n, if first { placed } else { dke.get(n) + placed });
-            kex.set(kx + n, kex.get(kx + n) + (defect - placed));
+            let total = if first { placed } else { dke.get(n) + placed };
+            dke.set(n, total);
+            // The domain loses its share of what is not placed; booked here and, at a
+            // boundary node, counted in what the side let in.
+            let unplaced = share * (defect - placed);
+            kex.set(kx + n, kex.get(kx + n) + unplaced);
+            e_in += unplaced;
+            // After the last sweep ke_fix heats the domain with its share of the defect.
+            if (!first || l.dim == 1) && m_post > m_min {
+                e_in += share * total;
+            }
+        }
+        if let Some(slot) = slot {
+            e_in +=
+                boundary_remap_energy(l, dir, i, j, m_int, [ux[n], uy[n]], [vx, vy], lo.ke, hi.ke);
+            bn.set(slot, bn.get(slot) + e_in);
         }
     };
     let nodes_x = l.nx + 1;

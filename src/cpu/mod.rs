@@ -193,9 +193,14 @@ pub struct Fields<R> {
     /// Accumulated per cell: mass and energy of discarded slivers (sliver.rs), and per node
     /// the KE defect kept out of the internal energy (advect_mom::defect_bound): [M; E; K].
     pub disc: Buf<R>,
-    /// Mass of each material that entered through each boundary face (Layout::perimeter
-    /// slots, index m·P + slot; negative: left), accumulated by advect_cell.
+    /// Mass of each material, then the internal energy of all of them, that entered
+    /// through each boundary face (Layout::perimeter slots, index m·P + slot, the energy at
+    /// nmat·P + slot; negative: left), accumulated by advect_cell.
     pub bflux: Buf<R>,
+    /// Energy that entered through each boundary node (Layout::node_perimeter slots): the
+    /// work of the outside on the node (accelerate) and the kinetic energy the remap moves
+    /// through the boundary faces (advect_mom).
+    pub bnode: Buf<R>,
     pub ctrl: CpuControl<R>,
     /// hydro.volume_fraction_min (the remap drops void shares below it).
     pub vf_min_cell: f32,
@@ -239,6 +244,7 @@ impl<R: Real> Fields<R> {
             &self.dke,
             &self.disc,
             &self.bflux,
+            &self.bnode,
         ] {
             w += one(b);
         }
@@ -275,7 +281,8 @@ impl<R: Real> Fields<R> {
             nm_post: b(n),
             dke: b(n),
             disc: b(3 * n),
-            bflux: b(l.nmat * l.perimeter()),
+            bflux: b((l.nmat + 1) * l.perimeter()),
+            bnode: b(l.node_perimeter()),
             ctrl: CpuControl {
                 vol_err: u32::MAX,
                 ..CpuControl::default()

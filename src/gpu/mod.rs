@@ -281,7 +281,8 @@ impl GpuBackend {
         self.storage("dep", &zeros(if l.strength { nm } else { 1 }));
         self.storage("sh", &zeros(if l.strength { 3 * n } else { 1 }));
         self.storage("disc", &zeros(3 * n));
-        self.storage("bflux", &zeros(l.nmat * l.perimeter()));
+        self.storage("bflux", &zeros((l.nmat + 1) * l.perimeter()));
+        self.storage("bnode", &zeros(l.node_perimeter()));
         for key in [
             "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke",
         ] {
@@ -353,7 +354,7 @@ impl GpuBackend {
                 &[],
                 none(),
                 nodes,
-                format!("{rc} vf:vf0:r rho:rho0:r p_half:p_half:r q:q:r ux:ux0:r uy:uy0:r ux1:ux1:rw uy1:uy1:rw sh:sh:r"),
+                format!("{rc} vf:vf0:r rho:rho0:r p_half:p_half:r q:q:r ux:ux0:r uy:uy0:r ux1:ux1:rw uy1:uy1:rw sh:sh:r bnode:bnode:rw"),
             ),
             Pass::HaloNodes(k) => ("halo", "halo_nodes", &["HALO_NODES"], none(), frame, format!("{rc} ux:ux{k}:rw uy:uy{k}:rw")),
             Pass::FluxCalc => (
@@ -379,7 +380,7 @@ impl GpuBackend {
                 ("advect_mom", "advect_mom_mass", &["MOM_MASS"], sweep(dir, false), range, b)
             }
             Pass::AdvectMom { dir, src, dst, first } => {
-                let b = format!("{rc} mflux:mflux:r nm_pre:nm_pre:r nm_post:nm_post:r ux_in:ux{src}:r uy_in:uy{src}:r ux_out:ux{dst}:rw uy_out:uy{dst}:rw dke:dke:rw disc:disc:rw");
+                let b = format!("{rc} mflux:mflux:r mpost:mpost:r nm_pre:nm_pre:r nm_post:nm_post:r ux_in:ux{src}:r uy_in:uy{src}:r ux_out:ux{dst}:rw uy_out:uy{dst}:rw dke:dke:rw disc:disc:rw bnode:bnode:rw");
                 ("advect_mom", "advect_mom", &[], sweep(dir, first), nodes, b)
             }
             Pass::StressPredict => (
@@ -756,6 +757,16 @@ impl Backend for GpuBackend {
         (0..nm)
             .map(|m| v[m * p..(m + 1) * p].iter().map(|x| *x as f64).sum())
             .collect()
+    }
+    fn inflow_energy(&mut self) -> f64 {
+        let (nm, p) = (self.layout.nmat, self.layout.perimeter());
+        let faces = self.read_f32("bflux", (nm + 1) * p);
+        let nodes = self.read_f32("bnode", self.layout.node_perimeter());
+        faces[nm * p..]
+            .iter()
+            .chain(&nodes)
+            .map(|x| *x as f64)
+            .sum()
     }
     fn booked(&mut self) -> [f64; 3] {
         let n = self.layout.n;
