@@ -35,26 +35,26 @@ const EOS_POLYNOMIAL: u32 = 1u;
 const EOS_MIE_GRUNEISEN: u32 = 2u;
 
 fn idx(i: u32, j: u32) -> u32 { return i + W * j; }
-fn x_node(i: u32) -> f32 { return X0 + (f32(i) - f32(G)) * DX; }
-fn x_cell(i: u32) -> f32 { return X0 + (f32(i) - f32(G) + 0.5) * DX; }
+// Column geometry from the host's table (state.rs::geometry_table): blocks of W + 1.
+fn x_node(i: u32) -> f32 { return geom[i]; }
+fn x_cell(i: u32) -> f32 { return geom[(W + 1u) + i]; }
 // Signed cell volume (method notes §3.1); masses use its magnitude.
+// Planar columns are all alike: the constants, no table read.
 fn volume(i: u32) -> f32 {
-    if (AXISYM) { return TWO_PI * x_cell(i) * DX * DY; }
+    if (AXISYM) { return geom[2u * (W + 1u) + i]; }
     return DX * DY;
 }
 // |V| carrying a cell's mass; ghosts use their mirror cell (state.rs::mass_volume).
 fn mass_volume(i: u32) -> f32 {
-    var src = i;
-    if (i < G) { src = 2u * G - 1u - i; }
-    else if (i >= G + NX) { src = max(select(0u, 2u * (G + NX) - 1u - i, 2u * (G + NX) - 1u >= i), G); }
-    return abs(volume(src));
+    if (AXISYM) { return geom[3u * (W + 1u) + i]; }
+    return DX * DY;
 }
 fn area_x(i: u32) -> f32 {
-    if (AXISYM) { return TWO_PI * x_node(i) * DY; }
+    if (AXISYM) { return geom[4u * (W + 1u) + i]; }
     return DY;
 }
 fn area_y(i: u32) -> f32 {
-    if (AXISYM) { return TWO_PI * x_cell(i) * DX; }
+    if (AXISYM) { return geom[5u * (W + 1u) + i]; }
     return DX;
 }
 // Energy slot of a node on the domain boundary, NONE inside (state.rs::boundary_node_slot).

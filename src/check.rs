@@ -266,6 +266,59 @@ pub fn compare(l: &Layout, a: &HostFields, b: &HostFields) -> Vec<FieldDiff> {
     v
 }
 
+/// What a run booked across its sides, with the totals that scale it.
+struct Booked {
+    mass_in_kg: Vec<f64>,
+    energy_in_j: f64,
+    mass_kg: f64,
+    energy_j: f64,
+}
+
+impl Booked {
+    fn of(b: &mut dyn Backend) -> Booked {
+        let s = b.sums();
+        Booked {
+            mass_in_kg: b.inflow(),
+            energy_in_j: b.inflow_energy(),
+            mass_kg: s[0],
+            energy_j: s[1] + s[2],
+        }
+    }
+    /// The booked inflows as two entries, `boundary_mass` (worst material) and
+    /// `boundary_energy`, each against the run's total mass or energy.
+    fn compare(&self, o: &Booked) -> Vec<FieldDiff> {
+        let entry = |name: &str, d: f64, scale: f64, a: f64, b: f64| {
+            let rel = if scale > 0.0 { d / scale } else { 0.0 };
+            FieldDiff {
+                field: name.into(),
+                max_rel: rel,
+                max_local: rel,
+                scale,
+                at: (0, 0, 0),
+                values: (a as f32, b as f32),
+                at_local: (0, 0, 0),
+                values_local: (a as f32, b as f32),
+            }
+        };
+        let (mut dm, mut am, mut bm) = (0f64, 0f64, 0f64);
+        for (a, b) in self.mass_in_kg.iter().zip(&o.mass_in_kg) {
+            if (a - b).abs() >= dm {
+                (dm, am, bm) = ((a - b).abs(), *a, *b);
+            }
+        }
+        vec![
+            entry("boundary_mass", dm, self.mass_kg.abs(), am, bm),
+            entry(
+                "boundary_energy",
+                (self.energy_in_j - o.energy_in_j).abs(),
+                self.energy_j.abs(),
+                self.energy_in_j,
+                o.energy_in_j,
+            ),
+        ]
+    }
+}
+
 /// Run `steps` steps to t_end (or fewer if it comes first) on the CPU in f32 and f64 and on
 /// every GPU adapter found, each stopping once on the way at the same stop time (as a run
 /// stops at an output time) and then going on: a pass that acts after the stop, or a
@@ -279,7 +332,7 @@ pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String
         let c = probe.advance_to(t_end, (steps / 2).max(1));
         (c.t + 0.5 * c.dt).min(t_end)
     };
-    let two_legs = |b: &mut dyn Backend| -> (crate::solver::ControlHost, HostFields) {
+    let two_legs = |b: &mut dyn Backend| -> (crate::solver::ControlHost, HostFields, Booked) {
         let c1 = b.advance_to(t_mid, steps);
         let left = steps.saturating_sub(c1.step);
         let c = if left > 0 && c1.error == 0 {
@@ -287,11 +340,12 @@ pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String
         } else {
             c1
         };
-        (c, b.fields())
+        (c, b.fields(), Booked::of(b))
     };
-    let (cc, fc) = two_legs(&mut CpuBackend::<f32>::new(scene));
-    let (_, f64_fields) = two_legs(&mut CpuBackend::<f64>::new(scene));
-    let reference = compare(&scene.layout, &fc, &f64_fields);
+    let (cc, fc, bc) = two_legs(&mut CpuBackend::<f32>::new(scene));
+    let (_, f64_fields, b64) = two_legs(&mut CpuBackend::<f64>::new(scene));
+    let mut reference = compare(&scene.layout, &fc, &f64_fields);
+    reference.extend(bc.compare(&b64));
     let mut out = Vec::new();
     let adapters = crate::gpu::adapters();
     if adapters.is_empty() {
@@ -299,7 +353,9 @@ pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String
     }
     for name in adapters {
         let mut gpu = crate::gpu::GpuBackend::new(scene, Some(&name))?;
-        let (gc, fg) = two_legs(&mut gpu);
+        let (gc, fg, bg) = two_legs(&mut gpu);
+        let mut diffs = compare(&scene.layout, &fc, &fg);
+        diffs.extend(bc.compare(&bg));
         out.push(CheckResult {
             adapter: gpu.adapter(),
             steps_cpu: cc.step,
@@ -307,7 +363,7 @@ pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String
             t_cpu: cc.t,
             t_gpu: gc.t,
             t_stop_mid: t_mid,
-            diffs: compare(&scene.layout, &fc, &fg),
+            diffs,
             reference: reference.clone(),
         });
     }

@@ -194,6 +194,24 @@ impl Layout {
             self.dx
         }
     }
+    /// The column geometry both backends use, in f32 as computed here: x_node, x_cell,
+    /// volume, mass_volume, area_x, area_y for columns 0..=W, one block of W + 1 each (the
+    /// GPU reads this table, `geom` in common.wgsl, rather than recomputing it: a fused
+    /// multiply-add there rounds r differently, and at a transmitting radial side the
+    /// boundary node's forces cancel only as well as its geometry does).
+    pub fn geometry_table(&self) -> Vec<f32> {
+        let fs: [fn(&Layout, usize) -> f32; 6] = [
+            Layout::x_node,
+            Layout::x_cell,
+            Layout::volume,
+            Layout::mass_volume,
+            Layout::area_x,
+            Layout::area_y,
+        ];
+        fs.iter()
+            .flat_map(|f| (0..=self.w).map(move |i| f(self, i)))
+            .collect()
+    }
     /// Viscosity length ℓ (method notes §4.1): Δx in 1D, min(Δx, Δy) in 2D.
     pub fn q_length(&self) -> f32 {
         if self.dim == 1 {

@@ -212,7 +212,7 @@ impl GpuBackend {
             "reduce",
             &[],
             interior(&l),
-            binds("ctrl:ctrl:r:Control vf:vf0:r rho:rho0:r e:e0:r ux:ux0:r uy:uy0:r part_sum:part_sum:rw"),
+            binds("ctrl:ctrl:r:Control geom:geom:r vf:vf0:r rho:rho0:r e:e0:r ux:ux0:r uy:uy0:r part_sum:part_sum:rw"),
         )?);
         gb.n_sum_groups = {
             let (x, y) = groups_for((l.nx * l.ny) as u32);
@@ -283,6 +283,7 @@ impl GpuBackend {
         self.storage("disc", &zeros(3 * n));
         self.storage("bflux", &zeros((l.nmat + 1) * l.perimeter()));
         self.storage("bnode", &zeros(l.node_perimeter()));
+        self.storage("geom", bytemuck::cast_slice(&l.geometry_table()));
         for key in [
             "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke",
         ] {
@@ -309,8 +310,8 @@ impl GpuBackend {
         };
         let none = String::new;
         // Every pass binds params and mats (common.wgsl uses them) and ctrl, then its own.
-        let rc = "ctrl:ctrl:r:Control";
-        let wc = "ctrl:ctrl:rw:Control";
+        let rc = "ctrl:ctrl:r:Control geom:geom:r";
+        let wc = "ctrl:ctrl:rw:Control geom:geom:r";
         let dt_fields = "vf:vf0:r rho:rho0:r e:e0:r cs:cs:r q:q:r ux:ux0:r uy:uy0:r";
         type Spec<'a> = (&'a str, &'a str, &'a [&'a str], String, Range, String);
         let spec: Spec = match p {
@@ -617,7 +618,7 @@ impl GpuBackend {
         data
     }
 
-    fn read_f32(&self, key: &str, count: usize) -> Vec<f32> {
+    pub fn read_f32(&self, key: &str, count: usize) -> Vec<f32> {
         bytemuck::cast_slice(&self.read_bytes(key, (count * 4) as u64)).to_vec()
     }
 
