@@ -4,6 +4,7 @@
 // The CPU passes index arrays exactly like their WGSL twins (k = m·N + c), on purpose.
 #![allow(clippy::needless_range_loop)]
 
+pub mod ballistic;
 pub mod bench;
 pub mod check;
 pub mod cpu;

@@ -55,6 +55,8 @@ enum Cmd {
     },
     /// List the material library.
     Materials,
+    /// List the bullet library, with each part's mass from its outline.
+    Bullets,
     /// List the GPU adapters wgpu can see.
     Adapters,
 }
@@ -161,6 +163,41 @@ fn main() -> ExitCode {
                         e.source,
                         if e.provisional { " [provisional]" } else { "" }
                     );
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
+        Cmd::Bullets => match ballista::ballistic::bullet::library() {
+            Ok(list) => {
+                for (name, b) in list {
+                    println!(
+                        "{name:14} {} — {}, {:.3} g, Ø {:.2} mm × {:.2} mm",
+                        b.description,
+                        b.threat,
+                        b.mass * 1e3,
+                        b.diameter * 1e3,
+                        b.length * 1e3
+                    );
+                    for p in b.parts() {
+                        let rho = ballista::materials::library::lookup(&p.material, None)
+                            .ok()
+                            .and_then(|m| m.rho0)
+                            .unwrap_or(f64::NAN);
+                        let m = rho * ballista::ballistic::bullet::revolved_volume(&p.polygon);
+                        println!(
+                            "{:14}   {:10} {:20} {:.3} g (nominal {:.3} g)",
+                            "",
+                            p.name,
+                            p.material,
+                            m * 1e3,
+                            p.nominal_mass_kg * 1e3
+                        );
+                    }
+                    println!("{:14}   source: {}\n", "", b.source);
                 }
                 ExitCode::SUCCESS
             }

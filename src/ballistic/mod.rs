@@ -1,0 +1,3 @@
+//! Ballistic scenes: the bullet library (`bullet`).
+
+pub mod bullet;
