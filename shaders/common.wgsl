@@ -202,6 +202,9 @@ fn apply_node_bc(t: f32, i: u32, j: u32, u: vec2<f32>) -> vec2<f32> {
     if (DIM == 1u) { r.y = 0.0; return r; }
     if (j == G && !bc_copies(params.bc_kind[2])) { r.y = bc_normal_velocity(2u, t); }
     if (j == G + NY && !bc_copies(params.bc_kind[3])) { r.y = bc_normal_velocity(3u, t); }
+    // A clamped side holds its nodes at rest along it too (common.rs).
+    if ((i == G && params.bc_kind[0] == BC_CLAMPED) || (i == G + NX && params.bc_kind[1] == BC_CLAMPED)) { r.y = 0.0; }
+    if ((j == G && params.bc_kind[2] == BC_CLAMPED) || (j == G + NY && params.bc_kind[3] == BC_CLAMPED)) { r.x = 0.0; }
     return r;
 }
 

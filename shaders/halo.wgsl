@@ -51,6 +51,13 @@ fn halo_nodes(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         if (DIM != 1u) { vb = bc_normal_velocity(side, ctrl.t); }
         vy = 2.0 * vb - vy;
     }
+    // No slip across a clamped side (halo.rs).
+    var side_x = 1u;
+    if (i < G) { side_x = 0u; }
+    var side_y = 3u;
+    if (j < G) { side_y = 2u; }
+    if (gs.mx && params.bc_kind[side_x] == BC_CLAMPED) { vy = -vy; }
+    if (gs.my && DIM != 1u && params.bc_kind[side_y] == BC_CLAMPED) { vx = -vx; }
     ux[n] = vx;
     uy[n] = vy;
 }

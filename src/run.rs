@@ -108,8 +108,42 @@ pub fn run(
         std::fs::create_dir_all(d)
             .map_err(|e| RunError::Output(format!("{}: {e}", d.display())))?;
     }
+    // Ballistic decks: per-material sums and the projectile's extent in history.csv, and
+    // the outcome followed through the run ([stop]).
+    let ballistic = deck.ballistic.as_ref();
+    let extra_columns: Vec<String> = match ballistic {
+        Some(_) => {
+            let mut v = Vec::new();
+            for m in &deck.materials {
+                for q in [
+                    "mass_kg",
+                    "momentum_z_kg_m_s",
+                    "kinetic_energy_j",
+                    "internal_energy_j",
+                ] {
+                    v.push(format!("{}_{q}", m.name));
+                }
+            }
+            v.extend(["projectile_nose_m".into(), "projectile_tail_m".into()]);
+            v
+        }
+        None => Vec::new(),
+    };
+    let extra_row = |f: &crate::solver::HostFields,
+                     o: Option<&crate::ballistic::outcome::Outcome>|
+     -> Vec<f64> {
+        let mut v: Vec<f64> = crate::ballistic::outcome::material_sums(scene, f)
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        if let Some(o) = o {
+            v.extend([o.nose_m, o.tail_m]);
+        }
+        v
+    };
     let mut history = match &opts.out_dir {
-        Some(d) => Some(output::History::create(d).map_err(RunError::Output)?),
+        Some(d) => Some(output::History::create(d, &extra_columns).map_err(RunError::Output)?),
         None => None,
     };
     let t_end = deck.time.t_end_s;
@@ -133,8 +167,14 @@ pub fn run(
     let interval = deck.output.history_interval as u64;
     let s0 = backend.sums();
     let ctrl0 = backend.control();
+    let mut tracker = ballistic
+        .map(|b| crate::ballistic::outcome::Tracker::new(scene, b, &backend.fields(), ctrl0.t));
     if let Some(h) = history.as_mut() {
-        h.row(ctrl0.step, ctrl0.t, 0.0, &s0)
+        let extra = match &tracker {
+            Some(tr) => extra_row(&backend.fields(), tr.last.as_ref()),
+            None => Vec::new(),
+        };
+        h.row(ctrl0.step, ctrl0.t, 0.0, &s0, &extra)
             .map_err(RunError::Output)?;
     }
     let bar = if opts.progress {
@@ -160,7 +200,7 @@ pub fn run(
     let mut warnings = scene.warnings.clone();
     let mut steps_checked = false;
     for (t_stop, png_here) in stops {
-        if stop_reason == "max_steps" {
+        if stop_reason != "t_end" {
             break;
         }
         loop {
@@ -226,9 +266,25 @@ pub fn run(
             if t_rest.is_none() && s0[2] > 0.0 && s[2] <= REST_KE_FRACTION * s0[2] {
                 t_rest = Some(ctrl.t);
             }
+            let mut decided = None;
+            let mut extra = Vec::new();
+            if let (Some(spec), Some(tr)) = (ballistic, tracker.as_mut()) {
+                let at_check = ctrl.t >= tr.next_check_s || !ctrl.active;
+                if at_check || history.is_some() {
+                    let f = backend.fields();
+                    if at_check {
+                        decided = tr.update(scene, spec, &deck.stop, &f, ctrl.t);
+                    }
+                    extra = extra_row(&f, tr.last.as_ref());
+                }
+            }
             if let Some(h) = history.as_mut() {
-                h.row(ctrl.step, ctrl.t, ctrl.dt, &s)
+                h.row(ctrl.step, ctrl.t, ctrl.dt, &s, &extra)
                     .map_err(RunError::Output)?;
+            }
+            if let (Some(reason), true) = (decided, deck.stop.enabled) {
+                stop_reason = reason;
+                break;
             }
             if let Some(b) = &bar {
                 b.set_position((1000.0 * ctrl.t / t_end) as u64);
@@ -251,6 +307,8 @@ pub fn run(
                 ));
             }
         }
+        // A decided ballistic run is pictured where it ended.
+        let png_here = png_here || stop_reason == "stopped" || stop_reason == "perforated";
         if let Some(d) = &opts.out_dir {
             let f = backend.fields();
             if png_here && opts.png {
@@ -273,6 +331,19 @@ pub fn run(
     let inflow_energy = backend.inflow_energy();
     let fields = backend.fields();
     let mut results = crate::diagnostics::results(scene, &fields, ctrl.t, &recorded);
+    let mut verdict = None;
+    if let (Some(spec), Some(tr)) = (ballistic, tracker.as_mut()) {
+        // The outcome at the end (also where the run ended by t_end or max_steps).
+        if tr.last.as_ref().is_none_or(|o| o.t_s != ctrl.t) {
+            tr.update(scene, spec, &deck.stop, &fields, ctrl.t);
+        }
+        if let Some(o) = &tr.last {
+            let line = crate::ballistic::outcome::verdict(o, tr.ke0_j, stop_reason);
+            results.insert("impact".into(), serde_json::to_value(o).unwrap_or_default());
+            say(&bar, &format!("{line}, {wall:.1} s"));
+            verdict = Some(line);
+        }
+    }
     if let Some(serde_json::Value::Object(t)) = results.get_mut("taylor") {
         t.insert("time_to_rest_s".into(), json!(t_rest));
         // Initial kinetic (+ internal) energy against kinetic + internal, which holds the
@@ -301,15 +372,16 @@ pub fn run(
         "wall_s": wall,
         "cell_steps_per_s": if wall > 0.0 { (cells * ctrl.step) as f64 / wall } else { 0.0 },
         "stop_reason": stop_reason,
+        "verdict": verdict,
         "closed_domain": closed,
-        "mass_error": (s1[0] - s0[0]) / s0[0],
-        "energy_error": if e_scale > 0.0 { (e1 - e0) / e_scale } else { 0.0 },
-        // The balances: change plus what the run booked (discarded slivers, KE defect kept
-        // out of the heat) minus what came in through the sides, same normalisation as
-        // the raw errors.
-        "mass_balance": (s1[0] + booked[0] - s0[0] - inflow_total) / s0[0],
+        // Raw changes, and the errors: change plus what the run booked (discarded slivers,
+        // KE defect kept out of the heat) minus what came in through the sides, same
+        // normalisation (initial mass; the larger of the initial and final total energy).
+        "mass_change": (s1[0] - s0[0]) / s0[0],
+        "energy_change": if e_scale > 0.0 { (e1 - e0) / e_scale } else { 0.0 },
+        "mass_error": (s1[0] + booked[0] - s0[0] - inflow_total) / s0[0],
         "inflow_mass_kg": deck.materials.iter().zip(&inflow).map(|(m, x)| (m.name.clone(), json!(x))).collect::<serde_json::Map<_, _>>(),
-        "energy_balance": if e_scale > 0.0 { (e1 + booked[1] + booked[2] - e0 - inflow_energy) / e_scale } else { 0.0 },
+        "energy_error": if e_scale > 0.0 { (e1 + booked[1] + booked[2] - e0 - inflow_energy) / e_scale } else { 0.0 },
         "inflow_energy_j": inflow_energy,
         "discarded_mass_kg": booked[0],
         "discarded_energy_j": booked[1],

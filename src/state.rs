@@ -46,6 +46,10 @@ pub const BC_VELOCITY: u32 = 2;
 /// pressure that loads the boundary nodes is the characteristic one, p_ref + ρc u_out
 /// (cpu/common.rs::open_ghost_pressure).
 pub const BC_OPEN: u32 = 3;
+/// Clamped (no-slip) side: a wall whose boundary nodes are held at rest in both
+/// directions and whose ghost nodes mirror the tangential velocity too (a plate's rim
+/// held by its frame).
+pub const BC_CLAMPED: u32 = 4;
 
 /// Sides whose ghosts copy the edge cells (zero gradient): transmitting and open ones.
 #[inline(always)]
@@ -358,6 +362,7 @@ impl Params {
         for (k, bc) in deck.boundaries.iter().enumerate() {
             let (kind, v, t0, t1) = match *bc {
                 Bc::Wall | Bc::Axis => (BC_WALL, 0.0, 0.0, 0.0),
+                Bc::Clamped => (BC_CLAMPED, 0.0, 0.0, 0.0),
                 Bc::Transmit => (BC_TRANSMIT, 0.0, 0.0, 0.0),
                 Bc::NonReflecting { pressure_pa } => {
                     p.bc_pressure[k] = pressure_pa as f32;
@@ -422,7 +427,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
          const DX: f32 = {dx};\nconst DY: f32 = {dy};\nconst X0: f32 = {x0};\nconst Y0: f32 = {y0};\n\
          const TWO_PI: f32 = {tp};\nconst PURE_TOL: f32 = {pt};\nconst DT_DIV_SAFE: f32 = {dds};\nconst GAS_MASK: u32 = {gm}u;\nconst GAS_MAX_SHRINK: f32 = {gms};\n\
          const DT_FIRST_FRACTION: f32 = {dff};\nconst QLEN: f32 = {ql};\n\
-         const BC_WALL: u32 = {bw}u;\nconst BC_TRANSMIT: u32 = {bt}u;\nconst BC_VELOCITY: u32 = {bv}u;\nconst BC_OPEN: u32 = {bo}u;\n\
+         const BC_WALL: u32 = {bw}u;\nconst BC_TRANSMIT: u32 = {bt}u;\nconst BC_VELOCITY: u32 = {bv}u;\nconst BC_OPEN: u32 = {bo}u;\nconst BC_CLAMPED: u32 = {bcl}u;\n\
          const DRAINED_NODE: f32 = {dn};\n\
          const SLIVER_KEEP: u32 = {sk}u;\nconst SLIVER_DISCARD: u32 = {sd}u;\n\
          const ERR_NAN: u32 = {en}u;\nconst ERR_DT_MIN: u32 = {edt}u;\nconst ERR_VOLUME: u32 = {ev}u;\n",
@@ -457,6 +462,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
         bw = BC_WALL,
         bt = BC_TRANSMIT,
         bv = BC_VELOCITY,
+        bcl = BC_CLAMPED,
         bo = BC_OPEN,
         dn = wgsl_f32(crate::cpu::advect_mom::DRAINED_NODE as f32),
         sk = SLIVER_KEEP,

@@ -64,7 +64,7 @@ fn square_translated_through_void_keeps_mass_and_shape() {
 #[test]
 fn translation_conserves_mass_to_f64_round_off() {
     let r = run_scene(&scene("translate_disc.toml", &[]), BackendChoice::Cpu64);
-    let e = r.summary["mass_error"].as_f64().unwrap();
+    let e = r.summary["mass_change"].as_f64().unwrap();
     println!("disc 64², f64: mass error {e:.2e}");
     assert!(e.abs() <= 1e-12, "f64 mass error {e:e}");
 }
@@ -272,7 +272,7 @@ fn taylor_bar_in_air_runs_stably_and_matches_void() {
 /// mass and energy are book-kept exactly: the onion skin with three lines and void must keep
 /// every fraction in [0, 1] with Σ f ≤ 1, every field finite, and mass and total energy to
 /// f32 round-off over the ~700 steps once the booked amounts are counted (summary
-/// `mass_balance`, `energy_balance`: measured 1.9e-7 and 5e-7; bound 1e-5). The raw energy
+/// `mass_error`, `energy_error`: measured 1.9e-7 and 5e-7; bound 1e-5). The raw energy
 /// change, −1.16e-5, is the KE defect the bound keeps out of the heat (1.2e-5 of E0).
 #[test]
 fn four_materials_and_void_conserve_and_stay_bounded() {
@@ -283,12 +283,12 @@ fn four_materials_and_void_conserve_and_stay_bounded() {
     ];
     let (s, r) = run_cpu("ballistic/ss109_like_plate_axi.toml", &sets);
     let (dm, de) = (
-        r.summary["mass_balance"].as_f64().unwrap(),
-        r.summary["energy_balance"].as_f64().unwrap(),
+        r.summary["mass_error"].as_f64().unwrap(),
+        r.summary["energy_error"].as_f64().unwrap(),
     );
     println!(
         "bullet, 4 materials + void, 0.3 mm, closed: mass {dm:.2e}, energy {de:.2e} (raw {:.2e}); {} steps in {:.2} s",
-        r.summary["energy_error"].as_f64().unwrap(),
+        r.summary["energy_change"].as_f64().unwrap(),
         r.steps,
         r.wall_s
     );

@@ -66,8 +66,8 @@ fn closed_bullet_conserves_mass_and_energy_with_discards_booked() {
     let (_, r) = run_cpu(BULLET, &sets);
     let sm = &r.summary;
     let (dm, de) = (
-        sm["mass_balance"].as_f64().unwrap(),
-        sm["energy_balance"].as_f64().unwrap(),
+        sm["mass_error"].as_f64().unwrap(),
+        sm["energy_error"].as_f64().unwrap(),
     );
     let (mass, disc_m, disc_e) = (
         sm["mass_kg"].as_f64().unwrap(),
@@ -113,9 +113,9 @@ fn copper_rod_keeps_its_time_step() {
     let g = |k: &str| r.summary[k].as_f64().unwrap();
     let (inflow, bal) = (
         r.summary["inflow_mass_kg"]["plate"].as_f64().unwrap(),
-        g("mass_balance"),
+        g("mass_error"),
     );
-    let (e_raw, e_bal) = (g("energy_error"), g("energy_balance"));
+    let (e_raw, e_bal) = (g("energy_change"), g("energy_error"));
     println!("plate inflow {inflow:.3e} kg, mass balance {bal:.2e}; energy raw {e_raw:.3e}, balance {e_bal:.2e}");
     assert!(inflow > 5e-4, "plate inflow {inflow}");
     assert!(bal.abs() < 1e-6, "mass balance {bal}");
@@ -136,12 +136,12 @@ fn copper_rod_in_a_box_balances_energy() {
     ];
     let (_, r) = run_cpu("ballistic/copper_rod_steel_axi.toml", &sets);
     let (dm, de) = (
-        r.summary["mass_balance"].as_f64().unwrap(),
-        r.summary["energy_balance"].as_f64().unwrap(),
+        r.summary["mass_error"].as_f64().unwrap(),
+        r.summary["energy_error"].as_f64().unwrap(),
     );
     println!(
         "mass {dm:.2e}, energy {de:.2e}, raw energy {}",
-        r.summary["energy_error"]
+        r.summary["energy_change"]
     );
     assert!(dm.abs() < 1e-6, "mass {dm:e}");
     assert!(de.abs() < 6e-6, "energy {de:e}");

@@ -362,7 +362,7 @@ fn elastic_precursor_matches_theory() {
 #[test]
 fn taylor_bar_energy_balance() {
     let (s, r) = common::run_cpu("taylor_4340.toml", &[]);
-    let de = r.summary["energy_error"].as_f64().unwrap();
+    let de = r.summary["energy_change"].as_f64().unwrap();
     let l = &s.layout;
     let g = ballista::state::GHOST;
     // Final length: highest z on the axis column where the steel fraction crosses 0.5.

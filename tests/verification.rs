@@ -102,8 +102,8 @@ fn impulse_artificial_viscosity_damps_post_shock_oscillation() {
 #[test]
 fn closed_axisymmetric_box_conserves_mass_and_energy() {
     let (_, r) = run_cpu("closed_box_axi.toml", &[]);
-    let dm = r.summary["mass_error"].as_f64().unwrap();
-    let de = r.summary["energy_error"].as_f64().unwrap();
+    let dm = r.summary["mass_change"].as_f64().unwrap();
+    let de = r.summary["energy_change"].as_f64().unwrap();
     println!(
         "closed box: {} steps, mass drift {dm:.2e}, energy drift {de:.2e}, run time {:.3} s",
         r.steps, r.wall_s
@@ -119,7 +119,7 @@ fn closed_axisymmetric_box_conserves_mass_and_energy() {
 #[test]
 fn kinetic_energy_fix_is_what_conserves_energy() {
     let (_, r) = run_cpu("closed_box_axi.toml", &["hydro.kinetic_energy_fix=false"]);
-    let de = r.summary["energy_error"].as_f64().unwrap();
+    let de = r.summary["energy_change"].as_f64().unwrap();
     println!("closed box without KE fix: energy drift {de:.3e}");
     assert!(
         de < -1e-3,
@@ -131,7 +131,7 @@ fn kinetic_energy_fix_is_what_conserves_energy() {
 #[test]
 fn void_block_keeps_mass_and_stays_finite() {
     let (s, r) = run_cpu("void_block.toml", &[]);
-    let dm = r.summary["mass_error"].as_f64().unwrap();
+    let dm = r.summary["mass_change"].as_f64().unwrap();
     println!(
         "void block: mass drift {dm:.2e}, {} steps in {:.3} s",
         r.steps, r.wall_s
@@ -146,7 +146,7 @@ fn void_block_keeps_mass_and_stays_finite() {
         &scene("void_block.toml", &[]),
         ballista::run::BackendChoice::Cpu64,
     );
-    let dm64 = r64.summary["mass_error"].as_f64().unwrap();
+    let dm64 = r64.summary["mass_change"].as_f64().unwrap();
     println!("void block f64: mass drift {dm64:.2e}");
     assert!(dm64.abs() <= 1e-12, "f64 mass drift {dm64}");
     let f = &r.fields;
@@ -248,8 +248,8 @@ fn open_sides_let_waves_leave() {
     assert!(lt >= 3.0 * lo, "transmitting {lt} vs non-reflecting {lo}");
     for r in [&open, &tr] {
         let (raw, bal) = (
+            r.summary["mass_change"].as_f64().unwrap(),
             r.summary["mass_error"].as_f64().unwrap(),
-            r.summary["mass_balance"].as_f64().unwrap(),
         );
         println!("open box: mass change {raw:.3e}, balance {bal:.2e}");
         assert!(
@@ -289,7 +289,7 @@ fn open_sides_book_energy() {
         for (backend, bound) in [(BackendChoice::Cpu64, 1e-14), (BackendChoice::Cpu, 1e-5)] {
             let r = run_scene(&s, backend);
             let g = |k: &str| r.summary[k].as_f64().unwrap();
-            let (raw, bal, e_in) = (g("energy_error"), g("energy_balance"), g("inflow_energy_j"));
+            let (raw, bal, e_in) = (g("energy_change"), g("energy_error"), g("inflow_energy_j"));
             println!(
                 "{name} {sets:?} {backend:?}: raw energy change {raw:.3e}, inflow {e_in:.4e} J, \
                  balance {bal:.2e} ({:.2} s)",

@@ -2,7 +2,7 @@
 
 use super::Buf;
 use crate::real::Real;
-use crate::state::{bc_copies, Layout, Params, BC_OPEN, GHOST};
+use crate::state::{bc_copies, Layout, Params, BC_CLAMPED, BC_OPEN, GHOST};
 
 /// Van Leer-limited, Courant-aware face value (method notes §2.3, CloverLeaf advec_cell):
 /// φ_face = φ_D + sign(Δdn)(1−σ) min(|Δup|, |Δdn|, [(1+σ)|Δup| + (2−σ)|Δdn|]/6) where the
@@ -164,6 +164,13 @@ pub fn apply_node_bc<R: Real>(
     }
     if j == g + l.ny && !bc_copies(prm.bc_kind[3]) {
         *uy = R::of(prm.bc_normal_velocity(3, t) as f64);
+    }
+    // A clamped side holds its nodes at rest along it too.
+    if (i == g && prm.bc_kind[0] == BC_CLAMPED) || (i == g + l.nx && prm.bc_kind[1] == BC_CLAMPED) {
+        *uy = R::ZERO;
+    }
+    if (j == g && prm.bc_kind[2] == BC_CLAMPED) || (j == g + l.ny && prm.bc_kind[3] == BC_CLAMPED) {
+        *ux = R::ZERO;
     }
 }
 

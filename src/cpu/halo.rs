@@ -5,7 +5,7 @@
 
 use super::{Buf, Fields, Out};
 use crate::real::Real;
-use crate::state::{bc_copies, Layout, Params, GHOST, NS, S_XY};
+use crate::state::{bc_copies, Layout, Params, BC_CLAMPED, GHOST, NS, S_XY};
 
 /// Source of ghost entry (i, j) for a field staggered like cells (false) or nodes (true) on
 /// each axis, and whether it is mirrored in x / y. None for non-ghost entries.
@@ -144,6 +144,15 @@ pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, ux: &Buf<R>, uy: &Buf<R>, t
                     prm.bc_normal_velocity(side, t)
                 };
                 vy = two * R::of(vb as f64) - vy;
+            }
+            // No slip across a clamped side: the tangential component is odd too.
+            let side_x = if i < GHOST { 0 } else { 1 };
+            let side_y = if j < GHOST { 2 } else { 3 };
+            if mx && prm.bc_kind[side_x] == BC_CLAMPED {
+                vy = -vy;
+            }
+            if my && l.dim > 1 && prm.bc_kind[side_y] == BC_CLAMPED {
+                vx = -vx;
             }
             ox.set(n, vx);
             oy.set(n, vy);

@@ -2,6 +2,7 @@
 //! and validation that names the file, line and key of every problem. Every key is
 //! documented in `docs/decks.md`.
 
+pub mod ballistic;
 pub mod schema;
 
 use std::fmt;

@@ -29,6 +29,12 @@ pub struct DeckFile {
     pub output: OutputRaw,
     #[serde(default)]
     pub diagnostics: DiagnosticsRaw,
+    #[serde(default)]
+    pub stop: super::ballistic::StopRaw,
+    #[serde(rename = "projectile", default)]
+    pub projectiles: Vec<super::ballistic::ProjectileRaw>,
+    #[serde(rename = "plate", default)]
+    pub plates: Vec<super::ballistic::PlateRaw>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -507,6 +513,8 @@ pub enum Bc {
     Axis,
     /// Zero-gradient outflow.
     Transmit,
+    /// No-slip wall: boundary nodes at rest in both directions (a clamped plate rim).
+    Clamped,
     /// Non-reflecting (characteristic) side with far-field pressure p_ref.
     NonReflecting { pressure_pa: f64 },
     /// Prescribed normal velocity between t_start and t_stop (a wall outside that window).
@@ -607,6 +615,10 @@ pub struct Deck {
     pub boundaries: [Bc; 4],
     pub output: OutputSpec,
     pub diagnostics: DiagnosticsSpec,
+    /// The projectile and plate stack, where the deck places them ([[projectile]], [[plate]]).
+    pub ballistic: Option<super::ballistic::BallisticSpec>,
+    /// When a ballistic run is decided ([stop]).
+    pub stop: super::ballistic::StopSpec,
 }
 
 /// "No cutoff": a tension far beyond any solid's strength that stays finite in f32.
@@ -629,7 +641,7 @@ pub const FIELD_NAMES: &[&str] = &[
 pub const STRENGTH_FIELDS: &[&str] = &["plastic_strain", "von_mises", "temperature", "damage"];
 
 /// Most materials per cell (the per-material arrays are sized by the scene's count).
-pub const MAX_MATERIALS: usize = 4;
+pub const MAX_MATERIALS: usize = 8;
 
 // ------------------------------------------------------------------------------------------
 
@@ -669,6 +681,8 @@ fn vec2(src: &Source, key: &str, v: &[f64], dim: usize) -> Result<[f64; 2], Deck
 }
 
 pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck, DeckError> {
+    let mut raw = raw;
+    let ballistic_raw = super::ballistic::expand(&mut raw, src)?;
     // grid
     let geometry = match raw.grid.geometry.as_str() {
         "planar" => Geometry::Planar,
@@ -843,9 +857,10 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         return Err(src.error("material", "expected at least one [[material]]"));
     }
     if raw.materials.len() > MAX_MATERIALS {
+        let names: Vec<&str> = raw.materials.iter().map(|m| m.name.as_str()).collect();
         return Err(src.error(
             "material",
-            format!("expected at most {MAX_MATERIALS} materials"),
+            format!("expected at most {MAX_MATERIALS} materials, got {} ({names:?}, with the projectile's parts and the plates' materials)", names.len()),
         ));
     }
     let mut materials = Vec::new();
@@ -1076,11 +1091,12 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
                 "wall" | "symmetry" => Bc::Wall,
                 "axis" => Bc::Axis,
                 "transmit" => Bc::Transmit,
+                "clamped" => Bc::Clamped,
                 "non_reflecting" => Bc::NonReflecting { pressure_pa: 0.0 },
                 _ => {
                     return Err(src.error(
                         key,
-                        format!("expected \"wall\", \"symmetry\", \"axis\", \"transmit\", \"non_reflecting\", {{ velocity = … }} or {{ kind = \"non_reflecting\", pressure = … }}, got \"{n}\""),
+                        format!("expected \"wall\", \"symmetry\", \"axis\", \"transmit\", \"clamped\", \"non_reflecting\", {{ velocity = … }} or {{ kind = \"non_reflecting\", pressure = … }}, got \"{n}\""),
                     ))
                 }
             },
@@ -1376,7 +1392,43 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
             ));
         }
     }
+    let ballistic = match ballistic_raw {
+        None => None,
+        Some(b) => {
+            let mut parts = Vec::new();
+            for (part, name) in &b.parts {
+                parts.push((part.clone(), real_mat("projectile.0", name)?));
+            }
+            let mut plates = Vec::new();
+            for (k, (name, front, rear, radius)) in b.plates.iter().enumerate() {
+                plates.push(super::ballistic::PlateSpec {
+                    material: real_mat(&format!("plate.{k}.material"), name)?,
+                    front_m: *front,
+                    rear_m: *rear,
+                    radius_m: *radius,
+                });
+            }
+            Some(super::ballistic::BallisticSpec {
+                bullet: b.bullet,
+                velocity_m_s: b.velocity_m_s,
+                nose_at_m: b.nose_at_m,
+                length_m: b.length_m,
+                diameter_m: b.diameter_m,
+                parts,
+                plates,
+            })
+        }
+    };
+    let stop = super::ballistic::stop_spec(&raw.stop, src)?;
+    if ballistic.is_some() && diagnostics.impact.is_some() {
+        return Err(src.error(
+            "diagnostics.impact",
+            "the flyer-plate diagnostic and a [[projectile]] both report results.impact; a ballistic deck measures its impact itself",
+        ));
+    }
     Ok(Deck {
+        ballistic,
+        stop,
         title: raw.title.unwrap_or_else(|| src.file.clone()),
         file: src.file.clone(),
         grid,

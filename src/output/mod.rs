@@ -267,15 +267,28 @@ pub fn write_pngs(
     Ok(files)
 }
 
+/// Slices of grids smaller than this [m] are drawn in millimetres (ballistic scenes).
+const MM_AXES_BELOW_M: f64 = 0.5;
+
 fn slice_grid<'a>(scene: &'a Scene, contours: &'a [Vec<f64>]) -> png::SliceGrid<'a> {
     let g = &scene.deck.grid;
+    let size = (g.upper_m[0] - g.lower_m[0]).max(g.upper_m[1] - g.lower_m[1]);
+    let mm = size < MM_AXES_BELOW_M;
+    let k = if mm { 1e3 } else { 1.0 };
     png::SliceGrid {
-        extent: [g.lower_m[0], g.upper_m[0], g.lower_m[1], g.upper_m[1]],
+        extent: [
+            k * g.lower_m[0],
+            k * g.upper_m[0],
+            k * g.lower_m[1],
+            k * g.upper_m[1],
+        ],
         nx: scene.layout.nx,
         ny: scene.layout.ny,
-        axes: match g.geometry {
-            Geometry::Axisymmetric => ("r [m]", "z [m]"),
-            Geometry::Planar => ("x [m]", "y [m]"),
+        axes: match (g.geometry, mm) {
+            (Geometry::Axisymmetric, true) => ("r [mm]", "z [mm]"),
+            (Geometry::Planar, true) => ("x [mm]", "y [mm]"),
+            (Geometry::Axisymmetric, false) => ("r [m]", "z [m]"),
+            (Geometry::Planar, false) => ("x [m]", "y [m]"),
         },
         width: scene.deck.output.png_width,
         contours,
@@ -406,19 +419,28 @@ pub struct History {
 }
 
 impl History {
-    pub fn create(dir: &Path) -> Result<History, String> {
+    /// `extra`: names of further columns the rows will carry (per-material sums and the
+    /// projectile's extent on ballistic decks).
+    pub fn create(dir: &Path, extra: &[String]) -> Result<History, String> {
         let path = dir.join("history.csv");
         let mut file = fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        writeln!(
-            file,
-            "step,t_s,dt_s,mass_kg,internal_energy_j,kinetic_energy_j,total_energy_j,momentum_x_kg_m_s,momentum_y_kg_m_s"
-        )
-        .map_err(|e| e.to_string())?;
+        let mut head = "step,t_s,dt_s,mass_kg,internal_energy_j,kinetic_energy_j,total_energy_j,momentum_x_kg_m_s,momentum_y_kg_m_s".to_string();
+        for x in extra {
+            head.push(',');
+            head.push_str(x);
+        }
+        writeln!(file, "{head}").map_err(|e| e.to_string())?;
         Ok(History { file })
     }
-    pub fn row(&mut self, step: u64, t: f64, dt: f64, s: &[f64; 5]) -> Result<(), String> {
-        writeln!(
-            self.file,
+    pub fn row(
+        &mut self,
+        step: u64,
+        t: f64,
+        dt: f64,
+        s: &[f64; 5],
+        extra: &[f64],
+    ) -> Result<(), String> {
+        let mut line = format!(
             "{step},{t:.9e},{dt:.6e},{:.12e},{:.12e},{:.12e},{:.12e},{:.9e},{:.9e}",
             s[0],
             s[1],
@@ -426,8 +448,11 @@ impl History {
             s[1] + s[2],
             s[3],
             s[4]
-        )
-        .map_err(|e| e.to_string())
+        );
+        for x in extra {
+            line.push_str(&format!(",{x:.9e}"));
+        }
+        writeln!(self.file, "{line}").map_err(|e| e.to_string())
     }
 }
 

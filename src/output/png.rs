@@ -173,8 +173,8 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
             .x_desc(grid.axes.0)
             .y_desc(grid.axes.1)
             .label_style(("sans-serif", 13))
-            .x_label_formatter(&|v| format!("{v:.2e}"))
-            .y_label_formatter(&|v| format!("{v:.2e}"))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&|v| tick(*v))
             .draw()
             .map_err(err)?;
         let area = chart.plotting_area();
@@ -332,4 +332,20 @@ pub fn multi_line_plot(
     }
     image::save_buffer(path, &buf, w, h, image::ColorType::Rgb8).map_err(err)?;
     Ok(())
+}
+
+/// An axis tick: plain where the number reads well so (mm axes), else in e-notation.
+fn tick(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 || (1e-2..1e4).contains(&a) {
+        let t = format!("{v:.3}");
+        let t = t.trim_end_matches('0').trim_end_matches('.');
+        if t == "-0" {
+            "0".into()
+        } else {
+            t.to_string()
+        }
+    } else {
+        format!("{v:.2e}")
+    }
 }
