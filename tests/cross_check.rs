@@ -234,3 +234,10 @@ fn copper_rod_cpu_matches_gpu() {
     let s = scene("ballistic/copper_rod_steel_axi.toml", &[]);
     check_results("copper rod", &s, 150, ballista::check::RATIO_LIMIT);
 }
+
+/// A clamped side (the plate's rim) and the ballistic stack builder: the .22 LR through the
+/// pre-drilled plate.
+#[test]
+fn clamped_rim_cpu_matches_gpu() {
+    cross_check("slug_through_hole.toml");
+}
