@@ -146,6 +146,10 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     }
     // Neighbours that send this cell their lone content or a sliver (neighbour k picks
     // code 1 + (k ^ 1)).
+    // The void left in this cell takes the gathered volume (sliver.rs).
+    var free = vol;
+    for (var m = 0u; m < NMAT; m++) { free -= vm[m]; }
+    free = max(free, 0.0);
     let u2_c = corner_u2(c);
     for (var k = 0u; k < 2u * DIM; k++) {
         let nb = neighbour(i, j, k);
@@ -166,6 +170,9 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
             let same = vm[m] > 0.0;
             var t = r;
             if (same) { t = m; }
+            let dv = min(vf[kn] * vol_n, free);
+            vm[t] += dv;
+            free -= dv;
             mm[t] += dm;
             em[t] += de;
             if (HAS_STRENGTH && same) {

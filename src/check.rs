@@ -278,7 +278,7 @@ impl Booked {
     fn of(b: &mut dyn Backend) -> Booked {
         let s = b.sums();
         Booked {
-            mass_in_kg: b.inflow(),
+            mass_in_kg: b.inflow().iter().map(|s| s.iter().sum()).collect(),
             energy_in_j: b.inflow_energy(),
             mass_kg: s[0],
             energy_j: s[1] + s[2],

@@ -273,7 +273,8 @@ pub fn run(
                 if at_check || history.is_some() {
                     let f = backend.fields();
                     if at_check {
-                        decided = tr.update(scene, spec, &deck.stop, &f, ctrl.t);
+                        let left = left_far_side(backend.inflow());
+                        decided = tr.update(scene, spec, &deck.stop, &f, ctrl.t, &left);
                     }
                     extra = extra_row(&f, tr.last.as_ref());
                 }
@@ -326,7 +327,7 @@ pub fn run(
     }
     let s1 = backend.sums();
     let booked = backend.booked();
-    let inflow = backend.inflow();
+    let inflow: Vec<f64> = backend.inflow().iter().map(|s| s.iter().sum()).collect();
     let inflow_total: f64 = inflow.iter().sum();
     let inflow_energy = backend.inflow_energy();
     let fields = backend.fields();
@@ -335,7 +336,8 @@ pub fn run(
     if let (Some(spec), Some(tr)) = (ballistic, tracker.as_mut()) {
         // The outcome at the end (also where the run ended by t_end or max_steps).
         if tr.last.as_ref().is_none_or(|o| o.t_s != ctrl.t) {
-            tr.update(scene, spec, &deck.stop, &fields, ctrl.t);
+            let left = left_far_side(backend.inflow());
+            tr.update(scene, spec, &deck.stop, &fields, ctrl.t, &left);
         }
         if let Some(o) = &tr.last {
             let line = crate::ballistic::outcome::verdict(o, tr.ke0_j, stop_reason);
@@ -359,6 +361,33 @@ pub fn run(
     let e_scale = e0.abs().max(e1.abs());
     let closed = !crate::state::has_open_boundary(&scene.params, scene.layout.dim);
     let cells = scene.layout.cells() as u64;
+    // Pictures of the impact: velocities and penetration against time.
+    if let (Some(d), Some(tr), Some(spec)) = (&opts.out_dir, &tracker, ballistic) {
+        if opts.png && tr.series.len() > 1 {
+            let t_us: Vec<f64> = tr.series.iter().map(|s| s.0 * 1e6).collect();
+            let mut vs = vec![(
+                "projectile".to_string(),
+                t_us.clone(),
+                tr.series.iter().map(|s| s.1[0]).collect::<Vec<f64>>(),
+            )];
+            for (k, (part, _)) in spec.parts.iter().enumerate() {
+                vs.push((part.clone(), t_us.clone(), tr.series.iter().map(|s| s.1[k + 1]).collect()));
+            }
+            let path = d.join("impact_velocity.png");
+            output::png::multi_line_plot(&path, "projectile velocity along the flight", "t [µs]", "velocity [m/s]", &vs)
+                .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
+            outputs.push(path);
+            let depth = vec![(
+                "nose".to_string(),
+                t_us.clone(),
+                tr.series.iter().map(|s| s.2 * 1e3).collect::<Vec<f64>>(),
+            )];
+            let path = d.join("impact_penetration.png");
+            output::png::multi_line_plot(&path, "nose below the first plate's struck face", "t [µs]", "depth [mm]", &depth)
+                .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
+            outputs.push(path);
+        }
+    }
     let summary = json!({
         "deck": deck.file,
         "title": deck.title,
@@ -404,6 +433,12 @@ pub fn run(
         steps: ctrl.step,
         wall_s: wall,
     })
+}
+
+/// Mass of each material that has left through y_low, the far side of a ballistic stack
+/// (the projectile flies along −z).
+fn left_far_side(inflow: Vec<[f64; 4]>) -> Vec<f64> {
+    inflow.iter().map(|s| (-s[2]).max(0.0)).collect()
 }
 
 /// A line for the user: above the progress bar if one is drawn, else on stderr (a bar

@@ -47,9 +47,9 @@ pub trait Backend {
     /// Booked so far, grid totals: [mass kg, energy J] of discarded slivers (cpu/sliver.rs)
     /// and the KE defect [J] kept out of the internal energy (advect_mom::defect_bound).
     fn booked(&mut self) -> [f64; 3];
-    /// Mass of each material that entered through the domain's sides so far [kg] (negative:
-    /// left), from the remap's boundary-face fluxes.
-    fn inflow(&mut self) -> Vec<f64>;
+    /// Mass of each material that entered through each side so far [kg] (x_low, x_high,
+    /// y_low, y_high; negative: left), from the remap's boundary-face fluxes.
+    fn inflow(&mut self) -> Vec<[f64; 4]>;
     /// Energy that entered through the domain's sides so far [J] (negative: left): the
     /// internal energy the remap moved through the boundary faces, and per boundary node
     /// the work of the outside in the Lagrangian step and the kinetic energy the remap moved
@@ -239,11 +239,9 @@ impl<R: Real> Backend for CpuBackend<R> {
     fn sums(&mut self) -> [f64; 5] {
         cpu::reduce::reduce(&self.layout, &self.f)
     }
-    fn inflow(&mut self) -> Vec<f64> {
-        let (nm, p) = (self.layout.nmat, self.layout.perimeter());
-        (0..nm)
-            .map(|m| (0..p).map(|s| self.f.bflux[m * p + s].f64()).sum())
-            .collect()
+    fn inflow(&mut self) -> Vec<[f64; 4]> {
+        let v: Vec<f64> = self.f.bflux.iter().map(|x| x.f64()).collect();
+        self.layout.inflow_by_side(&v)
     }
     fn inflow_energy(&mut self) -> f64 {
         let (nm, p) = (self.layout.nmat, self.layout.perimeter());

@@ -261,6 +261,21 @@ impl Layout {
             (k + 1 == n).then_some(base + len + row),
         )
     }
+    /// Per material, the boundary-face accumulators (m·P + slot) summed by side: x_low,
+    /// x_high, y_low, y_high.
+    pub fn inflow_by_side(&self, bflux: &[f64]) -> Vec<[f64; 4]> {
+        let p = self.perimeter();
+        let bounds = [0, self.ny, 2 * self.ny, 2 * self.ny + self.nx, p];
+        (0..self.nmat)
+            .map(|m| {
+                let mut s = [0f64; 4];
+                for (k, sk) in s.iter_mut().enumerate() {
+                    *sk = bflux[m * p + bounds[k]..m * p + bounds[k + 1]].iter().sum();
+                }
+                s
+            })
+            .collect()
+    }
     /// Nodes on the domain boundary, one energy accumulator slot each: x-low by node row,
     /// x-high by node row, y-low by node column, y-high by node column (corner nodes in the
     /// x slots; the y slots of the corner columns stay empty; in 1D only the x sides).

@@ -58,7 +58,7 @@ fn bullet_at_rest_in_the_plate_is_stopped_at_its_depth() {
     }
     f.ux.iter_mut().for_each(|x| *x = 0.0);
     f.uy.iter_mut().for_each(|x| *x = 0.0);
-    let o = measure(&s, &spec, &f, 1e-5);
+    let o = measure(&s, &spec, &f, 1e-5, &[]);
     let line = verdict(&o, 1.0, "stopped");
     println!("{line}: nose {:.4e} m", o.nose_m);
     assert!(!o.perforated);

@@ -3,11 +3,15 @@
 //! - A cell holds projectile material where the parts' volume fractions add up to at least
 //!   `PRESENT_FRACTION`; plate material counts where its fraction is at least
 //!   `SOLID_FRACTION` (the material boundary of the pictures).
-//! - The hole through a plate is the narrowest radius, over the rows that hold the plate's
-//!   material, of the plate-free channel along the axis (zero while the plate still covers
-//!   the axis somewhere).
-//! - Residual: projectile material below the lowest plate material of the last plate
-//!   (the tips of its petals or plug), its mass and mass-weighted speed along −z.
+//! - A plate's body is the largest 4-connected piece of its material (`plate_body`); the
+//!   other pieces (plug, spall) are debris.
+//! - The hole through a plate is the narrowest radius, over the rows that hold its body,
+//!   of the body-free channel along the axis (zero while the body still covers the axis
+//!   somewhere).
+//! - Residual: projectile material below the lowest point of the last plate's body, with
+//!   what of it has left the grid through the far side (y_low, counted by the remap's
+//!   boundary fluxes): its mass, and the mass-weighted speed along −z of the part still in
+//!   the grid.
 //! - Perforated: the last plate has a hole and the residual holds at least
 //!   `RESIDUAL_MASS_FRACTION` of the projectile's mass, moving away from the plate.
 
@@ -64,7 +68,9 @@ pub struct Outcome {
     /// Lowest and highest z holding projectile material [m].
     pub nose_m: f64,
     pub tail_m: f64,
+    /// Projectile mass in the grid, and what has left it beyond the stack [kg].
     pub projectile_mass_kg: f64,
+    pub left_grid_kg: f64,
     pub projectile_kinetic_energy_j: f64,
     pub plates: Vec<PlateState>,
     pub parts: Vec<PartState>,
@@ -102,8 +108,15 @@ pub fn material_sums(scene: &Scene, f: &HostFields) -> Vec<[f64; 4]> {
     out
 }
 
-/// The outcome at time t (`perforation_time_s` is the caller's: the first time it held).
-pub fn measure(scene: &Scene, spec: &BallisticSpec, f: &HostFields, t: f64) -> Outcome {
+/// The outcome at time t (`perforation_time_s` is the caller's: the first time it held);
+/// `left_kg`: mass of each material that has left through the far side (y_low) so far.
+pub fn measure(
+    scene: &Scene,
+    spec: &BallisticSpec,
+    f: &HostFields,
+    t: f64,
+    left_kg: &[f64],
+) -> Outcome {
     let l = &scene.layout;
     let deck = &scene.deck;
     let pm: Vec<usize> = spec.parts.iter().map(|p| p.1).collect();
@@ -244,9 +257,15 @@ pub fn measure(scene: &Scene, spec: &BallisticSpec, f: &HostFields, t: f64) -> O
             }
         }
     }
+    // Speed of what is still in the grid; the mass includes what has left it beyond.
     let rvel = if rmass > 0.0 { rmom / rmass } else { 0.0 };
+    let gone: f64 = pm
+        .iter()
+        .map(|&m| left_kg.get(m).copied().unwrap_or(0.0).max(0.0))
+        .sum();
+    let rmass = rmass + gone;
     let holed = plates.last().is_some_and(|p| p.hole_diameter_m > 0.0);
-    let perforated = holed && rmass >= RESIDUAL_MASS_FRACTION * pmass && rvel > 0.0;
+    let perforated = holed && rmass >= RESIDUAL_MASS_FRACTION * (pmass + gone) && rvel > 0.0;
     let mut failed = serde_json::Map::new();
     if l.strength {
         for (m, mat) in deck.materials.iter().enumerate() {
@@ -272,6 +291,7 @@ pub fn measure(scene: &Scene, spec: &BallisticSpec, f: &HostFields, t: f64) -> O
         nose_m: if nose.is_finite() { nose } else { f64::NAN },
         tail_m: if tail.is_finite() { tail } else { f64::NAN },
         projectile_mass_kg: pmass,
+        left_grid_kg: gone,
         projectile_kinetic_energy_j: pke,
         plates,
         parts,
@@ -331,16 +351,20 @@ pub struct Tracker {
     /// (t, residual velocity, residual mass) since the perforation.
     samples: Vec<(f64, f64, f64)>,
     pub last: Option<Outcome>,
+    /// At every measurement: t, the projectile's and each part's velocity along the flight
+    /// [m/s], and the nose's depth below the first plate's struck face [m].
+    pub series: Vec<(f64, Vec<f64>, f64)>,
 }
 
 impl Tracker {
     pub fn new(scene: &Scene, spec: &BallisticSpec, f: &HostFields, t: f64) -> Tracker {
-        let o = measure(scene, spec, f, t);
+        let o = measure(scene, spec, f, t, &[]);
         Tracker {
             ke0_j: o.projectile_kinetic_energy_j,
             next_check_s: t,
             perforation_time_s: None,
             samples: Vec::new(),
+            series: Vec::new(),
             last: Some(o),
         }
     }
@@ -356,8 +380,9 @@ impl Tracker {
         stop: &crate::deck::ballistic::StopSpec,
         f: &HostFields,
         t: f64,
+        left_kg: &[f64],
     ) -> Option<&'static str> {
-        let mut o = measure(scene, spec, f, t);
+        let mut o = measure(scene, spec, f, t, left_kg);
         self.next_check_s = t + stop.check_interval_s;
         let mut decided = None;
         if o.perforated {
@@ -387,6 +412,16 @@ impl Tracker {
             }
         }
         o.perforation_time_s = self.perforation_time_s;
+        let (mut mv, mut mass) = (0.0, 0.0);
+        let mut v = vec![0.0];
+        for p in &o.parts {
+            mv += p.mass_kg * p.velocity_m_s;
+            mass += p.mass_kg;
+            v.push(p.velocity_m_s);
+        }
+        v[0] = if mass > 0.0 { mv / mass } else { 0.0 };
+        let depth = spec.plates[0].front_m - o.nose_m;
+        self.series.push((t, v, if depth.is_finite() { depth } else { 0.0 }));
         self.last = Some(o);
         decided
     }

@@ -13,7 +13,9 @@
 //! - `sliver_gather`: a cell with a material above f_min merges those of its own slivers
 //!   that found no neighbour into its largest material (volume, mass, energy), then gathers
 //!   the lone cells and the slivers that picked it: their mass into the same material where
-//!   it is held, else into the largest one; their internal energy plus the kinetic
+//!   it is held, else into the largest one, with their volume as far as the cell's void
+//!   allows (beyond it the receiver is denser; without the volume a share just above
+//!   f_min was compressed step after step to 3.9 ρ0); their internal energy plus the kinetic
 //!   energy the move changes in the reduce's count (M/8 Σ_corners |u|²), so that total
 //!   energy and mass are unchanged. (Momentum on the nodes shifts by M/4 Σ Δu for a moved
 //!   sliver, ≤ f_min of a cell's.) History stays with its material: plastic strain and
@@ -228,6 +230,15 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             }
             // Neighbours that send this cell their lone content or a sliver (neighbour k
             // picks code 1 + (k ^ 1)).
+            // The void left in this cell: a gathered sliver brings its volume as far as that
+            // allows, so a small receiving share is not compressed by the mass it gains
+            // (a 1.6e-6 share of plate gathering its neighbours' slivers reached 3.9 ρ0,
+            // c = 4.8e4 m/s, and held dt at 1/7 of its value for microseconds).
+            let mut free = vol;
+            for v in vm.iter().take(l.nmat) {
+                free -= *v;
+            }
+            free = free.max(R::ZERO);
             let u2_c = corner_u2(l, ff, c);
             for k in 0..2 * l.dim {
                 let (ni, nj) = neighbour(i, j, k);
@@ -251,6 +262,9 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                     let de = dm * e[kn] + eighth * dm * (u2_n - u2_c);
                     let same = vm[m] > R::ZERO;
                     let t = if same { m } else { r };
+                    let dv = (vf[kn] * vol_n).min(free);
+                    vm[t] += dv;
+                    free -= dv;
                     mm[t] += dm;
                     em[t] += de;
                     if l.strength && same {

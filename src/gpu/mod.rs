@@ -752,12 +752,14 @@ impl Backend for GpuBackend {
         let (cs, q) = (self.read_f32("cs", n), self.read_f32("q", n));
         (cs[c] as f64, q[c] as f64)
     }
-    fn inflow(&mut self) -> Vec<f64> {
+    fn inflow(&mut self) -> Vec<[f64; 4]> {
         let (nm, p) = (self.layout.nmat, self.layout.perimeter());
-        let v = self.read_f32("bflux", nm * p);
-        (0..nm)
-            .map(|m| v[m * p..(m + 1) * p].iter().map(|x| *x as f64).sum())
-            .collect()
+        let v: Vec<f64> = self
+            .read_f32("bflux", nm * p)
+            .iter()
+            .map(|x| *x as f64)
+            .collect();
+        self.layout.inflow_by_side(&v)
     }
     fn inflow_energy(&mut self) -> f64 {
         let (nm, p) = (self.layout.nmat, self.layout.perimeter());
