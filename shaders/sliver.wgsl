@@ -146,10 +146,6 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
     }
     // Neighbours that send this cell their lone content or a sliver (neighbour k picks
     // code 1 + (k ^ 1)).
-    // The void left in this cell takes the gathered volume (sliver.rs).
-    var free = vol;
-    for (var m = 0u; m < NMAT; m++) { free -= vm[m]; }
-    free = max(free, 0.0);
     let u2_c = corner_u2(c);
     for (var k = 0u; k < 2u * DIM; k++) {
         let nb = neighbour(i, j, k);
@@ -170,9 +166,7 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
             let same = vm[m] > 0.0;
             var t = r;
             if (same) { t = m; }
-            let dv = min(vf[kn] * vol_n, free);
-            vm[t] += dv;
-            free -= dv;
+            vm[t] += vf[kn] * vol_n;
             mm[t] += dm;
             em[t] += de;
             if (HAS_STRENGTH && same) {
@@ -180,6 +174,19 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
                 mw[t] += dm;
             }
             changed[t] = true;
+        }
+    }
+    // A gathered sliver brings its volume: the cell's void, beyond it all materials alike
+    // give way (sliver.rs).
+    var total = 0.0;
+    for (var m = 0u; m < NMAT; m++) { total += vm[m]; }
+    if (total > vol) {
+        let scale = vol / total;
+        for (var m = 0u; m < NMAT; m++) {
+            if (vm[m] > 0.0) {
+                vm[m] *= scale;
+                changed[m] = true;
+            }
         }
     }
     for (var m = 0u; m < NMAT; m++) {

@@ -371,11 +371,21 @@ pub fn run(
                 tr.series.iter().map(|s| s.1[0]).collect::<Vec<f64>>(),
             )];
             for (k, (part, _)) in spec.parts.iter().enumerate() {
-                vs.push((part.clone(), t_us.clone(), tr.series.iter().map(|s| s.1[k + 1]).collect()));
+                vs.push((
+                    part.clone(),
+                    t_us.clone(),
+                    tr.series.iter().map(|s| s.1[k + 1]).collect(),
+                ));
             }
             let path = d.join("impact_velocity.png");
-            output::png::multi_line_plot(&path, "projectile velocity along the flight", "t [µs]", "velocity [m/s]", &vs)
-                .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
+            output::png::multi_line_plot(
+                &path,
+                "projectile velocity along the flight",
+                "t [µs]",
+                "velocity [m/s]",
+                &vs,
+            )
+            .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
             outputs.push(path);
             let depth = vec![(
                 "nose".to_string(),
@@ -383,8 +393,14 @@ pub fn run(
                 tr.series.iter().map(|s| s.2 * 1e3).collect::<Vec<f64>>(),
             )];
             let path = d.join("impact_penetration.png");
-            output::png::multi_line_plot(&path, "nose below the first plate's struck face", "t [µs]", "depth [mm]", &depth)
-                .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
+            output::png::multi_line_plot(
+                &path,
+                "nose below the first plate's struck face",
+                "t [µs]",
+                "depth [mm]",
+                &depth,
+            )
+            .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
             outputs.push(path);
         }
     }

@@ -184,3 +184,38 @@ fn bad_stacks_get_clear_errors() {
     ));
     assert!(e.contains("no part \"nose\""), "{e}");
 }
+
+/// The SS109 deck with the plate's failure out of reach (D2 = 50) through 31 µs at 0.2 mm:
+/// before slivers brought their volume with them, a 1.6e-6 share of plate gathering its
+/// neighbours' slivers was compressed to 3.9 ρ0 at 27.5 µs and held dt at 0.14 of its
+/// running median (2.1e-9 s against 1.46e-8 s). Now the watchdog, set to report below 0.4
+/// of the median, stays silent (measured: dt ≥ 1.40e-8 s throughout).
+#[test]
+fn gathered_slivers_do_not_collapse_the_time_step() {
+    let text = std::fs::read_to_string(deck("ballistic/ss109_on_5.0mm.toml")).unwrap();
+    let text = text.replace(
+        "[[plate]]",
+        "[[material]]\nname = \"bsec180_standin\"\nlibrary = \"bsec180_standin\"\ndamage = { kind = \"johnson_cook\", d1 = 0.0705, d2 = 50.0, d3 = -0.54, d4 = -0.015, d5 = 0.0 }\n\n[[plate]]",
+    );
+    let path = std::env::temp_dir().join("ballista_ss109_d2_50.toml");
+    std::fs::write(&path, text).unwrap();
+    let sets: Vec<String> = [
+        "time.t_end=3.1e-5",
+        "time.dt_watch_fraction=0.4",
+        "stop.enabled=false",
+        "output.png_times=[]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let s = ballista::run::load_scene(&path, &sets).unwrap();
+    let r = run_scene(&s, ballista::run::BackendChoice::Cpu);
+    println!(
+        "{} steps, dt warnings {}",
+        r.steps, r.summary["dt_warnings"]
+    );
+    assert_eq!(
+        r.summary["dt_warnings"].as_array().map(|a| a.len()),
+        Some(0)
+    );
+}

@@ -421,7 +421,8 @@ impl Tracker {
         }
         v[0] = if mass > 0.0 { mv / mass } else { 0.0 };
         let depth = spec.plates[0].front_m - o.nose_m;
-        self.series.push((t, v, if depth.is_finite() { depth } else { 0.0 }));
+        self.series
+            .push((t, v, if depth.is_finite() { depth } else { 0.0 }));
         self.last = Some(o);
         decided
     }

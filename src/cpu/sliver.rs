@@ -13,9 +13,9 @@
 //! - `sliver_gather`: a cell with a material above f_min merges those of its own slivers
 //!   that found no neighbour into its largest material (volume, mass, energy), then gathers
 //!   the lone cells and the slivers that picked it: their mass into the same material where
-//!   it is held, else into the largest one, with their volume as far as the cell's void
-//!   allows (beyond it the receiver is denser; without the volume a share just above
-//!   f_min was compressed step after step to 3.9 ρ0); their internal energy plus the kinetic
+//!   it is held, else into the largest one, with their volume (taken from the cell's void,
+//!   beyond it from all its materials alike; without the volume a share just above f_min
+//!   was compressed step after step to 3.9 ρ0); their internal energy plus the kinetic
 //!   energy the move changes in the reduce's count (M/8 Σ_corners |u|²), so that total
 //!   energy and mass are unchanged. (Momentum on the nodes shifts by M/4 Σ Δu for a moved
 //!   sliver, ≤ f_min of a cell's.) History stays with its material: plastic strain and
@@ -230,15 +230,6 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             }
             // Neighbours that send this cell their lone content or a sliver (neighbour k
             // picks code 1 + (k ^ 1)).
-            // The void left in this cell: a gathered sliver brings its volume as far as that
-            // allows, so a small receiving share is not compressed by the mass it gains
-            // (a 1.6e-6 share of plate gathering its neighbours' slivers reached 3.9 ρ0,
-            // c = 4.8e4 m/s, and held dt at 1/7 of its value for microseconds).
-            let mut free = vol;
-            for v in vm.iter().take(l.nmat) {
-                free -= *v;
-            }
-            free = free.max(R::ZERO);
             let u2_c = corner_u2(l, ff, c);
             for k in 0..2 * l.dim {
                 let (ni, nj) = neighbour(i, j, k);
@@ -262,9 +253,7 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                     let de = dm * e[kn] + eighth * dm * (u2_n - u2_c);
                     let same = vm[m] > R::ZERO;
                     let t = if same { m } else { r };
-                    let dv = (vf[kn] * vol_n).min(free);
-                    vm[t] += dv;
-                    free -= dv;
+                    vm[t] += vf[kn] * vol_n;
                     mm[t] += dm;
                     em[t] += de;
                     if l.strength && same {
@@ -273,6 +262,25 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                         mw[t] += dm;
                     }
                     changed[t] = true;
+                }
+            }
+            // A gathered sliver brings its volume, so a small receiving share is not
+            // compressed by the mass it gains (a 1.6e-6 share of plate gathering its
+            // neighbours' slivers reached 3.9 ρ0, c = 4.8e4 m/s, and held dt at 1/7 for
+            // microseconds; a 3.3e-4 jacket share in a full cell, 2.5 ρ0). It takes the
+            // cell's void; beyond it every material of the cell gives way alike (by at most
+            // the slivers' share, ≤ f_min per neighbour).
+            let mut total = R::ZERO;
+            for v in vm.iter().take(l.nmat) {
+                total += *v;
+            }
+            if total > vol {
+                let scale = vol / total;
+                for m in 0..l.nmat {
+                    if vm[m] > R::ZERO {
+                        vm[m] = vm[m] * scale;
+                        changed[m] = true;
+                    }
                 }
             }
             for m in 0..l.nmat {

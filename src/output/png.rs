@@ -245,7 +245,7 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
                     .disable_mesh()
                     .disable_x_axis()
                     .label_style(("sans-serif", 12))
-                    .y_label_formatter(&|v| format!("{v:.3e}"))
+                    .y_label_formatter(&|v| tick(*v))
                     .draw()
                     .map_err(err)?;
                 let cba = cb.plotting_area();
@@ -305,8 +305,8 @@ pub fn multi_line_plot(
             .x_desc(x_label)
             .y_desc(y_label)
             .label_style(("sans-serif", 14))
-            .y_label_formatter(&|v| format!("{v:.3e}"))
-            .x_label_formatter(&|v| format!("{v:.3e}"))
+            .y_label_formatter(&|v| tick(*v))
+            .x_label_formatter(&|v| tick(*v))
             .draw()
             .map_err(err)?;
         let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
