@@ -377,31 +377,31 @@ pub fn run(
                     tr.series.iter().map(|s| s.1[k + 1]).collect(),
                 ));
             }
-            let path = d.join("impact_velocity.png");
-            output::png::multi_line_plot(
-                &path,
+            let mut plot =
+                |file: &str, title: &str, y: &str, series: &[(String, Vec<f64>, Vec<f64>)]| {
+                    let path = d.join(file);
+                    output::png::multi_line_plot(&path, title, "t [µs]", y, series)
+                        .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
+                    outputs.push(path);
+                    Ok::<(), RunError>(())
+                };
+            plot(
+                "impact_velocity.png",
                 "projectile velocity along the flight",
-                "t [µs]",
                 "velocity [m/s]",
                 &vs,
-            )
-            .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
-            outputs.push(path);
+            )?;
             let depth = vec![(
                 "nose".to_string(),
                 t_us.clone(),
                 tr.series.iter().map(|s| s.2 * 1e3).collect::<Vec<f64>>(),
             )];
-            let path = d.join("impact_penetration.png");
-            output::png::multi_line_plot(
-                &path,
+            plot(
+                "impact_penetration.png",
                 "nose below the first plate's struck face",
-                "t [µs]",
                 "depth [mm]",
                 &depth,
-            )
-            .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
-            outputs.push(path);
+            )?;
         }
     }
     let summary = json!({

@@ -416,7 +416,7 @@ impl Params {
 
 /// Does the scene have an open (mass-exchanging) boundary?
 pub fn has_open_boundary(p: &Params, dim: usize) -> bool {
-    (0..2 * dim).any(|k| p.bc_kind[k] != BC_WALL)
+    (0..2 * dim).any(|k| p.bc_kind[k] != BC_WALL && p.bc_kind[k] != BC_CLAMPED)
 }
 
 /// Format an f32 so that WGSL reads back the identical value.

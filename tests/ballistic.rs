@@ -4,7 +4,7 @@
 mod common;
 use common::*;
 
-use ballista::ballistic::outcome::{measure, verdict};
+use ballista::ballistic::outcome::{verdict, Tracker};
 use ballista::deck;
 
 /// A .22 LR lead bullet (2.592 g) at 300 m/s through a 10 mm hole in a 4 mm plate: it
@@ -36,9 +36,9 @@ fn slug_through_a_hole_is_perforation_at_its_own_speed() {
         .starts_with("perforated: residual 300 m/s"));
 }
 
-/// The same scene with the bullet moved 3 mm down into the hole and brought to rest: not
-/// perforated (nothing beyond the rear face), the nose 2 mm below the struck face (to a
-/// cell), the verdict "stopped" with zero kinetic energy.
+/// The same scene with the bullet moved 3 mm down into the hole and brought to rest: the
+/// stop rule calls it "stopped" (kinetic energy below 1 % of the start), not perforated
+/// (nothing beyond the rear face), the nose 2 mm below the struck face (to a cell).
 #[test]
 fn bullet_at_rest_in_the_plate_is_stopped_at_its_depth() {
     let s = scene("slug_through_hole.toml", &[]);
@@ -46,6 +46,8 @@ fn bullet_at_rest_in_the_plate_is_stopped_at_its_depth() {
     let l = &s.layout;
     let mut b = ballista::run::make_backend(&s, ballista::run::BackendChoice::Cpu).unwrap();
     let mut f = b.fields();
+    let mut tracker = Tracker::new(&s, &spec, &f, 0.0);
+    assert!(tracker.ke0_j > 100.0, "initial KE {}", tracker.ke0_j);
     let shift = (0.003 / l.dy as f64).round() as usize;
     for &(_, m) in &spec.parts {
         for j in 0..l.h - shift {
@@ -58,17 +60,48 @@ fn bullet_at_rest_in_the_plate_is_stopped_at_its_depth() {
     }
     f.ux.iter_mut().for_each(|x| *x = 0.0);
     f.uy.iter_mut().for_each(|x| *x = 0.0);
-    let o = measure(&s, &spec, &f, 1e-5, &[]);
-    let line = verdict(&o, 1.0, "stopped");
+    let decided = tracker.update(&s, &spec, &s.deck.stop, &f, 1e-5, &[]);
+    let o = tracker.last.clone().unwrap();
+    let line = verdict(&o, tracker.ke0_j, decided.unwrap_or("t_end"));
     println!("{line}: nose {:.4e} m", o.nose_m);
+    assert_eq!(decided, Some("stopped"));
     assert!(!o.perforated);
     let depth = o.plates[0].max_penetration_m;
     assert!((depth - 0.002).abs() <= l.dy as f64, "depth {depth}");
-    assert_eq!(o.projectile_kinetic_energy_j, 0.0);
     assert!(
         line.starts_with("stopped: nose 2.00 mm into plate 1 of 1"),
         "{line}"
     );
+}
+
+/// The slug of the first case on a grid that ends 6 mm below the plate: its nose leaves the
+/// grid while its tail is still in the hole. What leaves through y_low is counted in the
+/// residual (the booked boundary fluxes), so the outcome is still perforated with the whole
+/// bullet at its own speed. Measured: the mass to 4e-5; 299.44 m/s, 0.19 % slow: the
+/// transmitting side (ghosts copying the edge) drags a little on the part that is leaving.
+/// Bounds: mass 1e-4, speed 0.5 %.
+#[test]
+fn residual_that_leaves_the_grid_still_counts() {
+    let (s, r) = run_cpu(
+        "slug_through_hole.toml",
+        &["grid.lower=[0.0, -0.010]", "grid.cells=[40, 136]"],
+    );
+    let imp = &r.summary["results"]["impact"];
+    println!(
+        "{} (left the grid {} kg)",
+        r.summary["verdict"], imp["left_grid_kg"]
+    );
+    assert_eq!(r.summary["stop_reason"], "perforated");
+    assert!(
+        imp["left_grid_kg"].as_f64().unwrap() > 1e-4,
+        "nothing left the grid"
+    );
+    let v = imp["residual_velocity_m_s"].as_f64().unwrap();
+    let m = imp["residual_mass_kg"].as_f64().unwrap();
+    println!("residual {v} m/s, {m} kg");
+    assert!((v / 300.0 - 1.0).abs() < 5e-3, "residual {v}");
+    assert!((m / 2.592e-3 - 1.0).abs() < 1e-4, "residual mass {m}");
+    assert!(r.t_s < s.deck.time.t_end_s);
 }
 
 /// The K-effect stack is three lines of the deck: five materials (penetrator, core, jacket,
@@ -183,6 +216,13 @@ fn bad_stacks_get_clear_errors() {
         "bullet = \"ss109\"\nmaterials = { nose = \"x\" }",
     ));
     assert!(e.contains("no part \"nose\""), "{e}");
+    let e = deck_error(&format!(
+        "{STACK}[[plate]]\nmaterial = \"bsec180_standin\"\nthickness = 0.002\ngap = 0.0\n"
+    ));
+    assert!(
+        e.contains("plate.1.material") && e.contains("its own material"),
+        "{e}"
+    );
 }
 
 /// The SS109 deck with the plate's failure out of reach (D2 = 50) through 31 µs at 0.2 mm:

@@ -54,7 +54,8 @@ pub struct PlateState {
     pub bulge_velocity_m_s: f64,
     /// Diameter of the narrowest plate-free channel along the axis [m] (0: no hole).
     pub hole_diameter_m: f64,
-    /// Plate material off the plate's body: plug, spall, fragments [kg].
+    /// Plate material off the plate's body, in cells it fills at least half: plug, spall,
+    /// fragments [kg].
     pub debris_mass_kg: f64,
 }
 
@@ -71,6 +72,8 @@ pub struct Outcome {
     /// Projectile mass in the grid, and what has left it beyond the stack [kg].
     pub projectile_mass_kg: f64,
     pub left_grid_kg: f64,
+    /// The part of the residual still in the grid [kg].
+    pub residual_in_grid_kg: f64,
     pub projectile_kinetic_energy_j: f64,
     pub plates: Vec<PlateState>,
     pub parts: Vec<PartState>,
@@ -194,7 +197,9 @@ pub fn measure(
         for j in GHOST..GHOST + l.ny {
             for i in GHOST..GHOST + l.nx {
                 let k = m * l.n + l.idx(i, j);
-                if !in_body(i, j) && f.vf[k] > 0.0 {
+                // Pieces off the body (cells holding at least SOLID_FRACTION): the body's own
+                // partly filled edge cells are not debris.
+                if !in_body(i, j) && f.vf[k] >= SOLID_FRACTION {
                     debris += f.vf[k] as f64 * f.rho[k] as f64 * l.volume(i).abs() as f64;
                 }
             }
@@ -257,15 +262,19 @@ pub fn measure(
             }
         }
     }
-    // Speed of what is still in the grid; the mass includes what has left it beyond.
+    // Speed of what is still in the grid; the mass includes what has left it beyond. A
+    // residual that has left the grid whole still counts (its speed is then the Tracker's
+    // last measured one).
     let rvel = if rmass > 0.0 { rmom / rmass } else { 0.0 };
     let gone: f64 = pm
         .iter()
         .map(|&m| left_kg.get(m).copied().unwrap_or(0.0).max(0.0))
         .sum();
+    let in_grid = rmass;
     let rmass = rmass + gone;
     let holed = plates.last().is_some_and(|p| p.hole_diameter_m > 0.0);
-    let perforated = holed && rmass >= RESIDUAL_MASS_FRACTION * (pmass + gone) && rvel > 0.0;
+    let moving_away = rvel > 0.0 || (in_grid < RESIDUAL_MASS_FRACTION * pmass && gone > 0.0);
+    let perforated = holed && rmass >= RESIDUAL_MASS_FRACTION * (pmass + gone) && moving_away;
     let mut failed = serde_json::Map::new();
     if l.strength {
         for (m, mat) in deck.materials.iter().enumerate() {
@@ -292,6 +301,7 @@ pub fn measure(
         tail_m: if tail.is_finite() { tail } else { f64::NAN },
         projectile_mass_kg: pmass,
         left_grid_kg: gone,
+        residual_in_grid_kg: if perforated { in_grid } else { 0.0 },
         projectile_kinetic_energy_j: pke,
         plates,
         parts,
@@ -386,6 +396,12 @@ impl Tracker {
         self.next_check_s = t + stop.check_interval_s;
         let mut decided = None;
         if o.perforated {
+            // Nearly all of the residual gone from the grid: its speed is the last measured.
+            if o.residual_in_grid_kg < RESIDUAL_MASS_FRACTION * o.residual_mass_kg {
+                if let Some(&(_, v, _)) = self.samples.last() {
+                    o.residual_velocity_m_s = v;
+                }
+            }
             let tp = *self.perforation_time_s.get_or_insert(t);
             let (v, m) = (o.residual_velocity_m_s, o.residual_mass_kg);
             self.samples.push((t, v, m));
@@ -406,7 +422,9 @@ impl Tracker {
                 }
             }
         } else {
+            // A perforation that does not hold is none: its time and samples start again.
             self.samples.clear();
+            self.perforation_time_s = None;
             if self.ke0_j > 0.0 && o.projectile_kinetic_energy_j < stop.ke_fraction * self.ke0_j {
                 decided = Some("stopped");
             }
@@ -420,7 +438,8 @@ impl Tracker {
             v.push(p.velocity_m_s);
         }
         v[0] = if mass > 0.0 { mv / mass } else { 0.0 };
-        let depth = spec.plates[0].front_m - o.nose_m;
+        // The nose's lower face, as max_penetration_m measures it.
+        let depth = spec.plates[0].front_m - (o.nose_m - 0.5 * scene.layout.dy as f64);
         self.series
             .push((t, v, if depth.is_finite() { depth } else { 0.0 }));
         self.last = Some(o);

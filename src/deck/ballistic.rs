@@ -233,6 +233,12 @@ pub fn expand(raw: &mut DeckFile, src: &Source) -> Result<Option<BallisticRaw>, 
             Some(r) => Some(positive(src, &format!("{key}.radius"), r)?),
             None => None,
         };
+        if raw.plates[..k].iter().any(|q| q.material == pl.material) {
+            return Err(src.error(
+                &format!("{key}.material"),
+                format!("plate.{k} uses \"{}\" as an earlier plate does; each plate needs its own material (the outcome tells plates apart by material): add a [[material]] with another name and `library = \"{}\"`", pl.material, pl.material),
+            ));
+        }
         if !declared(&pl.material) && !front_mats.iter().any(|m| m.name == pl.material) {
             front_mats.push(
                 library_material(&pl.material, &pl.material)
