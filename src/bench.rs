@@ -204,7 +204,12 @@ fn bench_case(
     let bpc = bytes_per_cell_step(&scene);
     println!("bench: {what}, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule)");
     let mem = crate::cpu::Fields::<f32>::new(&scene.layout).bytes() as f64 / cells;
-    println!("  memory: {mem:.0} B/cell (all field arrays, ghosts included; the GPU holds the same arrays)");
+    // Every per-material array is sized by the scene's material count, whatever a cell
+    // holds: one more material costs this much in every cell.
+    let mut more = scene.layout.clone();
+    more.nmat += 1;
+    let extra = crate::cpu::Fields::<f32>::new(&more).bytes() as f64 / cells - mem;
+    println!("  memory: {mem:.0} B/cell (all field arrays, ghosts included; the GPU holds the same arrays); each further material +{extra:.0} B/cell");
     let all = which.is_empty();
     if all || which.contains(&BackendChoice::Cpu) || which.contains(&BackendChoice::Auto) {
         let mut b = CpuBackend::<f32>::new(&scene);
