@@ -129,16 +129,15 @@ pub fn run(
         }
         None => Vec::new(),
     };
-    let extra_row = |f: &crate::solver::HostFields,
-                     o: Option<&crate::ballistic::outcome::Outcome>|
-     -> Vec<f64> {
+    let extra_row = |f: &crate::solver::HostFields| -> Vec<f64> {
         let mut v: Vec<f64> = crate::ballistic::outcome::material_sums(scene, f)
             .iter()
             .flatten()
             .copied()
             .collect();
-        if let Some(o) = o {
-            v.extend([o.nose_m, o.tail_m]);
+        if let Some(spec) = ballistic {
+            let (nose, tail) = crate::ballistic::outcome::extent(scene, spec, f);
+            v.extend([nose, tail]);
         }
         v
     };
@@ -171,7 +170,7 @@ pub fn run(
         .map(|b| crate::ballistic::outcome::Tracker::new(scene, b, &backend.fields(), ctrl0.t));
     if let Some(h) = history.as_mut() {
         let extra = match &tracker {
-            Some(tr) => extra_row(&backend.fields(), tr.last.as_ref()),
+            Some(_) => extra_row(&backend.fields()),
             None => Vec::new(),
         };
         h.row(ctrl0.step, ctrl0.t, 0.0, &s0, &extra)
@@ -276,7 +275,7 @@ pub fn run(
                         let left = left_far_side(backend.inflow());
                         decided = tr.update(scene, spec, &deck.stop, &f, ctrl.t, &left);
                     }
-                    extra = extra_row(&f, tr.last.as_ref());
+                    extra = extra_row(&f);
                 }
             }
             if let Some(h) = history.as_mut() {

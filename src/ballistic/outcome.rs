@@ -111,6 +111,23 @@ pub fn material_sums(scene: &Scene, f: &HostFields) -> Vec<[f64; 4]> {
     out
 }
 
+/// Lowest and highest cell-centre z holding projectile material (± ∞ when none).
+pub fn extent(scene: &Scene, spec: &BallisticSpec, f: &HostFields) -> (f64, f64) {
+    let l = &scene.layout;
+    let (mut nose, mut tail) = (f64::INFINITY, f64::NEG_INFINITY);
+    for j in GHOST..GHOST + l.ny {
+        for i in GHOST..GHOST + l.nx {
+            let c = l.idx(i, j);
+            let fsum: f32 = spec.parts.iter().map(|p| f.vf[p.1 * l.n + c]).sum();
+            if fsum >= PRESENT_FRACTION {
+                nose = nose.min(l.y_cell(j) as f64);
+                tail = tail.max(l.y_cell(j) as f64);
+            }
+        }
+    }
+    (nose, tail)
+}
+
 /// The outcome at time t (`perforation_time_s` is the caller's: the first time it held);
 /// `left_kg`: mass of each material that has left through the far side (y_low) so far.
 pub fn measure(
@@ -146,18 +163,7 @@ pub fn measure(
         pmass += s[0];
         pke += s[2];
     }
-    // Projectile extent.
-    let (mut nose, mut tail) = (f64::INFINITY, f64::NEG_INFINITY);
-    for j in GHOST..GHOST + l.ny {
-        for i in GHOST..GHOST + l.nx {
-            let c = l.idx(i, j);
-            let fsum: f32 = pm.iter().map(|&m| f.vf[m * l.n + c]).sum();
-            if fsum >= PRESENT_FRACTION {
-                nose = nose.min(z_of(j));
-                tail = tail.max(z_of(j));
-            }
-        }
-    }
+    let (nose, tail) = extent(scene, spec, f);
     let calibre = spec.diameter_m;
     let mut plates = Vec::new();
     let mut floors = Vec::new();
