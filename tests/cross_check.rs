@@ -241,3 +241,11 @@ fn copper_rod_cpu_matches_gpu() {
 fn clamped_rim_cpu_matches_gpu() {
     cross_check("slug_through_hole.toml");
 }
+
+/// The README's first deck: the SS109 (three parts from the bullet library) onto the
+/// clamped 5.0 mm plate, 60 steps (into first contact).
+#[test]
+fn ss109_on_plate_cpu_matches_gpu() {
+    let s = scene("ballistic/ss109_on_5.0mm.toml", &[]);
+    check_results("ss109 on 5.0 mm", &s, 60, ballista::check::RATIO_LIMIT);
+}
