@@ -88,8 +88,10 @@ fn boundary_remap_energy(i: u32, j: u32, m_int: vec2<f32>, u: vec2<f32>, v: vec2
     var hi_n = vec2<u32>(i + 1u, j);
     var lo_n = vec2<u32>(i - 1u, j);
     if (DIR == 1u) { hi_n = vec2<u32>(i, j + 1u); lo_n = vec2<u32>(i, j - 1u); }
-    if (inside_node(hi_n.x, hi_n.y)) { e += counted_share(0.0, 0.0, false) * k_hi; }
-    if (inside_node(lo_n.x, lo_n.y)) { e -= counted_share(0.0, 0.0, false) * k_lo; }
+    // An inside node's counted share (one in 2D, ½ in 1D).
+    let share_in = counted_share(0.0, 0.0, false);
+    if (inside_node(hi_n.x, hi_n.y)) { e += share_in * k_hi; }
+    if (inside_node(lo_n.x, lo_n.y)) { e -= share_in * k_lo; }
     return e;
 }
 

@@ -166,13 +166,13 @@ pub fn run(
     let interval = deck.output.history_interval as u64;
     let s0 = backend.sums();
     let ctrl0 = backend.control();
+    // One readback of the initial fields serves the tracker and the first history row.
+    let f0 = ballistic.map(|_| backend.fields());
     let mut tracker = ballistic
-        .map(|b| crate::ballistic::outcome::Tracker::new(scene, b, &backend.fields(), ctrl0.t));
+        .zip(f0.as_ref())
+        .map(|(b, f)| crate::ballistic::outcome::Tracker::new(scene, b, f, ctrl0.t));
     if let Some(h) = history.as_mut() {
-        let extra = match &tracker {
-            Some(_) => extra_row(&backend.fields()),
-            None => Vec::new(),
-        };
+        let extra = f0.as_ref().map(extra_row).unwrap_or_default();
         h.row(ctrl0.step, ctrl0.t, 0.0, &s0, &extra)
             .map_err(RunError::Output)?;
     }

@@ -156,7 +156,7 @@ impl Layout {
         self.y0 + (j as f32 - GHOST as f32 + 0.5) * self.dy
     }
     /// Cell volume, signed in axisymmetry (ghosts across the axis are negative) so that
-    /// ratios ΔV/V mirror correctly; masses use its magnitude. Algorithms.md 3.1:
+    /// ratios ΔV/V mirror correctly; masses use its magnitude. Method notes §3.1:
     /// V = 2π r_c Δr Δz (exact for the annulus), planar V = Δx Δy.
     #[inline(always)]
     pub fn volume(&self, i: usize) -> f32 {

@@ -69,7 +69,7 @@ fn translation_conserves_mass_to_f64_round_off() {
     assert!(e.abs() <= 1e-12, "f64 mass error {e:e}");
 }
 
-/// Algorithms.md 9.1: a cell holding two entries of the same material with the same state
+/// Method notes §9.1: a cell holding two entries of the same material with the same state
 /// behaves exactly as a pure cell. Every cell of the two-gas Sod tube is made a 0.3 / 0.7
 /// mixture of the two (identical) gases; after the run the mixture density, energy and
 /// velocity equal the single-gas run to f64 round-off (1e-10 of the field's scale; the only

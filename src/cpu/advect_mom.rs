@@ -219,11 +219,13 @@ fn boundary_remap_energy<R: Real>(
     } else {
         ((i, j + 1), (i, j - 1))
     };
+    // An inside node's counted share (one in 2D, ½ in 1D).
+    let share_in = counted_share(l, R::ZERO, R::ZERO, false);
     if inside(hi_n.0, hi_n.1) {
-        e += counted_share(l, R::ZERO, R::ZERO, false) * k_hi;
+        e += share_in * k_hi;
     }
     if inside(lo_n.0, lo_n.1) {
-        e -= counted_share(l, R::ZERO, R::ZERO, false) * k_lo;
+        e -= share_in * k_lo;
     }
     e
 }

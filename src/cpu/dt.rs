@@ -1,5 +1,5 @@
 //! `dt` passes (shaders/dt.wgsl): the CFL reduction, its finalisation into the control
-//! block, and the end-of-step time advance. Algorithms.md 5 / 4.4:
+//! block, and the end-of-step time advance. Method notes §5 and §4.4:
 //! dt_c = CFL · min_d Δx_d / (c_e + max|u_d|), c_e = sqrt(c² + 2q/ρ) (viscous limit),
 //! dt_div = DT_DIV_SAFE/|tr D| in compression, then growth, dt_max and t_stop limits.
 //! The growth limit applies to the last full dt: a step cut to land on t_stop is not one.

@@ -318,6 +318,18 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
     let (vf_o, rho_o, e_o) = ff.state_writers(0);
     let sv_o = ff.sv[0].writer();
     let disc = ff.disc.writer();
+    // Empty material m's share of cell c: fraction, state and strength state.
+    let clear = |m: usize, c: usize| {
+        let k = m * l.n + c;
+        vf_o.set(k, R::ZERO);
+        rho_o.set(k, R::ZERO);
+        e_o.set(k, R::ZERO);
+        if l.strength {
+            for q in 0..NS {
+                sv_o.set(l.sidx(q, m, c), R::ZERO);
+            }
+        }
+    };
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
@@ -325,16 +337,8 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
             if code == R::of(SLIVER_KEEP as f64) {
                 // A held cell: remove the slivers it gave to a neighbour.
                 for m in 0..l.nmat {
-                    let k = m * l.n + c;
-                    if ff.ph[k] != R::of(SLIVER_KEEP as f64) {
-                        vf_o.set(k, R::ZERO);
-                        rho_o.set(k, R::ZERO);
-                        e_o.set(k, R::ZERO);
-                        if l.strength {
-                            for q in 0..NS {
-                                sv_o.set(l.sidx(q, m, c), R::ZERO);
-                            }
-                        }
+                    if ff.ph[m * l.n + c] != R::of(SLIVER_KEEP as f64) {
+                        clear(m, c);
                     }
                 }
                 continue;
@@ -346,15 +350,7 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
                 disc.set(l.n + c, ff.disc[l.n + c] + (s[1] + s[2]));
             }
             for m in 0..l.nmat {
-                let k = m * l.n + c;
-                vf_o.set(k, R::ZERO);
-                rho_o.set(k, R::ZERO);
-                e_o.set(k, R::ZERO);
-                if l.strength {
-                    for q in 0..NS {
-                        sv_o.set(l.sidx(q, m, c), R::ZERO);
-                    }
-                }
+                clear(m, c);
             }
         }
     });
