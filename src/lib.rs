@@ -7,12 +7,14 @@
 pub mod ballistic;
 pub mod bench;
 pub mod check;
+pub mod checkpoint;
 pub mod cpu;
 pub mod deck;
 pub mod diagnostics;
 pub mod gpu;
 pub mod materials;
 pub mod output;
+pub mod progress;
 pub mod real;
 pub mod run;
 pub mod scene;

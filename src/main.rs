@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use clap::{Parser, Subcommand};
 
@@ -21,19 +23,40 @@ struct Cli {
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a deck and write summary.json, history.csv, lineouts and PNG slices.
+    ///
+    /// Ctrl-C (SIGINT) or SIGTERM ends the run after the current step batch with a field
+    /// dump, a checkpoint and summary.json (stop_reason "interrupted"), exit status 130; a
+    /// second one ends it at once.
     Run {
-        deck: PathBuf,
-        /// Output directory (default: out/<deck name>).
+        /// The deck (with --restart: optional, compared with the checkpoint's).
+        #[arg(required_unless_present = "restart")]
+        deck: Option<PathBuf>,
+        /// Output directory (default: out/<deck name>; with --restart, the checkpoint's).
         #[arg(long)]
         out: Option<PathBuf>,
-        #[arg(long, value_enum, default_value = "auto")]
-        backend: BackendChoice,
+        /// auto (default): a hardware GPU if present, else the CPU; with --restart, the
+        /// checkpoint's backend.
+        #[arg(long, value_enum)]
+        backend: Option<BackendChoice>,
         /// Override a deck value: --set grid.cells=[400] (repeatable).
         #[arg(long = "set")]
         sets: Vec<String>,
-        /// No progress bar.
+        /// Continue from a checkpoint directory (OUT/checkpoint_<step>); --set may change
+        /// [output], [time] and [stop] keys, e.g. a later time.t_end.
+        #[arg(long)]
+        restart: Option<PathBuf>,
+        /// Continue a checkpoint written by another build (not bit for bit; a warning).
+        #[arg(long, requires = "restart")]
+        any_build: bool,
+        /// No progress bar or progress lines.
         #[arg(long)]
         quiet: bool,
+        /// Print the whole summary (summary.json) on stdout instead of one line.
+        #[arg(long)]
+        json: bool,
+        /// Without a terminal, a progress line every this many seconds.
+        #[arg(long, default_value_t = ballista::progress::LOG_EVERY_S)]
+        progress_every: f64,
     },
     /// Run a deck on the CPU and on the GPU side by side and report their field differences.
     Check {
@@ -114,6 +137,141 @@ enum Cmd {
     /// List the GPU adapters wgpu can see.
     Adapters,
 }
+
+/// `ballista run`: a deck from its start, or a checkpoint continued.
+struct RunArgs {
+    deck: Option<PathBuf>,
+    out: Option<PathBuf>,
+    backend: Option<BackendChoice>,
+    sets: Vec<String>,
+    restart: Option<PathBuf>,
+    any_build: bool,
+}
+
+fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCode {
+    let RunArgs {
+        deck,
+        out,
+        backend,
+        sets,
+        restart,
+        any_build,
+    } = a;
+    let loaded = match &restart {
+        Some(ckpt) => {
+            run::restart(ckpt, deck.as_deref(), &sets, backend, any_build).map(|(s, b, r)| {
+                // A restart writes where its checkpoint lies unless told otherwise.
+                let dir = ckpt.parent().map(PathBuf::from).unwrap_or_default();
+                (s, b, Some(r), dir)
+            })
+        }
+        None => {
+            let deck = deck.expect("clap requires a deck without --restart");
+            run::load_scene(&deck, &sets).and_then(|s| {
+                let b = run::make_backend(&s, backend.unwrap_or(BackendChoice::Auto))?;
+                let dir = PathBuf::from("out").join(deck.file_stem().unwrap_or_default());
+                Ok((s, b, None, dir))
+            })
+        }
+    };
+    let (scene, mut b, resume, default_out) = match loaded {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let out = out.unwrap_or(default_out);
+    match &resume {
+        Some(r) => eprintln!(
+            "ballista: {} restarted from {} (t = {:.4e} s, step {}) on {} ({}), {} cells",
+            scene.deck.file,
+            r.from.display(),
+            r.meta.t_s,
+            r.meta.step,
+            b.kind(),
+            b.adapter(),
+            scene.layout.cells()
+        ),
+        None => eprintln!(
+            "ballista: {} on {} ({}), {} cells",
+            scene.deck.file,
+            b.kind(),
+            b.adapter(),
+            scene.layout.cells()
+        ),
+    }
+    if resume.is_none() {
+        for w in &scene.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    // First signal: finish the batch, dump, checkpoint, summary; second: leave now.
+    let interrupt = Arc::new(AtomicBool::new(false));
+    {
+        let flag = interrupt.clone();
+        let _ = ctrlc::set_handler(move || {
+            if flag.swap(true, Ordering::SeqCst) {
+                eprintln!("\ninterrupted again: leaving without a summary");
+                std::process::exit(EXIT_INTERRUPTED as i32);
+            }
+            eprintln!("\ninterrupt: finishing the step batch, then dump, checkpoint and summary (again to leave at once)");
+        });
+    }
+    let opts = RunOptions {
+        out_dir: Some(out.clone()),
+        progress: !quiet,
+        log_every_s: progress_every,
+        png: true,
+        interrupt: Some(interrupt),
+    };
+    match run::run_resumed(&scene, b.as_mut(), &opts, resume) {
+        Ok(r) => {
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r.summary).unwrap());
+            } else {
+                println!("{}", run::one_line(&r.summary, &out));
+            }
+            if r.summary["stop_reason"] == "interrupted" {
+                if let Some(c) = r.summary["checkpoints"].as_array().and_then(|v| v.last()) {
+                    eprintln!(
+                        "interrupted at t = {:.4e} s; continue with: ballista run --restart {}",
+                        r.t_s,
+                        out.join(c.as_str().unwrap_or_default()).display()
+                    );
+                }
+                return ExitCode::from(EXIT_INTERRUPTED);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// The GL adapter probe (EGL through libwayland) prints "error: XDG_RUNTIME_DIR is invalid
+/// or not set" when the variable is missing, as on servers and in containers: give the
+/// process a private one, before any thread exists (setting the environment later races).
+fn quiet_gl_probe() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| std::path::Path::new(&d).is_dir()) {
+        return;
+    }
+    let user = std::env::var("USER").unwrap_or_else(|_| "user".into());
+    let dir = std::env::temp_dir().join(format!("ballista-runtime-{user}"));
+    let mut b = std::fs::DirBuilder::new();
+    b.recursive(true);
+    #[cfg(unix)]
+    std::os::unix::fs::DirBuilderExt::mode(&mut b, 0o700);
+    if b.create(&dir).is_ok() {
+        // SAFETY: called first thing in main, while the process has one thread.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+    }
+}
+
+/// Exit status of an interrupted run (128 + SIGINT, as shells report it).
+const EXIT_INTERRUPTED: u8 = 130;
 
 /// Options every study takes.
 #[derive(clap::Args)]
@@ -322,6 +480,7 @@ fn study_main(cmd: Cmd) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    quiet_gl_probe();
     let cli = Cli::parse();
     match cli.cmd {
         c @ (Cmd::Sweep { .. } | Cmd::Converge { .. } | Cmd::Limit { .. } | Cmd::Rate { .. }) => {
@@ -338,51 +497,24 @@ fn main() -> ExitCode {
             out,
             backend,
             sets,
+            restart,
+            any_build,
             quiet,
-        } => {
-            let scene = match run::load_scene(&deck, &sets) {
-                Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            let out = out
-                .unwrap_or_else(|| PathBuf::from("out").join(deck.file_stem().unwrap_or_default()));
-            let mut b = match run::make_backend(&scene, backend) {
-                Ok(b) => b,
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    return ExitCode::from(2);
-                }
-            };
-            eprintln!(
-                "ballista: {} on {} ({}), {} cells",
-                scene.deck.file,
-                b.kind(),
-                b.adapter(),
-                scene.layout.cells()
-            );
-            for w in &scene.warnings {
-                eprintln!("warning: {w}");
-            }
-            let opts = RunOptions {
-                out_dir: Some(out.clone()),
-                progress: !quiet,
-                png: true,
-            };
-            match run::run(&scene, b.as_mut(), &opts) {
-                Ok(r) => {
-                    println!("{}", serde_json::to_string_pretty(&r.summary).unwrap());
-                    eprintln!("outputs in {}", out.display());
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
-            }
-        }
+            json,
+            progress_every,
+        } => run_main(
+            RunArgs {
+                deck,
+                out,
+                backend,
+                sets,
+                restart,
+                any_build,
+            },
+            quiet,
+            json,
+            progress_every,
+        ),
         Cmd::Check { deck, steps, sets } => {
             match ballista::check::check_deck(&deck, &sets, steps) {
                 Ok((report, pass)) => {

@@ -19,6 +19,7 @@ pub trait Real:
     + Neg<Output = Self>
     + AddAssign
     + SubAssign
+    + bytemuck::Pod
     + 'static
 {
     const ZERO: Self;

@@ -1,14 +1,17 @@
 //! One run: deck → scene → backend → time loop with outputs → summary.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::deck::{self, DeckError};
 use crate::output;
 use crate::scene::Scene;
-use crate::solver::{instability, instability_at, Backend, CpuBackend, Instability};
+use crate::solver::{instability, instability_at, Backend, ControlHost, CpuBackend, Instability};
 use crate::watchdog::{DtWatch, Verdict};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -29,6 +32,8 @@ pub enum RunError {
     Backend(String),
     Unstable(crate::solver::Instability),
     Output(String),
+    /// A checkpoint that cannot be continued from (and why).
+    Restart(String),
 }
 
 impl std::fmt::Display for RunError {
@@ -38,6 +43,7 @@ impl std::fmt::Display for RunError {
             RunError::Backend(e) => write!(f, "backend: {e}"),
             RunError::Unstable(e) => write!(f, "{e}"),
             RunError::Output(e) => write!(f, "output: {e}"),
+            RunError::Restart(e) => write!(f, "restart: {e}"),
         }
     }
 }
@@ -52,7 +58,11 @@ impl From<DeckError> for RunError {
 /// Load a deck and build its scene.
 pub fn load_scene(path: &Path, sets: &[String]) -> Result<Scene, RunError> {
     let (deck, src) = deck::load(path, sets)?;
-    Ok(Scene::build(deck, &src)?)
+    let mut scene = Scene::build(deck, &src)?;
+    scene.deck_dir = path
+        .parent()
+        .map(|d| d.canonicalize().unwrap_or_else(|_| d.to_path_buf()));
+    Ok(scene)
 }
 
 /// Create the requested backend for a scene.
@@ -77,8 +87,25 @@ pub fn make_backend(scene: &Scene, choice: BackendChoice) -> Result<Box<dyn Back
 pub struct RunOptions {
     pub out_dir: Option<PathBuf>,
     pub progress: bool,
+    /// Without a terminal, a progress line every this many seconds.
+    pub log_every_s: f64,
     /// Write PNG slices (lineouts and CSV are always written when out_dir is set).
     pub png: bool,
+    /// Set by SIGINT/SIGTERM (main.rs): the run ends after the current step batch with a
+    /// field dump, a checkpoint and `stop_reason: "interrupted"`.
+    pub interrupt: Option<Arc<AtomicBool>>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            out_dir: None,
+            progress: false,
+            log_every_s: crate::progress::LOG_EVERY_S,
+            png: true,
+            interrupt: None,
+        }
+    }
 }
 
 /// What a finished run reports (also written as summary.json).
@@ -97,16 +124,85 @@ pub const STEPS_BEFORE_ESTIMATE: u64 = 30;
 /// "At rest": kinetic energy below this fraction of its initial value.
 pub const REST_KE_FRACTION: f64 = 0.01;
 
+/// Everything the time loop carries besides the backend's fields: what a checkpoint holds
+/// so that a restart goes on as the uninterrupted run.
+#[derive(Serialize, Deserialize, Clone, Debug)]
+pub struct DriverState {
+    /// Conservation sums at the start of the run: the errors are measured against them.
+    pub s0: [f64; 5],
+    /// Seconds spent stepping, and writing outputs and checkpoints.
+    pub wall_s: f64,
+    pub output_s: f64,
+    /// Names of the files written.
+    pub outputs: Vec<String>,
+    pub warnings: Vec<String>,
+    pub dt_warnings: Vec<String>,
+    /// First sampled time the kinetic energy fell below REST_KE_FRACTION of its start.
+    pub t_rest_s: Option<f64>,
+    /// Incident plateau of the impedance diagnostic, once sampled.
+    pub incident_pa: Option<f64>,
+    pub steps_checked: bool,
+    /// The latest output time whose outputs are written (−∞: none).
+    pub done_through_s: f64,
+    /// When the next checkpoint is due (simulated time).
+    pub next_checkpoint_s: Option<f64>,
+    /// Checkpoint directories written by this run and the ones it restarted from, oldest first.
+    pub checkpoints: Vec<String>,
+    pub restarts: u32,
+    pub watch: DtWatch,
+    pub tracker: Option<crate::ballistic::outcome::Tracker>,
+}
+
+/// A run continued from a checkpoint (`restart`).
+pub struct Resume {
+    pub from: PathBuf,
+    pub meta: crate::checkpoint::Meta,
+    pub driver: DriverState,
+}
+
 /// Run a scene on a backend to t_end.
 pub fn run(
     scene: &Scene,
     backend: &mut dyn Backend,
     opts: &RunOptions,
 ) -> Result<RunReport, RunError> {
+    run_resumed(scene, backend, opts, None)
+}
+
+/// Run a scene on a backend to t_end, from its start or (`resume`) from a checkpoint loaded
+/// into the backend.
+/// One line for people: deck, backend, steps to what time and why, wall time, the
+/// conservation errors, the verdict of a ballistic run, where the outputs are.
+pub fn one_line(summary: &serde_json::Value, out: &Path) -> String {
+    let f = |k: &str| summary[k].as_f64().unwrap_or(f64::NAN);
+    let mut s = format!(
+        "{}: {} steps to t = {:.4e} s ({}) on {} in {:.1} s stepping + {:.1} s writing; mass error {:.1e}, energy error {:.1e}",
+        summary["deck"].as_str().unwrap_or("?"),
+        summary["steps"],
+        f("t_end"),
+        summary["stop_reason"].as_str().unwrap_or("?"),
+        summary["adapter"].as_str().unwrap_or("?"),
+        f("wall_s"),
+        f("output_s"),
+        f("mass_error"),
+        f("energy_error"),
+    );
+    if let Some(v) = summary["verdict"].as_str() {
+        s += &format!("; {v}");
+    }
+    s + &format!("; outputs in {}", out.display())
+}
+
+pub fn run_resumed(
+    scene: &Scene,
+    backend: &mut dyn Backend,
+    opts: &RunOptions,
+    resume: Option<Resume>,
+) -> Result<RunReport, RunError> {
     let deck = &scene.deck;
+    let oerr = |p: &Path, e: std::io::Error| RunError::Output(format!("{}: {e}", p.display()));
     if let Some(d) = &opts.out_dir {
-        std::fs::create_dir_all(d)
-            .map_err(|e| RunError::Output(format!("{}: {e}", d.display())))?;
+        std::fs::create_dir_all(d).map_err(|e| oerr(d, e))?;
     }
     // Ballistic decks: per-material sums and the projectile's extent in history.csv, and
     // the outcome followed through the run ([stop]).
@@ -141,11 +237,8 @@ pub fn run(
         }
         v
     };
-    let mut history = match &opts.out_dir {
-        Some(d) => Some(output::History::create(d, &extra_columns).map_err(RunError::Output)?),
-        None => None,
-    };
     let t_end = deck.time.t_end_s;
+    let ctrl0 = backend.control();
     let mut stops: Vec<(f64, bool)> = deck.output.png_times_s.iter().map(|t| (*t, true)).collect();
     if !stops.iter().any(|(t, _)| *t >= t_end) {
         stops.push((t_end, false));
@@ -162,42 +255,99 @@ pub fn run(
         }
     }
     stops.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut recorded = crate::diagnostics::Recorded::default();
     let interval = deck.output.history_interval as u64;
-    let s0 = backend.sums();
-    let ctrl0 = backend.control();
-    // One readback of the initial fields serves the tracker and the first history row.
-    let f0 = ballistic.map(|_| backend.fields());
-    let mut tracker = ballistic
-        .zip(f0.as_ref())
-        .map(|(b, f)| crate::ballistic::outcome::Tracker::new(scene, b, f, ctrl0.t));
-    if let Some(h) = history.as_mut() {
-        let extra = f0.as_ref().map(extra_row).unwrap_or_default();
-        h.row(ctrl0.step, ctrl0.t, 0.0, &s0, &extra)
-            .map_err(RunError::Output)?;
-    }
-    let bar = if opts.progress {
-        let b = indicatif::ProgressBar::new(1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} [{elapsed_precise}] {bar:40} {percent}% t={msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(b)
-    } else {
-        None
+    let restarted_from = resume.as_ref().map(|r| r.from.clone());
+    let mut history;
+    let mut st = match resume {
+        Some(r) => {
+            let mut st = r.driver;
+            st.restarts += 1;
+            // Output times the checkpoint has passed are not written again; new ones
+            // before it cannot be.
+            let (done, t_now) = (st.done_through_s, ctrl0.t);
+            for (t, _) in stops.iter().filter(|(t, _)| *t > done && *t <= t_now) {
+                let line = format!(
+                    "output time {t:e} s lies before the checkpoint's t = {t_now:e} s: not written"
+                );
+                say(&None, &format!("warning: {line}"));
+                st.warnings.push(line);
+            }
+            stops.retain(|(t, _)| *t > done && *t > t_now);
+            // The history up to the checkpoint, then this run's rows.
+            history = match &opts.out_dir {
+                Some(d) => {
+                    let h = d.join("history.csv");
+                    let saved = r.from.join("history.csv");
+                    if saved.exists() {
+                        std::fs::copy(&saved, &h).map_err(|e| oerr(&h, e))?;
+                        Some(output::History::append(d).map_err(RunError::Output)?)
+                    } else {
+                        Some(output::History::create(d, &extra_columns).map_err(RunError::Output)?)
+                    }
+                }
+                None => None,
+            };
+            // Files of the run before the checkpoint that are where this run writes.
+            st.outputs
+                .retain(|n| opts.out_dir.as_ref().is_some_and(|d| d.join(n).exists()));
+            st.checkpoints
+                .retain(|n| opts.out_dir.as_ref().is_some_and(|d| d.join(n).exists()));
+            st
+        }
+        None => {
+            history = match &opts.out_dir {
+                Some(d) => {
+                    Some(output::History::create(d, &extra_columns).map_err(RunError::Output)?)
+                }
+                None => None,
+            };
+            let s0 = backend.sums();
+            // One readback of the initial fields serves the tracker and the first row.
+            let f0 = ballistic.map(|_| backend.fields());
+            let tracker = ballistic
+                .zip(f0.as_ref())
+                .map(|(b, f)| crate::ballistic::outcome::Tracker::new(scene, b, f, ctrl0.t));
+            if let Some(h) = history.as_mut() {
+                let extra = f0.as_ref().map(extra_row).unwrap_or_default();
+                h.row(ctrl0.step, ctrl0.t, 0.0, &s0, &extra)
+                    .map_err(RunError::Output)?;
+            }
+            DriverState {
+                s0,
+                wall_s: 0.0,
+                output_s: 0.0,
+                outputs: Vec::new(),
+                warnings: scene.warnings.clone(),
+                dt_warnings: Vec::new(),
+                t_rest_s: None,
+                incident_pa: None,
+                steps_checked: false,
+                done_through_s: f64::NEG_INFINITY,
+                next_checkpoint_s: deck.output.checkpoint_every_s.map(|dt| ctrl0.t + dt),
+                checkpoints: Vec::new(),
+                restarts: 0,
+                watch: DtWatch::new(deck.time.dt_watch_fraction, deck.time.dt_stop_fraction),
+                tracker,
+            }
+        }
     };
-    let mut wall = 0.0;
-    let mut outputs = Vec::new();
+    // A restart may have changed the cadence (`--set output.checkpoint_every=…`).
+    if let Some(dt) = deck.output.checkpoint_every_s {
+        let next = st.next_checkpoint_s.get_or_insert(ctrl0.t + dt);
+        *next = next.min(ctrl0.t + dt);
+    } else {
+        st.next_checkpoint_s = None;
+    }
+    let s0 = st.s0;
+    let mut progress = crate::progress::Progress::new(opts.progress, opts.log_every_s, t_end);
+    let bar = progress.bar().clone();
+    let interrupted = || {
+        opts.interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst))
+    };
     let mut ctrl = ctrl0;
     let mut stop_reason = "t_end";
-    // Time to rest: the first sampled time the kinetic energy is below 1 % of its start.
-    let mut t_rest: Option<f64> = None;
-    let mut watch = DtWatch::new(deck.time.dt_watch_fraction, deck.time.dt_stop_fraction);
-    let mut dt_warnings = Vec::new();
-    let mut warnings = scene.warnings.clone();
-    let mut steps_checked = false;
     for (t_stop, png_here) in stops {
         if stop_reason != "t_end" {
             break;
@@ -208,7 +358,7 @@ pub fn run(
                 .max(1);
             let start = Instant::now();
             ctrl = backend.advance_to(t_stop, interval);
-            wall += start.elapsed().as_secs_f64();
+            st.wall_s += start.elapsed().as_secs_f64();
             if ctrl.error != 0 {
                 let f = backend.fields();
                 let inst =
@@ -217,7 +367,7 @@ pub fn run(
             }
             // A step cut short to land on t_stop is not a sample of the stable step.
             if ctrl.active && ctrl.dt > 0.0 {
-                let verdict = watch.check(ctrl.dt);
+                let verdict = st.watch.check(ctrl.dt);
                 if verdict != Verdict::Fine {
                     let f = backend.fields();
                     let c = ctrl.dt_cell as usize;
@@ -242,14 +392,17 @@ pub fn run(
                     }
                     let line = inst.to_string().replacen("run unstable", "warning", 1);
                     say(&bar, &line);
-                    dt_warnings.push(line);
+                    st.dt_warnings.push(line);
                 }
             }
             // Once the first step's ramp (×growth from DT_FIRST_FRACTION) is over: will
             // max_steps end the run before t_end?
-            if !steps_checked && ctrl.step >= STEPS_BEFORE_ESTIMATE && ctrl.active && ctrl.dt > 0.0
+            if !st.steps_checked
+                && ctrl.step >= STEPS_BEFORE_ESTIMATE
+                && ctrl.active
+                && ctrl.dt > 0.0
             {
-                steps_checked = true;
+                st.steps_checked = true;
                 let need = ctrl.step as f64 + (t_end - ctrl.t) / ctrl.dt;
                 if need > deck.time.max_steps as f64 {
                     let t_reach = ctrl.t + (deck.time.max_steps - ctrl.step) as f64 * ctrl.dt;
@@ -258,16 +411,16 @@ pub fn run(
                         ctrl.dt, deck.time.max_steps
                     );
                     say(&bar, &format!("warning: {line}"));
-                    warnings.push(line);
+                    st.warnings.push(line);
                 }
             }
             let s = backend.sums();
-            if t_rest.is_none() && s0[2] > 0.0 && s[2] <= REST_KE_FRACTION * s0[2] {
-                t_rest = Some(ctrl.t);
+            if st.t_rest_s.is_none() && s0[2] > 0.0 && s[2] <= REST_KE_FRACTION * s0[2] {
+                st.t_rest_s = Some(ctrl.t);
             }
             let mut decided = None;
             let mut extra = Vec::new();
-            if let (Some(spec), Some(tr)) = (ballistic, tracker.as_mut()) {
+            if let (Some(spec), Some(tr)) = (ballistic, st.tracker.as_mut()) {
                 let at_check = ctrl.t >= tr.next_check_s || !ctrl.active;
                 if at_check || history.is_some() {
                     let f = backend.fields();
@@ -286,10 +439,7 @@ pub fn run(
                 stop_reason = reason;
                 break;
             }
-            if let Some(b) = &bar {
-                b.set_position((1000.0 * ctrl.t / t_end) as u64);
-                b.set_message(format!("{:.4e} s step {}", ctrl.t, ctrl.step));
-            }
+            progress.update(ctrl.t, ctrl.dt, ctrl.step);
             if ctrl.step >= deck.time.max_steps {
                 // Like LS-DYNA's ENDCYC: a normal end, recorded as the stop reason.
                 stop_reason = "max_steps";
@@ -298,41 +448,75 @@ pub fn run(
             if !ctrl.active {
                 break;
             }
+            // Between batches the state is whole: a checkpoint here changes nothing.
+            let stop_now = interrupted();
+            if stop_now || st.next_checkpoint_s.is_some_and(|t| ctrl.t >= t) {
+                checkpoint(scene, backend, opts, &bar, &mut st, ctrl, history.is_some())?;
+            }
+            if stop_now {
+                stop_reason = "interrupted";
+                break;
+            }
         }
         if let (Some(ti), Some(spec)) = (t_incident, &deck.diagnostics.impedance) {
-            if t_stop == ti {
+            if t_stop == ti && !ctrl.active {
                 let f = backend.fields();
-                recorded.incident_pa = Some(crate::diagnostics::impedance::incident_plateau(
+                st.incident_pa = Some(crate::diagnostics::impedance::incident_plateau(
                     scene, spec, &f,
                 ));
             }
         }
-        // A decided ballistic run is pictured where it ended.
-        let png_here = png_here || stop_reason == "stopped" || stop_reason == "perforated";
+        // A decided ballistic run is pictured where it ended, an interrupted one dumped.
+        let png_here = png_here || matches!(stop_reason, "stopped" | "perforated" | "interrupted");
         if let Some(d) = &opts.out_dir {
+            let start = Instant::now();
             let f = backend.fields();
+            let mut files = Vec::new();
             if png_here && opts.png {
-                outputs.extend(output::write_pngs(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
+                files.extend(output::write_pngs(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
             }
-            if png_here && deck.output.vtk {
-                outputs
-                    .push(output::vtk::write_vti(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
+            if png_here && (deck.output.vtk || stop_reason == "interrupted") {
+                files.push(output::vtk::write_vti(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
             }
-            outputs.extend(output::write_lineouts(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
+            files.extend(output::write_lineouts(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
+            for p in files {
+                let name = p.file_name().unwrap().to_string_lossy().to_string();
+                if !st.outputs.contains(&name) {
+                    st.outputs.push(name);
+                }
+            }
+            st.output_s += start.elapsed().as_secs_f64();
+        }
+        if stop_reason == "t_end" && !ctrl.active {
+            st.done_through_s = t_stop;
+            // The last output time is the end: the end checkpoint (below) covers it.
+            let last = t_stop >= t_end;
+            let stop_now = interrupted() && !last;
+            if !last && (stop_now || st.next_checkpoint_s.is_some_and(|t| ctrl.t >= t)) {
+                checkpoint(scene, backend, opts, &bar, &mut st, ctrl, history.is_some())?;
+            }
+            if stop_now {
+                stop_reason = "interrupted";
+            }
         }
     }
-    if let Some(b) = &bar {
-        b.finish();
+    progress.finish();
+    if deck.output.checkpoint_at_end && stop_reason != "interrupted" {
+        checkpoint(scene, backend, opts, &bar, &mut st, ctrl, history.is_some())?;
     }
+    let wall = st.wall_s;
     let s1 = backend.sums();
     let booked = backend.booked();
     let inflow: Vec<f64> = backend.inflow().iter().map(|s| s.iter().sum()).collect();
     let inflow_total: f64 = inflow.iter().sum();
     let inflow_energy = backend.inflow_energy();
     let fields = backend.fields();
+    let recorded = crate::diagnostics::Recorded {
+        incident_pa: st.incident_pa,
+    };
     let mut results = crate::diagnostics::results(scene, &fields, ctrl.t, &recorded);
     let mut verdict = None;
-    if let (Some(spec), Some(tr)) = (ballistic, tracker.as_mut()) {
+    if let (Some(spec), Some(tr)) = (ballistic, st.tracker.as_mut()) {
         // The outcome at the end (also where the run ended by t_end or max_steps).
         if tr.last.as_ref().is_none_or(|o| o.t_s != ctrl.t) {
             let left = left_far_side(backend.inflow());
@@ -346,7 +530,7 @@ pub fn run(
         }
     }
     if let Some(serde_json::Value::Object(t)) = results.get_mut("taylor") {
-        t.insert("time_to_rest_s".into(), json!(t_rest));
+        t.insert("time_to_rest_s".into(), json!(st.t_rest_s));
         // Initial kinetic (+ internal) energy against kinetic + internal, which holds the
         // plastic work.
         let (e0, e1) = (s0[1] + s0[2], s1[1] + s1[2]);
@@ -361,8 +545,9 @@ pub fn run(
     let closed = !crate::state::has_open_boundary(&scene.params, scene.layout.dim);
     let cells = scene.layout.cells() as u64;
     // Pictures of the impact: velocities and penetration against time.
-    if let (Some(d), Some(tr), Some(spec)) = (&opts.out_dir, &tracker, ballistic) {
+    if let (Some(d), Some(tr), Some(spec)) = (&opts.out_dir, &st.tracker, ballistic) {
         if opts.png && tr.series.len() > 1 {
+            let start = Instant::now();
             let t_us: Vec<f64> = tr.series.iter().map(|s| s.0 * 1e6).collect();
             let mut vs = vec![(
                 "projectile".to_string(),
@@ -381,7 +566,9 @@ pub fn run(
                     let path = d.join(file);
                     output::png::multi_line_plot(&path, title, "t [µs]", y, series)
                         .map_err(|e| RunError::Output(format!("{}: {e}", path.display())))?;
-                    outputs.push(path);
+                    if !st.outputs.iter().any(|n| n == file) {
+                        st.outputs.push(file.to_string());
+                    }
                     Ok::<(), RunError>(())
                 };
             plot(
@@ -401,6 +588,7 @@ pub fn run(
                 "depth [mm]",
                 &depth,
             )?;
+            st.output_s += start.elapsed().as_secs_f64();
         }
     }
     let summary = json!({
@@ -413,7 +601,9 @@ pub fn run(
         "cells": cells,
         "steps": ctrl.step,
         "t_end": ctrl.t,
+        // Stepping only (every run before a restart included); writing is output_s.
         "wall_s": wall,
+        "output_s": st.output_s,
         "cell_steps_per_s": if wall > 0.0 { (cells * ctrl.step) as f64 / wall } else { 0.0 },
         "stop_reason": stop_reason,
         "verdict": verdict,
@@ -430,13 +620,17 @@ pub fn run(
         "discarded_mass_kg": booked[0],
         "discarded_energy_j": booked[1],
         "ke_defect_unplaced_j": booked[2],
-        "dt_warnings": dt_warnings,
-        "warnings": warnings,
+        "dt_warnings": st.dt_warnings,
+        "warnings": st.warnings,
         "mass_kg": s1[0],
         "internal_energy_j": s1[1],
         "kinetic_energy_j": s1[2],
         "results": results,
-        "files": outputs.iter().map(|p| p.file_name().unwrap().to_string_lossy().to_string()).collect::<Vec<_>>(),
+        "restarts": st.restarts,
+        "restarted_from": restarted_from.map(|p| p.display().to_string()),
+        "checkpoints": st.checkpoints,
+        "code_version": crate::checkpoint::code_version(),
+        "files": st.outputs,
     });
     if let Some(d) = &opts.out_dir {
         output::write_json(&d.join("summary.json"), &summary).map_err(RunError::Output)?;
@@ -448,6 +642,168 @@ pub fn run(
         steps: ctrl.step,
         wall_s: wall,
     })
+}
+
+/// Write a checkpoint of the run as it stands between two batches (none without an output
+/// directory), drop the oldest beyond `output.checkpoint_keep`, and set the next due time.
+fn checkpoint(
+    scene: &Scene,
+    backend: &mut dyn Backend,
+    opts: &RunOptions,
+    bar: &Option<indicatif::ProgressBar>,
+    st: &mut DriverState,
+    ctrl: ControlHost,
+    with_history: bool,
+) -> Result<(), RunError> {
+    let deck = &scene.deck;
+    if let (Some(every), Some(next)) = (
+        deck.output.checkpoint_every_s,
+        st.next_checkpoint_s.as_mut(),
+    ) {
+        while *next <= ctrl.t {
+            *next += every;
+        }
+    }
+    let Some(d) = &opts.out_dir else {
+        return Ok(());
+    };
+    let start = Instant::now();
+    let l = &scene.layout;
+    let meta = crate::checkpoint::Meta {
+        format: crate::checkpoint::FORMAT,
+        code_version: crate::checkpoint::code_version(),
+        deck_file: deck.file.clone(),
+        deck_dir: scene.deck_dir.clone(),
+        deck_text: scene.deck_text.clone(),
+        backend: backend.kind().into(),
+        precision: backend.precision().into(),
+        adapter: backend.adapter(),
+        t_s: ctrl.t,
+        step: ctrl.step,
+        dims: [l.nx, l.ny],
+        materials: l.nmat,
+        state_bytes: 0,
+    };
+    let name = format!("checkpoint_{:08}", ctrl.step);
+    if !st.checkpoints.contains(&name) {
+        st.checkpoints.push(name);
+    }
+    // The checkpoint's own driver state already counts it (and its time) as written.
+    let driver = rmp_serde::to_vec(&*st).map_err(|e| RunError::Output(e.to_string()))?;
+    let arrays = backend.state_arrays();
+    let history = with_history.then(|| d.join("history.csv"));
+    let path = crate::checkpoint::write(d, &meta, &arrays, &driver, history.as_deref())
+        .map_err(RunError::Output)?;
+    while st.checkpoints.len() > deck.output.checkpoint_keep {
+        let old = st.checkpoints.remove(0);
+        let _ = std::fs::remove_dir_all(d.join(old));
+    }
+    st.output_s += start.elapsed().as_secs_f64();
+    if opts.progress {
+        say(
+            bar,
+            &format!(
+                "checkpoint at t = {:.4e} s, step {}: {}",
+                ctrl.t,
+                ctrl.step,
+                path.display()
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// Load a checkpoint for a restart: its deck (or `deck`, which may differ from it only in
+/// the tables of `checkpoint::RESTART_MAY_CHANGE`) with `sets` applied, the backend it was
+/// written on with its state, and the driver's state. `any_build`: accept a checkpoint
+/// of another build (with a warning).
+pub fn restart(
+    ckpt: &Path,
+    deck: Option<&Path>,
+    sets: &[String],
+    backend: Option<BackendChoice>,
+    any_build: bool,
+) -> Result<(Scene, Box<dyn Backend>, Resume), RunError> {
+    use crate::checkpoint;
+    let (meta, build_warning) =
+        checkpoint::read_meta(ckpt, any_build).map_err(RunError::Restart)?;
+    let text = match deck {
+        Some(p) => {
+            let t = std::fs::read_to_string(p).map_err(|e| {
+                RunError::Restart(format!("{}: cannot read deck: {e}", p.display()))
+            })?;
+            deck::apply_overrides(&p.display().to_string(), &t, sets)?
+        }
+        None => deck::apply_overrides(&meta.deck_file, &meta.deck_text, sets)?,
+    };
+    let changed = checkpoint::deck_changes(&meta.deck_text, &text).map_err(RunError::Restart)?;
+    if !changed.is_empty() {
+        return Err(RunError::Restart(format!(
+            "{}: the deck differs from the checkpoint's in {}; a restart may change only [{}] keys (rerun the deck from its start for anything else)",
+            ckpt.display(),
+            changed.join(", "),
+            checkpoint::RESTART_MAY_CHANGE.join("], [")
+        )));
+    }
+    let (d, src) = deck::parse(&meta.deck_file, text, meta.deck_dir.clone())?;
+    let mut scene = Scene::build(d, &src)?;
+    scene.deck_dir = meta.deck_dir.clone();
+    let l = &scene.layout;
+    if [l.nx, l.ny] != meta.dims || l.nmat != meta.materials {
+        return Err(RunError::Restart(format!(
+            "{}: the checkpoint holds {:?} cells × {} materials, the deck {:?} × {}",
+            ckpt.display(),
+            meta.dims,
+            meta.materials,
+            [l.nx, l.ny],
+            l.nmat
+        )));
+    }
+    let written = match (meta.backend.as_str(), meta.precision.as_str()) {
+        ("cpu", "f64") => BackendChoice::Cpu64,
+        ("cpu", _) => BackendChoice::Cpu,
+        _ => BackendChoice::Gpu,
+    };
+    if let Some(b) = backend.filter(|b| *b != BackendChoice::Auto && *b != written) {
+        return Err(RunError::Restart(format!(
+            "{}: written on the {} backend ({}); it continues only there, not on --backend {:?} (drop --backend)",
+            ckpt.display(),
+            meta.backend,
+            meta.precision,
+            b
+        )));
+    }
+    // The GPU it ran on: another adapter's compiler may round differently.
+    let mut b = match written {
+        BackendChoice::Gpu => crate::gpu::GpuBackend::new(&scene, Some(&meta.adapter))
+            .map(|g| Box::new(g) as Box<dyn Backend>)
+            .map_err(|e| {
+                RunError::Restart(format!(
+                    "{}: written on the GPU adapter {}: {e}",
+                    ckpt.display(),
+                    meta.adapter
+                ))
+            })?,
+        _ => make_backend(&scene, written)?,
+    };
+    let arrays = checkpoint::read_arrays(ckpt, &meta).map_err(RunError::Restart)?;
+    b.load_state_arrays(&arrays)
+        .map_err(|e| RunError::Restart(format!("{}: {e}", ckpt.display())))?;
+    let mut driver: DriverState = rmp_serde::from_slice(&arrays[checkpoint::DRIVER])
+        .map_err(|e| RunError::Restart(format!("{}: driver state: {e}", ckpt.display())))?;
+    if let Some(w) = build_warning {
+        say(&None, &format!("warning: {w}"));
+        driver.warnings.push(w);
+    }
+    Ok((
+        scene,
+        b,
+        Resume {
+            from: ckpt.to_path_buf(),
+            meta,
+            driver,
+        },
+    ))
 }
 
 /// Mass of each material that has left through y_low, the far side of a ballistic stack

@@ -58,6 +58,35 @@ pub trait Backend {
     /// Sound speed [m/s] and viscosity [Pa] of cell c from this step's EOS and q passes.
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64);
     fn fields(&mut self) -> HostFields;
+    /// "f32" or "f64": the precision of the state.
+    fn precision(&self) -> &'static str;
+    /// Every array of the run's state by name, as raw bytes (a checkpoint).
+    fn state_arrays(&mut self) -> crate::checkpoint::Arrays;
+    /// Load the arrays of `state_arrays` (same layout, same backend and precision).
+    fn load_state_arrays(
+        &mut self,
+        arrays: &std::collections::BTreeMap<String, Vec<u8>>,
+    ) -> Result<(), String>;
+}
+
+/// Copy a checkpoint's array into a field, refusing a missing one or another size.
+pub fn load_array(
+    arrays: &std::collections::BTreeMap<String, Vec<u8>>,
+    key: &str,
+    dst: &mut [u8],
+) -> Result<(), String> {
+    let src = arrays
+        .get(key)
+        .ok_or_else(|| format!("the checkpoint has no array \"{key}\""))?;
+    if src.len() != dst.len() {
+        return Err(format!(
+            "array \"{key}\" holds {} bytes in the checkpoint, {} in this run's layout",
+            src.len(),
+            dst.len()
+        ));
+    }
+    dst.copy_from_slice(src);
+    Ok(())
 }
 
 /// The CPU path in precision R.
@@ -264,6 +293,42 @@ impl<R: Real> Backend for CpuBackend<R> {
             uy: cv(&self.f.uy[0]),
             sv: cv(&self.f.sv[0]),
         }
+    }
+    fn precision(&self) -> &'static str {
+        if std::mem::size_of::<R>() == 4 {
+            "f32"
+        } else {
+            "f64"
+        }
+    }
+    fn state_arrays(&mut self) -> crate::checkpoint::Arrays {
+        assert!(
+            self.pending_dt.is_none(),
+            "state taken inside a step (between dt_reduce and dt_finalize)"
+        );
+        let mut v: crate::checkpoint::Arrays = self
+            .f
+            .arrays()
+            .into_iter()
+            .map(|(k, b)| (k.to_string(), bytemuck::cast_slice::<R, u8>(b).to_vec()))
+            .collect();
+        v.push(("ctrl".into(), self.f.ctrl.to_bytes()));
+        v
+    }
+    fn load_state_arrays(
+        &mut self,
+        arrays: &std::collections::BTreeMap<String, Vec<u8>>,
+    ) -> Result<(), String> {
+        for (k, b) in self.f.arrays_mut() {
+            load_array(arrays, k, bytemuck::cast_slice_mut::<R, u8>(b))?;
+        }
+        let c = arrays
+            .get("ctrl")
+            .ok_or("the checkpoint has no control block")?;
+        self.f.ctrl = cpu::CpuControl::from_bytes(c)
+            .ok_or("the checkpoint's control block has another size")?;
+        self.pending_dt = None;
+        Ok(())
     }
 }
 

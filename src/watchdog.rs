@@ -30,6 +30,7 @@ pub enum Verdict {
     },
 }
 
+#[derive(serde::Serialize, serde::Deserialize, Clone, Debug)]
 pub struct DtWatch {
     samples: VecDeque<f64>,
     watch: f64,

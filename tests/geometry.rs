@@ -113,6 +113,7 @@ pressure = 0.1
         out_dir: None,
         progress: false,
         png: false,
+        ..Default::default()
     };
     let ra = run(
         &axi,
@@ -155,6 +156,7 @@ fn a_run_that_breaks_stops_with_step_time_cell_and_fields() {
         out_dir: None,
         progress: false,
         png: false,
+        ..Default::default()
     };
     let e = run(
         &s,

@@ -62,6 +62,7 @@ fn first_step_below_dt_min_names_the_keys_to_change() {
         out_dir: None,
         progress: false,
         png: false,
+        ..Default::default()
     };
     let e = match ballista::run::run(&s, b.as_mut(), &opts) {
         Err(e) => e.to_string(),

@@ -64,6 +64,7 @@ fn vtk_and_material_map_are_written_and_decode_to_the_fields() {
         out_dir: Some(dir.clone()),
         progress: false,
         png: true,
+        ..Default::default()
     };
     let r = run::run(&s, b.as_mut(), &opts).unwrap();
     let files: Vec<String> = std::fs::read_dir(&dir)

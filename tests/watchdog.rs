@@ -50,6 +50,7 @@ fn a_collapse_stops_the_run_with_a_dump() {
         out_dir: Some(dir.clone()),
         progress: false,
         png: false,
+        ..Default::default()
     };
     let e = match run::run(&s, b.as_mut(), &opts) {
         Err(e) => e.to_string(),

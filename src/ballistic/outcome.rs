@@ -35,7 +35,7 @@ pub const LEFT_TRACE_FRACTION: f64 = 1.0e-4;
 /// Material with damage at or above this has failed.
 pub const FAILED_DAMAGE: f32 = 1.0;
 
-#[derive(Serialize, Clone, Debug)]
+#[derive(Serialize, serde::Deserialize, Clone, Debug)]
 pub struct PartState {
     pub name: String,
     pub mass_kg: f64,
@@ -49,7 +49,7 @@ pub struct PartState {
     pub beyond_rear_fraction: f64,
 }
 
-#[derive(Serialize, Clone, Debug)]
+#[derive(Serialize, serde::Deserialize, Clone, Debug)]
 pub struct PlateState {
     pub material: String,
     pub front_m: f64,
@@ -67,7 +67,7 @@ pub struct PlateState {
     pub debris_mass_kg: f64,
 }
 
-#[derive(Serialize, Clone, Debug)]
+#[derive(Serialize, serde::Deserialize, Clone, Debug)]
 pub struct Outcome {
     pub t_s: f64,
     pub perforated: bool,
@@ -412,6 +412,7 @@ pub fn verdict(o: &Outcome, ke0_j: f64, decided: &str) -> String {
 }
 
 /// Follows the outcome through a run and decides when it is settled (`[stop]`).
+#[derive(Serialize, serde::Deserialize, Clone, Debug)]
 pub struct Tracker {
     /// The projectile's kinetic energy at the start [J].
     pub ke0_j: f64,

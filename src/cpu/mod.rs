@@ -159,6 +159,60 @@ pub struct CpuControl<R> {
     pub vol_err: u32,
 }
 
+impl<R: Real> CpuControl<R> {
+    /// The control block as bytes (checkpoints): its reals, then its counters.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut v = Vec::new();
+        for x in [
+            self.t,
+            self.t_comp,
+            self.dt,
+            self.dt_prev,
+            self.dt_full,
+            self.t_stop,
+        ] {
+            v.extend_from_slice(bytemuck::bytes_of(&x));
+        }
+        for x in [
+            self.step,
+            self.active,
+            self.error,
+            self.error_cell,
+            self.dt_cell,
+            self.vol_err,
+        ] {
+            v.extend_from_slice(&x.to_le_bytes());
+        }
+        v
+    }
+    /// The inverse of `to_bytes` (None: another size, e.g. the other precision).
+    pub fn from_bytes(b: &[u8]) -> Option<Self> {
+        let r = std::mem::size_of::<R>();
+        if b.len() != 6 * r + 6 * 4 {
+            return None;
+        }
+        let real = |k: usize| -> R { bytemuck::pod_read_unaligned(&b[k * r..(k + 1) * r]) };
+        let int = |k: usize| -> u32 {
+            let a = 6 * r + 4 * k;
+            u32::from_le_bytes(b[a..a + 4].try_into().unwrap())
+        };
+        Some(CpuControl {
+            t: real(0),
+            t_comp: real(1),
+            dt: real(2),
+            dt_prev: real(3),
+            dt_full: real(4),
+            t_stop: real(5),
+            step: int(0),
+            active: int(1),
+            error: int(2),
+            error_cell: int(3),
+            dt_cell: int(4),
+            vol_err: int(5),
+        })
+    }
+}
+
 /// All fields of a run on the CPU path.
 pub struct Fields<R> {
     /// Per material (index m·N + c), two copies for the remap ping-pong.
@@ -217,38 +271,95 @@ impl<R: Real> Fields<R> {
         )
     }
 
+    /// Every field array by name (the GPU's buffer names): what a checkpoint holds.
+    pub fn arrays(&self) -> Vec<(&'static str, &Buf<R>)> {
+        let [vf0, vf1] = &self.vf;
+        let [rho0, rho1] = &self.rho;
+        let [e0, e1] = &self.e;
+        let [ux0, ux1, ux2] = &self.ux;
+        let [uy0, uy1, uy2] = &self.uy;
+        let [sv0, sv1] = &self.sv;
+        vec![
+            ("vf0", vf0),
+            ("vf1", vf1),
+            ("rho0", rho0),
+            ("rho1", rho1),
+            ("e0", e0),
+            ("e1", e1),
+            ("ux0", ux0),
+            ("ux1", ux1),
+            ("ux2", ux2),
+            ("uy0", uy0),
+            ("uy1", uy1),
+            ("uy2", uy2),
+            ("sv0", sv0),
+            ("sv1", sv1),
+            ("pm", &self.pm),
+            ("ph", &self.ph),
+            ("cs", &self.cs),
+            ("q", &self.q),
+            ("p_half", &self.p_half),
+            ("vflux_x", &self.vflux_x),
+            ("vflux_y", &self.vflux_y),
+            ("mflux", &self.mflux),
+            ("mpost", &self.mpost),
+            ("dep", &self.dep),
+            ("sh", &self.sh),
+            ("nm_pre", &self.nm_pre),
+            ("nm_post", &self.nm_post),
+            ("dke", &self.dke),
+            ("disc", &self.disc),
+            ("bflux", &self.bflux),
+            ("bnode", &self.bnode),
+        ]
+    }
+
+    /// The same arrays, writable (a checkpoint is loaded into them).
+    pub fn arrays_mut(&mut self) -> Vec<(&'static str, &mut Buf<R>)> {
+        let [vf0, vf1] = &mut self.vf;
+        let [rho0, rho1] = &mut self.rho;
+        let [e0, e1] = &mut self.e;
+        let [ux0, ux1, ux2] = &mut self.ux;
+        let [uy0, uy1, uy2] = &mut self.uy;
+        let [sv0, sv1] = &mut self.sv;
+        vec![
+            ("vf0", vf0),
+            ("vf1", vf1),
+            ("rho0", rho0),
+            ("rho1", rho1),
+            ("e0", e0),
+            ("e1", e1),
+            ("ux0", ux0),
+            ("ux1", ux1),
+            ("ux2", ux2),
+            ("uy0", uy0),
+            ("uy1", uy1),
+            ("uy2", uy2),
+            ("sv0", sv0),
+            ("sv1", sv1),
+            ("pm", &mut self.pm),
+            ("ph", &mut self.ph),
+            ("cs", &mut self.cs),
+            ("q", &mut self.q),
+            ("p_half", &mut self.p_half),
+            ("vflux_x", &mut self.vflux_x),
+            ("vflux_y", &mut self.vflux_y),
+            ("mflux", &mut self.mflux),
+            ("mpost", &mut self.mpost),
+            ("dep", &mut self.dep),
+            ("sh", &mut self.sh),
+            ("nm_pre", &mut self.nm_pre),
+            ("nm_post", &mut self.nm_post),
+            ("dke", &mut self.dke),
+            ("disc", &mut self.disc),
+            ("bflux", &mut self.bflux),
+            ("bnode", &mut self.bnode),
+        ]
+    }
+
     /// Bytes of all field arrays.
     pub fn bytes(&self) -> usize {
-        let one = |b: &Buf<R>| b.len();
-        let mut w = 0;
-        for k in 0..2 {
-            w += one(&self.vf[k]) + one(&self.rho[k]) + one(&self.e[k]) + one(&self.sv[k]);
-        }
-        for k in 0..3 {
-            w += one(&self.ux[k]) + one(&self.uy[k]);
-        }
-        for b in [
-            &self.pm,
-            &self.ph,
-            &self.cs,
-            &self.q,
-            &self.p_half,
-            &self.vflux_x,
-            &self.vflux_y,
-            &self.mflux,
-            &self.mpost,
-            &self.dep,
-            &self.sh,
-            &self.nm_pre,
-            &self.nm_post,
-            &self.dke,
-            &self.disc,
-            &self.bflux,
-            &self.bnode,
-        ] {
-            w += one(b);
-        }
-        w * std::mem::size_of::<R>()
+        self.arrays().iter().map(|(_, b)| b.len()).sum::<usize>() * std::mem::size_of::<R>()
     }
 
     pub fn new(l: &Layout) -> Self {

@@ -337,6 +337,12 @@ pub struct OutputRaw {
     pub png_width: Option<i64>,
     /// Write VTK image data (.vti) of all fields at the png_times (default true).
     pub vtk: Option<bool>,
+    /// Simulated time between checkpoints [s] (src/checkpoint.rs); none by default.
+    pub checkpoint_every: Option<f64>,
+    /// Checkpoints kept in the output directory, newest first (default 2).
+    pub checkpoint_keep: Option<i64>,
+    /// Also write a checkpoint when the run ends, to extend it later (default false).
+    pub checkpoint_at_end: Option<bool>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -540,6 +546,9 @@ pub struct OutputSpec {
     pub lineouts: Vec<Lineout>,
     pub png_width: u32,
     pub vtk: bool,
+    pub checkpoint_every_s: Option<f64>,
+    pub checkpoint_keep: usize,
+    pub checkpoint_at_end: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -1256,6 +1265,23 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         }
         None => 900,
     };
+    let checkpoint_every_s = match o.checkpoint_every {
+        Some(dt) if dt.is_finite() && dt > 0.0 => Some(dt),
+        Some(dt) => {
+            return Err(src.error(
+                "output.checkpoint_every",
+                format!("expected a simulated time > 0 s, got {dt}"),
+            ))
+        }
+        None => None,
+    };
+    let checkpoint_keep = match o.checkpoint_keep {
+        Some(k) if k >= 1 => k as usize,
+        Some(k) => {
+            return Err(src.error("output.checkpoint_keep", format!("expected ≥ 1, got {k}")))
+        }
+        None => 2,
+    };
     let output = OutputSpec {
         png_times_s,
         fields,
@@ -1263,6 +1289,9 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         lineouts,
         png_width,
         vtk: o.vtk.unwrap_or(true),
+        checkpoint_every_s,
+        checkpoint_keep,
+        checkpoint_at_end: o.checkpoint_at_end.unwrap_or(false),
     };
 
     // diagnostics

@@ -793,7 +793,44 @@ impl Backend for GpuBackend {
             sv: self.read_f32("sv0", l.strength_len()),
         }
     }
+    fn precision(&self) -> &'static str {
+        "f32"
+    }
+    fn state_arrays(&mut self) -> crate::checkpoint::Arrays {
+        let mut keys: Vec<String> = self
+            .buffers
+            .keys()
+            .filter(|k| !CONSTANT_BUFFERS.contains(&k.as_str()))
+            .cloned()
+            .collect();
+        keys.sort();
+        keys.into_iter()
+            .map(|k| {
+                let size = self.buffers[&k].size();
+                let v = self.read_bytes(&k, size);
+                (k, v)
+            })
+            .collect()
+    }
+    fn load_state_arrays(
+        &mut self,
+        arrays: &std::collections::BTreeMap<String, Vec<u8>>,
+    ) -> Result<(), String> {
+        for (k, buf) in &self.buffers {
+            if CONSTANT_BUFFERS.contains(&k.as_str()) {
+                continue;
+            }
+            let mut dst = vec![0u8; buf.size() as usize];
+            crate::solver::load_array(arrays, k, &mut dst)?;
+            self.queue.write_buffer(buf, 0, &dst);
+        }
+        self.queue.submit([]);
+        Ok(())
+    }
 }
+
+/// Buffers the scene alone defines (parameters, material table, geometry): not state.
+const CONSTANT_BUFFERS: &[&str] = &["params", "mats", "geom"];
 
 #[allow(dead_code)]
 fn _params_size_check() {

@@ -407,7 +407,7 @@ pub fn write_lineouts(
             }
             s.push('\n');
         }
-        fs::write(&path, s).map_err(|e| format!("{}: {e}", path.display()))?;
+        write_atomic(&path, s.as_bytes())?;
         files.push(path);
     }
     Ok(files)
@@ -432,6 +432,15 @@ impl History {
         writeln!(file, "{head}").map_err(|e| e.to_string())?;
         Ok(History { file })
     }
+    /// Continue `dir/history.csv` (a restart, after the checkpoint's copy is put back).
+    pub fn append(dir: &Path) -> Result<History, String> {
+        let path = dir.join("history.csv");
+        let file = fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(History { file })
+    }
     pub fn row(
         &mut self,
         step: u64,
@@ -452,11 +461,41 @@ impl History {
         for x in extra {
             line.push_str(&format!(",{x:.9e}"));
         }
-        writeln!(self.file, "{line}").map_err(|e| e.to_string())
+        // One write per row: a run killed between rows leaves whole rows.
+        line.push('\n');
+        self.file
+            .write_all(line.as_bytes())
+            .map_err(|e| e.to_string())
     }
 }
 
 pub fn write_json(path: &Path, v: &serde_json::Value) -> Result<(), String> {
     let s = serde_json::to_string_pretty(v).map_err(|e| e.to_string())?;
-    fs::write(path, s + "\n").map_err(|e| format!("{}: {e}", path.display()))
+    write_atomic(path, (s + "\n").as_bytes())
+}
+
+/// Write a file whole or not at all: into `.<name>.partial` beside it, then renamed over
+/// it, so a run killed mid-write leaves the old file or the new one, never half of one.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.partial"));
+    let e = |x: std::io::Error| format!("{}: {x}", path.display());
+    {
+        let mut f = fs::File::create(&tmp).map_err(e)?;
+        f.write_all(bytes).map_err(e)?;
+    }
+    fs::rename(&tmp, path).map_err(e)
+}
+
+/// Encode an RGB8 image as PNG and write it atomically.
+pub fn write_png_rgb(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<(), String> {
+    use image::ImageEncoder;
+    let mut bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
+        .map_err(|x| format!("{}: {x}", path.display()))?;
+    write_atomic(path, &bytes)
 }

@@ -271,8 +271,7 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
         }
         root.present().map_err(err)?;
     }
-    image::save_buffer(path, &buf, w, h, image::ColorType::Rgb8).map_err(err)?;
-    Ok(())
+    super::write_png_rgb(path, &buf, w, h)
 }
 
 /// Several named curves y(x) on one set of axes (each with its own x).
@@ -441,6 +440,5 @@ pub fn xy_plot(
         }
         root.present().map_err(err)?;
     }
-    image::save_buffer(path, &buf, w, h, image::ColorType::Rgb8).map_err(err)?;
-    Ok(())
+    super::write_png_rgb(path, &buf, w, h)
 }

@@ -93,6 +93,6 @@ pub fn write_vti(scene: &Scene, f: &HostFields, t: f64, dir: &Path) -> Result<Pa
         dz = l.dx as f64,
     );
     let path = dir.join(format!("fields_t{}.vti", time_tag(t)));
-    std::fs::write(&path, xml).map_err(|e| format!("{}: {e}", path.display()))?;
+    super::write_atomic(&path, xml.as_bytes())?;
     Ok(path)
 }

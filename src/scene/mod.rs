@@ -28,6 +28,10 @@ pub struct Scene {
     /// Input that runs but is probably not what was meant (printed before the run and
     /// kept in summary.json).
     pub warnings: Vec<String>,
+    /// The deck text the scene was built from (`--set`s applied), and the deck's directory
+    /// (materials.toml): what a checkpoint records to rebuild the scene.
+    pub deck_text: String,
+    pub deck_dir: Option<std::path::PathBuf>,
 }
 
 /// Extent of a shape per grid axis (None: the whole grid).
@@ -348,6 +352,8 @@ impl Scene {
             uy,
             has_void,
             warnings,
+            deck_text: src.text.clone(),
+            deck_dir: None,
         })
     }
 }

@@ -279,6 +279,5 @@ fn side_by_side(path: &Path, pictures: &[(String, std::path::PathBuf)]) -> Resul
         }
         root.present().map_err(|e| format!("{e:?}"))?;
     }
-    image::save_buffer(path, &buf, w, h, image::ColorType::Rgb8)
-        .map_err(|e| format!("{}: {e}", path.display()))
+    crate::output::write_png_rgb(path, &buf, w, h)
 }

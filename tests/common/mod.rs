@@ -28,6 +28,7 @@ pub fn run_scene(s: &Scene, backend: BackendChoice) -> RunReport {
         out_dir: None,
         progress: false,
         png: false,
+        ..Default::default()
     };
     run::run(s, b.as_mut(), &opts).unwrap_or_else(|e| panic!("{}: {e}", s.deck.file))
 }
