@@ -13,6 +13,7 @@ pub mod deck;
 pub mod diagnostics;
 pub mod gpu;
 pub mod materials;
+pub mod memory;
 pub mod output;
 pub mod progress;
 pub mod real;

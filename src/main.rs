@@ -182,9 +182,19 @@ fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCod
         }
     };
     let out = out.unwrap_or(default_out);
+    let mem = run::backend_memory(&scene, b.as_ref());
+    let mem_line = if mem.device_bytes > 0 {
+        format!(
+            "memory {} on the device, {} on the host",
+            ballista::memory::human(mem.device_bytes),
+            ballista::memory::human(mem.host_bytes())
+        )
+    } else {
+        format!("memory {}", ballista::memory::human(mem.host_bytes()))
+    };
     match &resume {
         Some(r) => eprintln!(
-            "ballista: {} restarted from {} (t = {:.4e} s, step {}) on {} ({}), {} cells",
+            "ballista: {} restarted from {} (t = {:.4e} s, step {}) on {} ({}), {} cells, {mem_line}",
             scene.deck.file,
             r.from.display(),
             r.meta.t_s,
@@ -194,7 +204,7 @@ fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCod
             scene.layout.cells()
         ),
         None => eprintln!(
-            "ballista: {} on {} ({}), {} cells",
+            "ballista: {} on {} ({}), {} cells, {mem_line}",
             scene.deck.file,
             b.kind(),
             b.adapter(),

@@ -34,6 +34,8 @@ pub enum RunError {
     Output(String),
     /// A checkpoint that cannot be continued from (and why).
     Restart(String),
+    /// The run will not fit in memory (the sizes, and what to change).
+    Memory(String),
 }
 
 impl std::fmt::Display for RunError {
@@ -44,6 +46,7 @@ impl std::fmt::Display for RunError {
             RunError::Unstable(e) => write!(f, "{e}"),
             RunError::Output(e) => write!(f, "output: {e}"),
             RunError::Restart(e) => write!(f, "restart: {e}"),
+            RunError::Memory(e) => write!(f, "memory: {e}"),
         }
     }
 }
@@ -58,6 +61,7 @@ impl From<DeckError> for RunError {
 /// Load a deck and build its scene.
 pub fn load_scene(path: &Path, sets: &[String]) -> Result<Scene, RunError> {
     let (deck, src) = deck::load(path, sets)?;
+    check_memory(&deck)?;
     let mut scene = Scene::build(deck, &src)?;
     scene.deck_dir = path
         .parent()
@@ -65,8 +69,46 @@ pub fn load_scene(path: &Path, sets: &[String]) -> Result<Scene, RunError> {
     Ok(scene)
 }
 
+/// Refuse a deck whose scene (and one readback of it) will not fit in the host's memory,
+/// before the scene is built.
+fn check_memory(deck: &crate::deck::Deck) -> Result<(), RunError> {
+    let l = crate::state::Layout::new(deck);
+    let e = crate::memory::estimate(&l, true, 4);
+    crate::memory::check_host(&e, l.cells(), "the scene", false).map_err(RunError::Memory)
+}
+
+/// The memory a backend choice needs for a scene.
+pub fn memory_estimate(scene: &Scene, choice: BackendChoice) -> crate::memory::Estimate {
+    let l = &scene.layout;
+    match choice {
+        BackendChoice::Cpu64 => crate::memory::estimate(l, false, 8),
+        BackendChoice::Gpu => crate::memory::estimate(l, true, 4),
+        BackendChoice::Cpu => crate::memory::estimate(l, false, 4),
+        BackendChoice::Auto => {
+            crate::memory::estimate(l, crate::gpu::hardware_adapter_present(), 4)
+        }
+    }
+}
+
+/// The memory estimate of a scene on the backend it runs on.
+pub fn backend_memory(scene: &Scene, b: &dyn Backend) -> crate::memory::Estimate {
+    let real = if b.precision() == "f64" { 8 } else { 4 };
+    crate::memory::estimate(&scene.layout, b.kind() == "gpu", real)
+}
+
 /// Create the requested backend for a scene.
 pub fn make_backend(scene: &Scene, choice: BackendChoice) -> Result<Box<dyn Backend>, RunError> {
+    // The CPU path's fields live on the host: refuse what will not fit, with the sizes.
+    if let BackendChoice::Cpu | BackendChoice::Cpu64 = choice {
+        let e = memory_estimate(scene, choice);
+        let what = if choice == BackendChoice::Cpu {
+            "CPU f32"
+        } else {
+            "CPU f64"
+        };
+        crate::memory::check_host(&e, scene.layout.cells(), what, true)
+            .map_err(RunError::Memory)?;
+    }
     match choice {
         BackendChoice::Cpu => Ok(Box::new(CpuBackend::<f32>::new(scene))),
         BackendChoice::Cpu64 => Ok(Box::new(CpuBackend::<f64>::new(scene))),
@@ -79,7 +121,7 @@ pub fn make_backend(scene: &Scene, choice: BackendChoice) -> Result<Box<dyn Back
                     return Ok(Box::new(b));
                 }
             }
-            Ok(Box::new(CpuBackend::<f32>::new(scene)))
+            make_backend(scene, BackendChoice::Cpu)
         }
     }
 }
@@ -591,6 +633,13 @@ pub fn run_resumed(
             st.output_s += start.elapsed().as_secs_f64();
         }
     }
+    let mem = backend_memory(scene, backend);
+    let memory = json!({
+        "host_bytes": mem.host_bytes(),
+        "device_bytes": mem.device_bytes,
+        "bytes_per_cell": (mem.host_bytes() + mem.device_bytes) / cells.max(1),
+        "host_available_bytes": crate::memory::host_available(),
+    });
     let summary = json!({
         "deck": deck.file,
         "title": deck.title,
@@ -630,6 +679,7 @@ pub fn run_resumed(
         "restarted_from": restarted_from.map(|p| p.display().to_string()),
         "checkpoints": st.checkpoints,
         "code_version": crate::checkpoint::code_version(),
+        "memory": memory,
         "files": st.outputs,
     });
     if let Some(d) = &opts.out_dir {
@@ -746,6 +796,7 @@ pub fn restart(
         )));
     }
     let (d, src) = deck::parse(&meta.deck_file, text, meta.deck_dir.clone())?;
+    check_memory(&d)?;
     let mut scene = Scene::build(d, &src)?;
     scene.deck_dir = meta.deck_dir.clone();
     let l = &scene.layout;

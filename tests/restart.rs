@@ -79,6 +79,7 @@ const PROCESS_KEYS: &[&str] = &[
     "restarts",
     "restarted_from",
     "adapter",
+    "memory",
 ];
 
 fn assert_same_run(a: &RunReport, b: &RunReport, what: &str) {

@@ -402,3 +402,19 @@ impl<R: Real> Fields<R> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// The CPU path allocates exactly the arrays the memory estimate counts.
+    #[test]
+    fn fields_match_the_memory_estimate() {
+        let text = "[grid]\ngeometry = \"axisymmetric\"\ncells = [12, 20]\nlower = [0.0, 0.0]\nupper = [0.012, 0.02]\n[time]\nt_end = 1e-6\n[[material]]\nname = \"steel\"\nlibrary = \"steel_4340_jc\"\n[[region]]\nmaterial = \"steel\"\nshape = \"all\"\n";
+        let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("decks");
+        let (deck, _) = crate::deck::parse("t.toml", text.into(), Some(dir)).unwrap();
+        let l = crate::state::Layout::new(&deck);
+        assert!(l.strength);
+        let f = super::Fields::<f32>::new(&l);
+        let have: Vec<(&str, usize)> = f.arrays().iter().map(|(k, b)| (*k, b.len())).collect();
+        assert_eq!(have, crate::memory::array_lengths(&l));
+    }
+}

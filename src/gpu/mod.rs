@@ -191,7 +191,18 @@ impl GpuBackend {
             },
             pipelines: HashMap::new(),
         };
+        // A device that cannot hold the fields says so here, with the size, instead of
+        // failing a later dispatch.
+        let scope = gb.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         gb.create_buffers(scene);
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            let need = crate::memory::estimate(&l, true, 4).device_bytes;
+            return Err(format!(
+                "{}: the fields need {} of device memory and the device has not got it ({e}); reduce grid.cells or use --backend cpu",
+                describe(&gb.info),
+                crate::memory::human(need)
+            ));
+        }
         let schedule = Schedule::build(scene);
         let header = crate::state::wgsl_header(
             &l,
