@@ -251,6 +251,25 @@ pub fn write_pngs(
                 )?;
             } else {
                 let grid = slice_grid(scene, &contours);
+                let mask = material_mask(scene, &contours);
+                let (range, full) = match name.as_str() {
+                    // Fractions and damage have their own scale.
+                    "volume_fraction" | "damage" => {
+                        ((0.0, 1.0), png::robust_range(&vals, mask.as_deref()).1)
+                    }
+                    _ => png::robust_range(&vals, mask.as_deref()),
+                };
+                let (scale, unit) = readable_unit(unit, range.0.abs().max(range.1.abs()));
+                let vals: Vec<f64> = vals.iter().map(|x| x / scale).collect();
+                let range = (range.0 / scale, range.1 / scale);
+                let full = (full.0 / scale, full.1 / scale);
+                let what = if mask.is_some() { "material" } else { "cells" };
+                let all = format!("all {} … {}", tick3(full.0), tick3(full.1));
+                let note = if matches!(name.as_str(), "volume_fraction" | "damage") {
+                    vec![format!("{what}:"), all]
+                } else {
+                    vec![format!("shown: P1–P99 of {what}"), all]
+                };
                 png::slice_plot(
                     &path,
                     &title,
@@ -258,6 +277,9 @@ pub fn write_pngs(
                     png::SliceKind::Field {
                         unit,
                         values: &vals,
+                        range,
+                        mask: mask.as_deref(),
+                        note: &note,
                     },
                 )?;
             }
@@ -265,6 +287,46 @@ pub fn write_pngs(
         }
     }
     Ok(files)
+}
+
+/// Cells holding material (Σ volume fractions above hydro.volume_fraction_min), row-major
+/// nx × ny; None where no cell is void (nothing to mask).
+fn material_mask(scene: &Scene, contours: &[Vec<f64>]) -> Option<Vec<bool>> {
+    if !scene.has_void || contours.is_empty() {
+        return None;
+    }
+    let vf_min = scene.deck.hydro.volume_fraction_min;
+    let n = contours[0].len();
+    Some(
+        (0..n)
+            .map(|k| contours.iter().map(|v| v[k]).sum::<f64>() > vf_min)
+            .collect(),
+    )
+}
+
+/// A unit whose numbers read without exponents: stresses and pressures in MPa or GPa,
+/// specific energies in kJ/kg or MJ/kg, by the largest magnitude shown. (scale, unit).
+fn readable_unit(unit: &'static str, magnitude: f64) -> (f64, &'static str) {
+    match unit {
+        "Pa" if magnitude >= 1e9 => (1e9, "GPa"),
+        "Pa" if magnitude >= 1e6 => (1e6, "MPa"),
+        "J/kg" if magnitude >= 1e6 => (1e6, "MJ/kg"),
+        "J/kg" if magnitude >= 1e3 => (1e3, "kJ/kg"),
+        _ => (1.0, unit),
+    }
+}
+
+/// A number to 3 significant figures for a note (integers kept whole below 10⁵).
+fn tick3(v: f64) -> String {
+    let a = v.abs();
+    if a == 0.0 {
+        "0".into()
+    } else if (1e-2..1e5).contains(&a) {
+        let decimals = (2 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.2e}")
+    }
 }
 
 /// Slices of grids smaller than this [m] are drawn in millimetres (ballistic scenes).
@@ -498,4 +560,31 @@ pub fn write_png_rgb(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<(), Stri
         .write_image(rgb, w, h, image::ExtendedColorType::Rgb8)
         .map_err(|x| format!("{}: {x}", path.display()))?;
     write_atomic(path, &bytes)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Colour limits: void cells and a few extreme sliver values leave them alone.
+    #[test]
+    fn colour_limits_follow_the_material() {
+        let mut v: Vec<f64> = (0..1000).map(|k| 300.0 + k as f64).collect();
+        v[7] = 1.0e7; // one hot sliver
+        v.extend([0.0; 500]); // void reads 0
+        let mut mask = vec![true; 1000];
+        mask.extend([false; 500]);
+        let ((lo, hi), (_, max)) = png::robust_range(&v, Some(&mask));
+        assert!(
+            (lo - 310.0).abs() <= 1.0 && (hi - 1290.0).abs() <= 1.0,
+            "{lo} {hi}"
+        );
+        assert_eq!(max, 1.0e7);
+        assert_eq!(readable_unit("Pa", 3.5e9), (1e9, "GPa"));
+        assert_eq!(readable_unit("Pa", 2.0e8), (1e6, "MPa"));
+        assert_eq!(readable_unit("J/kg", 4.0e5), (1e3, "kJ/kg"));
+        assert_eq!(readable_unit("K", 2.0e3), (1.0, "K"));
+        assert_eq!(tick3(293.139), "293");
+        assert_eq!(tick3(-1.805), "-1.80");
+    }
 }

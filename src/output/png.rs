@@ -49,6 +49,35 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 
+/// Colour of void cells on a field slice: neutral grey, not a value of the colour map (the
+/// material map's void is white, VOID_COLOUR).
+pub const FIELD_VOID_COLOUR: RGBColor = RGBColor(0xd9, 0xd9, 0xd9);
+
+/// Percentiles the colour limits of a slice span (of the cells holding material): a few
+/// sliver or splash cells with extreme values must not turn the rest into one colour.
+pub const RANGE_PERCENTILES: (f64, f64) = (0.01, 0.99);
+
+/// Colour limits of `v` over the cells `mask` marks (all if None): the RANGE_PERCENTILES,
+/// and the full range of those cells. Finite values only.
+pub fn robust_range(v: &[f64], mask: Option<&[bool]>) -> ((f64, f64), (f64, f64)) {
+    let mut w: Vec<f64> = v
+        .iter()
+        .enumerate()
+        .filter(|(k, x)| x.is_finite() && mask.is_none_or(|m| m[*k]))
+        .map(|(_, x)| *x)
+        .collect();
+    if w.is_empty() {
+        let r = range_of(v);
+        return (r, r);
+    }
+    w.sort_by(|a, b| a.total_cmp(b));
+    let at = |q: f64| w[((q * (w.len() - 1) as f64).round() as usize).min(w.len() - 1)];
+    let full = range_of(&[w[0], w[w.len() - 1]]);
+    let (lo, hi) = (at(RANGE_PERCENTILES.0), at(RANGE_PERCENTILES.1));
+    let robust = if hi > lo { (lo, hi) } else { full };
+    (robust, full)
+}
+
 fn range_of(v: &[f64]) -> (f64, f64) {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
@@ -112,6 +141,12 @@ pub enum SliceKind<'a> {
     Field {
         unit: &'a str,
         values: &'a [f64],
+        /// Colour limits (values beyond them take the end colours).
+        range: (f64, f64),
+        /// Cells holding material (false: void, drawn in FIELD_VOID_COLOUR); None: all.
+        mask: Option<&'a [bool]>,
+        /// Lines printed under the colour bar (how the limits were chosen, the full range).
+        note: &'a [String],
     },
     /// Category per cell (an index into the legend).
     Categories {
@@ -181,7 +216,7 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
         let (px, py) = area.get_pixel_range();
         let (pw, ph) = ((px.end - px.start) as usize, (py.end - py.start) as usize);
         let (lo, hi) = match &kind {
-            SliceKind::Field { values, .. } => range_of(values),
+            SliceKind::Field { range, .. } => *range,
             SliceKind::Categories { .. } => (0.0, 1.0),
         };
         // Fractional cell coordinates of pixel (a, b) of the plotting area (b down).
@@ -197,8 +232,12 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
                 let i = (fx as usize).min(nx - 1);
                 let j = (fy as usize).min(ny - 1);
                 let colour = match &kind {
-                    SliceKind::Field { values, .. } => {
-                        viridis((values[i + nx * j] - lo) / (hi - lo))
+                    SliceKind::Field { values, mask, .. } => {
+                        if mask.is_some_and(|m| !m[i + nx * j]) {
+                            FIELD_VOID_COLOUR
+                        } else {
+                            viridis((values[i + nx * j] - lo) / (hi - lo))
+                        }
                     }
                     SliceKind::Categories { index, legend } => legend[index[i + nx * j]].1,
                 };
@@ -231,7 +270,7 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
             }
         }
         match kind {
-            SliceKind::Field { unit, .. } => {
+            SliceKind::Field { unit, note, .. } => {
                 // Colour bar with its value scale and unit.
                 let mut cb = ChartBuilder::on(&bar)
                     .margin_top(40)
@@ -255,6 +294,12 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
                     for xx in bx.clone() {
                         root.draw_pixel((xx, yy), &viridis(f)).map_err(err)?;
                     }
+                }
+                let (_, bh) = bar.dim_in_pixel();
+                for (k, line) in note.iter().enumerate() {
+                    let y = bh as i32 - 48 + 15 * k as i32;
+                    bar.draw(&Text::new(line.clone(), (4, y), ("sans-serif", 11)))
+                        .map_err(err)?;
                 }
             }
             SliceKind::Categories { legend, .. } => {
