@@ -48,6 +48,9 @@ enum Cmd {
         /// Continue a checkpoint written by another build (not bit for bit; a warning).
         #[arg(long, requires = "restart")]
         any_build: bool,
+        /// Replace the outputs of a previous run in the output directory.
+        #[arg(long)]
+        force: bool,
         /// No progress bar or progress lines.
         #[arg(long)]
         quiet: bool,
@@ -146,6 +149,7 @@ struct RunArgs {
     sets: Vec<String>,
     restart: Option<PathBuf>,
     any_build: bool,
+    force: bool,
 }
 
 fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCode {
@@ -156,6 +160,7 @@ fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCod
         sets,
         restart,
         any_build,
+        force,
     } = a;
     let loaded = match &restart {
         Some(ckpt) => {
@@ -182,6 +187,17 @@ fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCod
         }
     };
     let out = out.unwrap_or(default_out);
+    // A restart continues its run's directory; a new run does not overwrite an old one.
+    let same_dir = resume
+        .as_ref()
+        .and_then(|r| r.from.parent())
+        .is_some_and(|d| d == out.as_path());
+    if !same_dir {
+        if let Err(e) = run::prepare_out_dir(&out, force) {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    }
     let mem = run::backend_memory(&scene, b.as_ref());
     let mem_line = if mem.device_bytes > 0 {
         format!(
@@ -509,6 +525,7 @@ fn main() -> ExitCode {
             sets,
             restart,
             any_build,
+            force,
             quiet,
             json,
             progress_every,
@@ -520,6 +537,7 @@ fn main() -> ExitCode {
                 sets,
                 restart,
                 any_build,
+                force,
             },
             quiet,
             json,

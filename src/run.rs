@@ -58,6 +58,50 @@ impl From<DeckError> for RunError {
     }
 }
 
+/// An output directory for a new run: refused if it holds a previous run's outputs
+/// (summary.json or history.csv) unless `force`, which removes the files a run writes
+/// there — and nothing else — so that no stale picture of the old run remains.
+pub fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), RunError> {
+    let previous = ["summary.json", "history.csv"]
+        .iter()
+        .any(|f| dir.join(f).exists());
+    if !previous {
+        return Ok(());
+    }
+    if !force {
+        return Err(RunError::Output(format!(
+            "{} holds the outputs of a previous run; give --force to replace them, or another --out",
+            dir.display()
+        )));
+    }
+    let ours = |name: &str| {
+        name == "summary.json"
+            || name == "history.csv"
+            || name.starts_with("checkpoint_")
+            || (name.starts_with('.') && name.ends_with(".partial"))
+            || (name.starts_with("impact_") && name.ends_with(".png"))
+            || (name.contains("_t")
+                && (name.ends_with(".png") || name.ends_with(".vti") || name.ends_with(".csv")))
+    };
+    for e in std::fs::read_dir(dir)
+        .map_err(|e| RunError::Output(format!("{}: {e}", dir.display())))?
+        .flatten()
+    {
+        let name = e.file_name().to_string_lossy().to_string();
+        if !ours(&name) {
+            continue;
+        }
+        let p = e.path();
+        let r = if p.is_dir() {
+            std::fs::remove_dir_all(&p)
+        } else {
+            std::fs::remove_file(&p)
+        };
+        r.map_err(|x| RunError::Output(format!("{}: {x}", p.display())))?;
+    }
+    Ok(())
+}
+
 /// Load a deck and build its scene.
 pub fn load_scene(path: &Path, sets: &[String]) -> Result<Scene, RunError> {
     let (deck, src) = deck::load(path, sets)?;
@@ -213,6 +257,41 @@ pub fn run(
 
 /// Run a scene on a backend to t_end, from its start or (`resume`) from a checkpoint loaded
 /// into the backend.
+/// The run's stops: (time, PNG slices, VTK file) at png_times, the png_every and
+/// vtk_every cadences (VTK at the PNG times too with `vtk`), and t_end; sorted, one entry
+/// per time.
+pub fn output_times(deck: &crate::deck::Deck) -> Vec<(f64, bool, bool)> {
+    let o = &deck.output;
+    let t_end = deck.time.t_end_s;
+    let mut v: Vec<(f64, bool, bool)> = o.png_times_s.iter().map(|t| (*t, true, o.vtk)).collect();
+    let mut cadence = |dt: Option<f64>, png: bool| {
+        if let Some(dt) = dt {
+            // k·dt, not a running sum: no drift over thousands of outputs.
+            let mut k = 1.0;
+            while k * dt <= t_end * (1.0 + 1e-12) {
+                v.push(((k * dt).min(t_end), png, png && o.vtk || !png));
+                k += 1.0;
+            }
+        }
+    };
+    cadence(o.png_every_s, true);
+    cadence(o.vtk_every_s, false);
+    v.push((t_end, false, false));
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Times within round-off of each other are one stop with both outputs.
+    let mut out: Vec<(f64, bool, bool)> = Vec::new();
+    for s in v {
+        match out.last_mut() {
+            Some(l) if (s.0 - l.0).abs() <= 1e-9 * t_end => {
+                l.1 |= s.1;
+                l.2 |= s.2;
+            }
+            _ => out.push(s),
+        }
+    }
+    out
+}
+
 /// One line for people: deck, backend, steps to what time and why, wall time, the
 /// conservation errors, the verdict of a ballistic run, where the outputs are.
 pub fn one_line(summary: &serde_json::Value, out: &Path) -> String {
@@ -281,10 +360,7 @@ pub fn run_resumed(
     };
     let t_end = deck.time.t_end_s;
     let ctrl0 = backend.control();
-    let mut stops: Vec<(f64, bool)> = deck.output.png_times_s.iter().map(|t| (*t, true)).collect();
-    if !stops.iter().any(|(t, _)| *t >= t_end) {
-        stops.push((t_end, false));
-    }
+    let mut stops = output_times(deck);
     // Diagnostics that sample an intermediate time stop the loop there too.
     let t_incident = deck
         .diagnostics
@@ -292,8 +368,8 @@ pub fn run_resumed(
         .as_ref()
         .map(|s| s.incident_time_s);
     if let Some(ti) = t_incident {
-        if !stops.iter().any(|(t, _)| *t == ti) {
-            stops.push((ti, false));
+        if !stops.iter().any(|s| s.0 == ti) {
+            stops.push((ti, false, false));
         }
     }
     stops.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -307,14 +383,14 @@ pub fn run_resumed(
             // Output times the checkpoint has passed are not written again; new ones
             // before it cannot be.
             let (done, t_now) = (st.done_through_s, ctrl0.t);
-            for (t, _) in stops.iter().filter(|(t, _)| *t > done && *t <= t_now) {
+            for (t, _, _) in stops.iter().filter(|s| s.0 > done && s.0 <= t_now) {
                 let line = format!(
                     "output time {t:e} s lies before the checkpoint's t = {t_now:e} s: not written"
                 );
                 say(&None, &format!("warning: {line}"));
                 st.warnings.push(line);
             }
-            stops.retain(|(t, _)| *t > done && *t > t_now);
+            stops.retain(|s| s.0 > done && s.0 > t_now);
             // The history up to the checkpoint, then this run's rows.
             history = match &opts.out_dir {
                 Some(d) => {
@@ -390,7 +466,7 @@ pub fn run_resumed(
     };
     let mut ctrl = ctrl0;
     let mut stop_reason = "t_end";
-    for (t_stop, png_here) in stops {
+    for (t_stop, png_here, vtk_here) in stops {
         if stop_reason != "t_end" {
             break;
         }
@@ -517,7 +593,7 @@ pub fn run_resumed(
             if png_here && opts.png {
                 files.extend(output::write_pngs(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
             }
-            if png_here && (deck.output.vtk || stop_reason == "interrupted") {
+            if vtk_here || (png_here && (deck.output.vtk || stop_reason == "interrupted")) {
                 files.push(output::vtk::write_vti(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
             }
             files.extend(output::write_lineouts(scene, &f, ctrl.t, d).map_err(RunError::Output)?);
@@ -903,4 +979,62 @@ fn fail(
         );
     }
     RunError::Unstable(inst)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GAS: &str = "[grid]\ncells = [10]\nlower = [0.0]\nupper = [1.0]\n[time]\nt_end = 1.0\n[[material]]\nname = \"gas\"\nrho0 = 1.0\neos = { kind = \"ideal_gas\", gamma = 1.4 }\n[[region]]\nmaterial = \"gas\"\nshape = \"all\"\ndensity = 1.0\npressure = 1.0\n[output]\n";
+
+    fn deck(extra: &str) -> crate::deck::Deck {
+        crate::deck::parse("t.toml", format!("{GAS}{extra}\n"), None)
+            .unwrap()
+            .0
+    }
+
+    /// Cadences add stops at k·Δt (no drift), merged with png_times; VTK follows the
+    /// PNGs with `vtk` and its own cadence.
+    #[test]
+    fn output_cadences() {
+        let d = deck("png_times = [0.25]\npng_every = 0.1\nvtk_every = 0.5\nvtk = false");
+        let v = output_times(&d);
+        assert_eq!(v.len(), 11, "{v:?}");
+        assert_eq!(v[1], (0.2, true, false));
+        assert_eq!(v[2], (0.25, true, false));
+        assert!((v[5].0 - 0.5).abs() < 1e-12 && v[5].1 && v[5].2, "{v:?}");
+        assert_eq!(v[10], (1.0, true, true));
+        let e = crate::deck::parse("t.toml", format!("{GAS}png_every = 1e-6\n"), None)
+            .err()
+            .expect("1e6 outputs accepted");
+        assert!(e.to_string().contains("output.png_every"), "{e}");
+    }
+
+    /// A directory with a previous run is refused, and with force only the run's files go.
+    #[test]
+    fn previous_outputs_refused_or_replaced() {
+        let d = std::env::temp_dir().join(format!("ballista_prev_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(d.join("checkpoint_00000010")).unwrap();
+        for f in [
+            "summary.json",
+            "history.csv",
+            "density_t1.0000e-5.png",
+            "notes.txt",
+            "my.png",
+        ] {
+            std::fs::write(d.join(f), "x").unwrap();
+        }
+        let e = prepare_out_dir(&d, false).unwrap_err().to_string();
+        assert!(e.contains("--force"), "{e}");
+        prepare_out_dir(&d, true).unwrap();
+        let mut left: Vec<String> = std::fs::read_dir(&d)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().to_string())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["my.png", "notes.txt"]);
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }

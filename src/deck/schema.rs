@@ -337,6 +337,11 @@ pub struct OutputRaw {
     pub png_width: Option<i64>,
     /// Write VTK image data (.vti) of all fields at the png_times (default true).
     pub vtk: Option<bool>,
+    /// PNG slices (and with `vtk`, VTK files) every this much simulated time [s], besides
+    /// png_times.
+    pub png_every: Option<f64>,
+    /// VTK files every this much simulated time [s], besides those at the PNG times.
+    pub vtk_every: Option<f64>,
     /// Simulated time between checkpoints [s] (src/checkpoint.rs); none by default.
     pub checkpoint_every: Option<f64>,
     /// Checkpoints kept in the output directory, newest first (default 2).
@@ -546,6 +551,8 @@ pub struct OutputSpec {
     pub lineouts: Vec<Lineout>,
     pub png_width: u32,
     pub vtk: bool,
+    pub png_every_s: Option<f64>,
+    pub vtk_every_s: Option<f64>,
     pub checkpoint_every_s: Option<f64>,
     pub checkpoint_keep: usize,
     pub checkpoint_at_end: bool,
@@ -641,6 +648,9 @@ pub struct Deck {
     /// When a ballistic run is decided ([stop]).
     pub stop: super::ballistic::StopSpec,
 }
+
+/// Most output times a `png_every` or `vtk_every` cadence may make.
+pub const MAX_OUTPUTS_PER_CADENCE: f64 = 10_000.0;
 
 /// "No cutoff": a tension far beyond any solid's strength that stays finite in f32.
 pub const NO_TENSION_CUTOFF_PA: f64 = -1.0e30;
@@ -1265,16 +1275,31 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         }
         None => 900,
     };
-    let checkpoint_every_s = match o.checkpoint_every {
-        Some(dt) if dt.is_finite() && dt > 0.0 => Some(dt),
-        Some(dt) => {
-            return Err(src.error(
-                "output.checkpoint_every",
-                format!("expected a simulated time > 0 s, got {dt}"),
-            ))
-        }
-        None => None,
+    let every = |key: &str, v: Option<f64>| match v {
+        Some(dt) if dt.is_finite() && dt > 0.0 => Ok(Some(dt)),
+        Some(dt) => Err(src.error(
+            &format!("output.{key}"),
+            format!("expected a simulated time > 0 s, got {dt}"),
+        )),
+        None => Ok(None),
     };
+    let checkpoint_every_s = every("checkpoint_every", o.checkpoint_every)?;
+    let png_every_s = every("png_every", o.png_every)?;
+    let vtk_every_s = every("vtk_every", o.vtk_every)?;
+    for (key, dt) in [("png_every", png_every_s), ("vtk_every", vtk_every_s)] {
+        if let Some(dt) = dt {
+            // A cadence is there to thin the output, not to stop every few steps.
+            if t_end_s / dt > MAX_OUTPUTS_PER_CADENCE {
+                return Err(src.error(
+                    &format!("output.{key}"),
+                    format!(
+                        "{dt:e} s gives {:.0} outputs to t_end, more than {MAX_OUTPUTS_PER_CADENCE}",
+                        t_end_s / dt
+                    ),
+                ));
+            }
+        }
+    }
     let checkpoint_keep = match o.checkpoint_keep {
         Some(k) if k >= 1 => k as usize,
         Some(k) => {
@@ -1289,6 +1314,8 @@ pub fn validate(raw: DeckFile, src: &Source, dir: Option<&Path>) -> Result<Deck,
         lineouts,
         png_width,
         vtk: o.vtk.unwrap_or(true),
+        png_every_s,
+        vtk_every_s,
         checkpoint_every_s,
         checkpoint_keep,
         checkpoint_at_end: o.checkpoint_at_end.unwrap_or(false),

@@ -331,7 +331,9 @@ impl Runner {
             .arg(&dir)
             .arg("--backend")
             .arg(self.backend_name())
-            .arg("--quiet");
+            .arg("--quiet")
+            // The runner decided this variant runs (again): its old outputs go.
+            .arg("--force");
         for s in self.base_sets.iter().chain(&v.sets) {
             cmd.arg("--set").arg(s);
         }
