@@ -269,7 +269,7 @@ pub fn output_times(deck: &crate::deck::Deck) -> Vec<(f64, bool, bool)> {
             // k·dt, not a running sum: no drift over thousands of outputs.
             let mut k = 1.0;
             while k * dt <= t_end * (1.0 + 1e-12) {
-                v.push(((k * dt).min(t_end), png, png && o.vtk || !png));
+                v.push(((k * dt).min(t_end), png, o.vtk || !png));
                 k += 1.0;
             }
         }
