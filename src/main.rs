@@ -506,6 +506,12 @@ fn study_main(cmd: Cmd) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    // Rust ignores SIGPIPE, so printing into a closed pipe panics; a CLI ends instead.
+    #[cfg(unix)]
+    // SAFETY: resetting a signal's disposition before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     quiet_gl_probe();
     let cli = Cli::parse();
     match cli.cmd {
@@ -576,22 +582,7 @@ fn main() -> ExitCode {
         Cmd::Materials => match ballista::materials::library::entries() {
             Ok(list) => {
                 for (name, e) in list {
-                    if let Some(st) = &e.strength {
-                        println!("{name:24} strength: {st:?}");
-                    }
-                    if let Some(d) = &e.damage {
-                        println!("{name:24} damage: {d:?}");
-                    }
-                    println!(
-                        "{name:24} ρ0 = {:>9.1} kg/m³  {:?}\n{:24} {}\n{:24} source: {}{}\n",
-                        e.rho0,
-                        e.eos,
-                        "",
-                        e.description,
-                        "",
-                        e.source,
-                        if e.provisional { " [provisional]" } else { "" }
-                    );
+                    println!("{}", ballista::materials::library::describe(&name, &e));
                 }
                 ExitCode::SUCCESS
             }

@@ -871,7 +871,8 @@ pub fn restart(
             checkpoint::RESTART_MAY_CHANGE.join("], [")
         )));
     }
-    let (d, src) = deck::parse(&meta.deck_file, text, meta.deck_dir.clone())?;
+    let (d, src) = deck::parse(&meta.deck_file, text.clone(), meta.deck_dir.clone())
+        .map_err(|e| deck::blame_set(e, sets, &text))?;
     check_memory(&d)?;
     let mut scene = Scene::build(d, &src)?;
     scene.deck_dir = meta.deck_dir.clone();

@@ -55,7 +55,7 @@ fn unknown_key_names_line_and_key() {
 fn wrong_type_is_reported() {
     let e = err(&GOOD.replace("t_end = 1.0", "t_end = \"soon\""));
     assert_eq!(e.line, Some(8));
-    assert!(e.message.contains("expected f64"), "{e}");
+    assert!(e.message.contains("expected a number"), "{e}");
 }
 
 #[test]
@@ -206,4 +206,47 @@ fn watchdog_fractions_out_of_order_are_rejected() {
     let e = err(&text);
     assert_eq!(e.key, "time.dt_watch_fraction");
     assert!(e.message.contains("dt_stop_fraction < dt_watch_fraction"));
+}
+
+/// A bad `--set` blames the `--set` and its argument, says what a value that is not a
+/// number is, and never shows an internal type name.
+#[test]
+fn set_errors_blame_the_set() {
+    let sod = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("decks/verify/sod.toml");
+    let msg = |set: &str| -> String {
+        match deck::load(&sod, &[set.to_string()]) {
+            Ok(_) => panic!("--set {set} accepted"),
+            Err(e) => e.to_string(),
+        }
+    };
+    for (set, want) in [
+        (
+            "time.t_end=abc",
+            "--set time.t_end=abc: invalid type: string \"abc\", expected a number",
+        ),
+        (
+            "time.t_end=1e999",
+            "--set time.t_end=1e999: `1e999` overflows a 64-bit float",
+        ),
+        (
+            "time.cfl=0.5.1",
+            "--set time.cfl=0.5.1: `0.5.1` is not a number",
+        ),
+        (
+            "grid.cells=[10,",
+            "--set grid.cells=[10,: `[10,` is not a TOML list",
+        ),
+        (
+            "time=5",
+            "--set time=5: invalid type: integer `5`, expected a table",
+        ),
+        (
+            "hydro.q_linear=-1",
+            "--set hydro.q_linear=-1: expected q_linear ≥ 0",
+        ),
+    ] {
+        let m = msg(set);
+        assert!(m.starts_with(want), "{m}");
+        assert!(!m.contains("Raw") && !m.contains("sod.toml:"), "{m}");
+    }
 }

@@ -21,6 +21,9 @@ pub struct DeckError {
 
 impl fmt::Display for DeckError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.file == "--set" {
+            return write!(f, "--set {}: {}", self.key, self.message);
+        }
         match self.line {
             Some(l) => write!(f, "{}:{}: ", self.file, l)?,
             None => write!(f, "{}: ", self.file)?,
@@ -127,10 +130,7 @@ pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String
         let (path, value) = set
             .split_once('=')
             .ok_or_else(|| err("expected key.path=value".into()))?;
-        let value: toml_edit::Value = value
-            .trim()
-            .parse()
-            .unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
+        let value = set_value(value.trim()).map_err(err)?;
         let parts: Vec<&str> = path.trim().split('.').collect();
         let mut item: &mut toml_edit::Item = doc.as_item_mut();
         for (n, part) in parts.iter().enumerate() {
@@ -194,6 +194,74 @@ pub fn apply_overrides(file: &str, text: &str, sets: &[String]) -> Result<String
     Ok(doc.to_string())
 }
 
+/// The TOML value of a `--set`: TOML if it parses (`0.05`, `[400]`, `"wall"`), a bare word
+/// as a string (`wall`); what looks like a number, a list or a table but does not parse is
+/// an error that says so (`1e999` overflows; `[10,` is not a list).
+fn set_value(v: &str) -> Result<toml_edit::Value, String> {
+    if let Ok(x) = v.parse::<toml_edit::Value>() {
+        return Ok(x);
+    }
+    let numeric = v.starts_with(|c: char| c.is_ascii_digit() || "+-.".contains(c));
+    if numeric {
+        return Err(match v.parse::<f64>() {
+            Ok(x) if x.is_infinite() => {
+                format!("`{v}` overflows a 64-bit float (largest ≈ 1.8e308)")
+            }
+            Ok(x) => format!(
+                "`{v}` reads as {x:e} but is not a TOML number (write it as 1.0e-3, 400 or -2.5)"
+            ),
+            Err(_) => format!("`{v}` is not a number"),
+        });
+    }
+    if v.starts_with(['[', '{', '"', '\'']) {
+        let e = v
+            .parse::<toml_edit::Value>()
+            .err()
+            .map(|e| e.message().trim().replace('\n', "; "));
+        return Err(format!(
+            "`{v}` is not a TOML {}: {}",
+            if v.starts_with('[') {
+                "list"
+            } else if v.starts_with('{') {
+                "inline table"
+            } else {
+                "string"
+            },
+            e.unwrap_or_default()
+        ));
+    }
+    Ok(toml_edit::Value::from(v))
+}
+
+/// Serde's words for people: no internal type names (`TimeRaw`, `EosRaw`), plain names for
+/// the TOML kinds expected.
+pub fn humanize(message: &str) -> String {
+    let mut m = message.to_string();
+    // "expected struct TimeRaw", "expected internally tagged enum EosRaw"
+    for (pat, with) in [
+        (
+            "expected internally tagged enum ",
+            "expected a table with its `kind`",
+        ),
+        ("expected struct ", "expected a table"),
+        ("expected enum ", "expected one of its names"),
+    ] {
+        while let Some(a) = m.find(pat) {
+            let rest = &m[a + pat.len()..];
+            let end = rest
+                .find(|c: char| !c.is_alphanumeric() && c != '_')
+                .unwrap_or(rest.len());
+            m = format!("{}{with}{}", &m[..a], &rest[end..]);
+        }
+    }
+    m.replace("expected f64", "expected a number")
+        .replace("expected i64", "expected an integer")
+        .replace("expected u32", "expected a whole number")
+        .replace("expected usize", "expected a whole number")
+        .replace("expected a sequence", "expected a list [..]")
+        .replace("expected a boolean", "expected true or false")
+}
+
 fn set_in_table(
     t: &mut toml_edit::Table,
     rest: &[&str],
@@ -229,7 +297,34 @@ pub fn load(path: &Path, sets: &[String]) -> Result<(Deck, Source), DeckError> {
         message: format!("cannot read deck: {e}"),
     })?;
     let text = apply_overrides(&file, &text, sets)?;
-    parse(&file, text, path.parent().map(Path::to_path_buf))
+    parse(&file, text.clone(), path.parent().map(Path::to_path_buf))
+        .map_err(|e| blame_set(e, sets, &text))
+}
+
+/// An error at a key that a `--set` gave (or on the line it wrote) is the `--set`'s: say
+/// so, with its argument, instead of a line of the rewritten deck `text`.
+pub fn blame_set(e: DeckError, sets: &[String], text: &str) -> DeckError {
+    if sets.is_empty() {
+        return e;
+    }
+    let src = Source::new(&e.file, text.to_string());
+    for set in sets {
+        let Some((key, _)) = set.split_once('=') else {
+            continue;
+        };
+        let key = key.trim();
+        let by_key = !e.key.is_empty() && (e.key == key || e.key.starts_with(&format!("{key}.")));
+        let by_line = e.line.is_some() && src.line_of_key(key) == e.line;
+        if by_key || by_line {
+            return DeckError {
+                file: "--set".into(),
+                line: None,
+                key: set.clone(),
+                message: e.message,
+            };
+        }
+    }
+    e
 }
 
 /// Parse and validate deck text (`dir` is where `materials.toml` is looked up from).
@@ -241,7 +336,7 @@ pub fn parse(file: &str, text: String, dir: Option<PathBuf>) -> Result<(Deck, So
             file: file.to_string(),
             line,
             key: String::new(),
-            message: e.message().trim().to_string(),
+            message: humanize(e.message().trim()),
         }
     })?;
     let deck = schema::validate(raw, &src, dir.as_deref())?;

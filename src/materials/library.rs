@@ -82,3 +82,80 @@ pub fn merge(base: Option<MaterialRaw>, over: MaterialRaw) -> MaterialRaw {
         },
     }
 }
+
+/// A library entry for people: every parameter with its unit (SI, stresses in MPa or GPa).
+pub fn describe(name: &str, e: &LibraryEntry) -> String {
+    use crate::deck::{EosRaw, StrengthRaw};
+    let gpa = |x: f64| format!("{} GPa", (x / 1e9 * 1e4).round() / 1e4);
+    let mpa = |x: f64| format!("{} MPa", (x / 1e6 * 1e2).round() / 1e2);
+    let mut s = format!("{name}: {}\n", e.description);
+    s += &format!("  density      ρ0 = {} kg/m³\n", e.rho0);
+    s += &match &e.eos {
+        EosRaw::IdealGas { gamma } => format!("  EOS          ideal gas, γ = {gamma}\n"),
+        EosRaw::Polynomial { c0, c1, c2, c3, c4, c5, c6 } => format!(
+            "  EOS          polynomial: C0 = {}, C1 = {}, C2 = {}, C3 = {}; C4 = {c4}, C5 = {c5}, C6 = {c6} (C0–C3 in Pa)\n",
+            gpa(*c0), gpa(*c1), gpa(*c2), gpa(*c3)
+        ),
+        EosRaw::MieGruneisen { c0, s: sl, gamma0 } => format!(
+            "  EOS          Mie-Grüneisen: c0 = {c0} m/s, s = {sl}, Γ0 = {gamma0}\n"
+        ),
+    };
+    if let Some(p) = e.p_cut {
+        s += &format!("  tension cut  p_min = {}\n", gpa(p));
+    }
+    if let Some(g) = e.shear_modulus {
+        s += &format!("  shear        G = {}\n", gpa(g));
+    }
+    if let Some(st) = &e.strength {
+        s += &match st {
+            StrengthRaw::ElasticPlastic { yield_stress, hardening } => format!(
+                "  strength     elastic-plastic: Y = {}, hardening E_t = {}\n",
+                mpa(*yield_stress),
+                mpa(*hardening)
+            ),
+            StrengthRaw::JohnsonCook { a, b, n, c, m, eps_dot0 } => format!(
+                "  strength     Johnson-Cook: A = {}, B = {}, n = {n}, C = {c}, m = {m}, ε̇0 = {eps_dot0} 1/s\n",
+                mpa(*a),
+                mpa(*b)
+            ),
+            StrengthRaw::SteinbergGuinan { y0, y_max, beta, n, eps_i, gp, gt, t_m0, gamma0, a } => format!(
+                "  strength     Steinberg-Guinan: Y0 = {}, Y_max = {}, β = {beta}, n = {n}, ε_i = {eps_i}, G'p/G0 = {gp:e} 1/Pa, G'T/G0 = {gt:e} 1/K, melt T_m0 = {t_m0} K (Γ0 = {gamma0}, a = {a})\n",
+                mpa(*y0),
+                mpa(*y_max)
+            ),
+            StrengthRaw::ZerilliArmstrongBcc { c0, c1, c3, c4, c5, n } => format!(
+                "  strength     Zerilli-Armstrong (bcc): C0 = {}, C1 = {}, C3 = {c3} 1/K, C4 = {c4} 1/K, C5 = {}, n = {n}\n",
+                mpa(*c0),
+                mpa(*c1),
+                mpa(*c5)
+            ),
+            StrengthRaw::ZerilliArmstrongFcc { c0, c2, c3, c4 } => format!(
+                "  strength     Zerilli-Armstrong (fcc): C0 = {}, C2 = {}, C3 = {c3} 1/K, C4 = {c4} 1/K\n",
+                mpa(*c0),
+                mpa(*c2)
+            ),
+        };
+    }
+    if let Some(t) = &e.thermal {
+        s += &format!(
+            "  thermal      c_v = {} J/(kg K), T_room = {} K{}\n",
+            t.cv,
+            t.t_room,
+            t.t_melt
+                .map(|m| format!(", melt T_m = {m} K"))
+                .unwrap_or_default()
+        );
+    }
+    if let Some(d) = &e.damage {
+        s += &format!(
+            "  failure      Johnson-Cook ({}): D1 = {}, D2 = {}, D3 = {}, D4 = {}, D5 = {}, ε̇0 = {} 1/s, σ* ≤ {}\n",
+            d.mode, d.d1, d.d2, d.d3, d.d4, d.d5, d.eps_dot0, d.triaxiality_max
+        );
+    }
+    s += &format!(
+        "  source       {}{}\n",
+        e.source,
+        if e.provisional { " [provisional]" } else { "" }
+    );
+    s
+}
