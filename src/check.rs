@@ -208,13 +208,26 @@ fn conserved(l: &Layout, f: &HostFields) -> (Vec<f32>, Vec<f32>, Vec<f32>, Vec<f
 pub fn compare(l: &Layout, a: &HostFields, b: &HostFields) -> Vec<FieldDiff> {
     let (pa, ea, xa, ya, es, ps) = conserved(l, a);
     let (pb, eb, xb, yb, _, _) = conserved(l, b);
-    let mut v = vec![
-        diff(l, "volume_fraction", &a.vf, &b.vf, l.nmat, false, None),
-        diff(l, "partial_density", &pa, &pb, l.nmat, false, None),
-        diff(l, "energy_density", &ea, &eb, l.nmat, false, Some(es)),
-        diff(l, "momentum_x", &xa, &xb, 1, true, Some(ps)),
-        diff(l, "momentum_y", &ya, &yb, 1, true, Some(ps)),
-    ];
+    // Only what the deck has: fractions where there is more than one material or void, the
+    // y momentum in 2D.
+    let mut v = Vec::new();
+    if !l.pure1 {
+        v.push(diff(
+            l,
+            "volume_fraction",
+            &a.vf,
+            &b.vf,
+            l.nmat,
+            false,
+            None,
+        ));
+    }
+    v.push(diff(l, "partial_density", &pa, &pb, l.nmat, false, None));
+    v.push(diff(l, "energy_density", &ea, &eb, l.nmat, false, Some(es)));
+    v.push(diff(l, "momentum_x", &xa, &xb, 1, true, Some(ps)));
+    if l.dim > 1 {
+        v.push(diff(l, "momentum_y", &ya, &yb, 1, true, Some(ps)));
+    }
     if l.strength {
         // The stress, plastic strain and damage a cell carries, f_m q_m: in a sliver the
         // material's own values are ratios of round-off and may legitimately differ.
@@ -344,8 +357,13 @@ pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String
     };
     let (cc, fc, bc) = two_legs(&mut CpuBackend::<f32>::new(scene));
     let (_, f64_fields, b64) = two_legs(&mut CpuBackend::<f64>::new(scene));
+    // Walls and clamped sides book nothing: the side tallies are compared where a side is
+    // open to flow or work.
+    let open = crate::state::has_open_boundary(&scene.params, scene.layout.dim);
     let mut reference = compare(&scene.layout, &fc, &f64_fields);
-    reference.extend(bc.compare(&b64));
+    if open {
+        reference.extend(bc.compare(&b64));
+    }
     let mut out = Vec::new();
     let adapters = crate::gpu::adapters();
     if adapters.is_empty() {
@@ -355,7 +373,9 @@ pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String
         let mut gpu = crate::gpu::GpuBackend::new(scene, Some(&name))?;
         let (gc, fg, bg) = two_legs(&mut gpu);
         let mut diffs = compare(&scene.layout, &fc, &fg);
-        diffs.extend(bc.compare(&bg));
+        if open {
+            diffs.extend(bc.compare(&bg));
+        }
         out.push(CheckResult {
             adapter: gpu.adapter(),
             steps_cpu: cc.step,

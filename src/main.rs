@@ -166,7 +166,11 @@ fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCod
         Some(ckpt) => {
             run::restart(ckpt, deck.as_deref(), &sets, backend, any_build).map(|(s, b, r)| {
                 // A restart writes where its checkpoint lies unless told otherwise.
-                let dir = ckpt.parent().map(PathBuf::from).unwrap_or_default();
+                let full = ckpt.canonicalize().unwrap_or_else(|_| ckpt.clone());
+                let dir = full
+                    .parent()
+                    .map(PathBuf::from)
+                    .unwrap_or_else(|| ".".into());
                 (s, b, Some(r), dir)
             })
         }
@@ -188,10 +192,11 @@ fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCod
     };
     let out = out.unwrap_or(default_out);
     // A restart continues its run's directory; a new run does not overwrite an old one.
+    let canon = |p: &std::path::Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
     let same_dir = resume
         .as_ref()
-        .and_then(|r| r.from.parent())
-        .is_some_and(|d| d == out.as_path());
+        .and_then(|r| canon(&r.from).parent().map(PathBuf::from))
+        .is_some_and(|d| d == canon(&out));
     if !same_dir {
         if let Err(e) = run::prepare_out_dir(&out, force) {
             eprintln!("error: {e}");

@@ -15,11 +15,13 @@ pub struct Estimate {
     pub readback_bytes: u64,
     /// Storage buffers on the device (GPU backend).
     pub device_bytes: u64,
+    /// The host copy of the whole state a checkpoint (or an interrupt) is written from.
+    pub checkpoint_bytes: u64,
 }
 
 impl Estimate {
     pub fn host_bytes(&self) -> u64 {
-        self.scene_bytes + self.fields_bytes + self.readback_bytes
+        self.scene_bytes + self.fields_bytes + self.readback_bytes + self.checkpoint_bytes
     }
 }
 
@@ -89,6 +91,11 @@ pub fn estimate(l: &Layout, gpu: bool, real_bytes: u64) -> Estimate {
         // The reductions' per-workgroup partials and the geometry table are small
         // (cells/64 and a row of the grid); 2 % covers them.
         device_bytes: if gpu { 4 * fields * 102 / 100 } else { 0 },
+        checkpoint_bytes: if gpu {
+            4 * fields * 102 / 100
+        } else {
+            real_bytes * fields
+        },
     }
 }
 
@@ -134,17 +141,18 @@ pub fn check_host_against(
 ) -> Result<(), String> {
     let (need, parts) = if scene_resident {
         (
-            e.fields_bytes + e.readback_bytes,
+            e.fields_bytes + e.readback_bytes + e.checkpoint_bytes,
             format!(
-                "{what}: fields {}, readback {}; the scene's {} is already allocated",
+                "{what}: fields {}, readback {}, checkpoint copy {}; the scene's {} is already allocated",
                 human(e.fields_bytes),
                 human(e.readback_bytes),
+                human(e.checkpoint_bytes),
                 human(e.scene_bytes)
             ),
         )
     } else {
         (
-            e.host_bytes(),
+            e.scene_bytes + e.readback_bytes,
             format!(
                 "{what}: scene {}, readback {}",
                 human(e.scene_bytes),

@@ -36,7 +36,13 @@ impl Progress {
             );
             (Some(b), None)
         } else {
-            (None, Some(Duration::from_secs_f64(log_every_s.max(0.1))))
+            // Any interval from 0.1 s to a day; NaN or ∞: once a day.
+            let s = if log_every_s.is_finite() {
+                log_every_s.clamp(0.1, 86_400.0)
+            } else {
+                86_400.0
+            };
+            (None, Some(Duration::from_secs_f64(s)))
         };
         Progress {
             bar,

@@ -74,14 +74,25 @@ pub fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), RunError> {
             dir.display()
         )));
     }
+    // Names a run writes: fixed ones, and `<what>_t<time>.<png|vti|csv>` with a time tag
+    // that reads as a number (so my_test.png is not one).
+    let time_tagged = |name: &str| {
+        let Some((stem, ext)) = name.rsplit_once('.') else {
+            return false;
+        };
+        ["png", "vti", "csv"].contains(&ext)
+            && stem
+                .rsplit_once("_t")
+                .is_some_and(|(_, tag)| tag.parse::<f64>().is_ok())
+    };
     let ours = |name: &str| {
         name == "summary.json"
             || name == "history.csv"
-            || name.starts_with("checkpoint_")
+            || name == "impact_velocity.png"
+            || name == "impact_penetration.png"
+            || name.starts_with("checkpoint_0")
             || (name.starts_with('.') && name.ends_with(".partial"))
-            || (name.starts_with("impact_") && name.ends_with(".png"))
-            || (name.contains("_t")
-                && (name.ends_with(".png") || name.ends_with(".vti") || name.ends_with(".csv")))
+            || time_tagged(name)
     };
     for e in std::fs::read_dir(dir)
         .map_err(|e| RunError::Output(format!("{}: {e}", dir.display())))?
@@ -117,6 +128,7 @@ pub fn load_scene(path: &Path, sets: &[String]) -> Result<Scene, RunError> {
 /// before the scene is built.
 fn check_memory(deck: &crate::deck::Deck) -> Result<(), RunError> {
     let l = crate::state::Layout::new(deck);
+    // The part every backend needs on the host: the scene and one readback.
     let e = crate::memory::estimate(&l, true, 4);
     crate::memory::check_host(&e, l.cells(), "the scene", false).map_err(RunError::Memory)
 }
@@ -283,6 +295,10 @@ pub fn output_times(deck: &crate::deck::Deck) -> Vec<(f64, bool, bool)> {
     for s in v {
         match out.last_mut() {
             Some(l) if (s.0 - l.0).abs() <= 1e-9 * t_end => {
+                // A cluster at the end is the end (the run ends there, not just before).
+                if s.0 == t_end {
+                    l.0 = t_end;
+                }
                 l.1 |= s.1;
                 l.2 |= s.2;
             }
@@ -380,6 +396,9 @@ pub fn run_resumed(
         Some(r) => {
             let mut st = r.driver;
             st.restarts += 1;
+            // The restart's [time] may set other watchdog fractions.
+            st.watch
+                .set_fractions(deck.time.dt_watch_fraction, deck.time.dt_stop_fraction);
             // Output times the checkpoint has passed are not written again; new ones
             // before it cannot be.
             let (done, t_now) = (st.done_through_s, ctrl0.t);
@@ -615,6 +634,15 @@ pub fn run_resumed(
             }
             if stop_now {
                 stop_reason = "interrupted";
+                // The field dump an interrupt promises, where this stop wrote none.
+                if let (Some(d), false) = (&opts.out_dir, vtk_here || (png_here && deck.output.vtk))
+                {
+                    let f = backend.fields();
+                    let p =
+                        output::vtk::write_vti(scene, &f, ctrl.t, d).map_err(RunError::Output)?;
+                    st.outputs
+                        .push(p.file_name().unwrap().to_string_lossy().to_string());
+                }
             }
         }
     }
@@ -816,7 +844,13 @@ fn checkpoint(
     }
     // The checkpoint's own driver state already counts it (and its time) as written.
     let driver = rmp_serde::to_vec(&*st).map_err(|e| RunError::Output(e.to_string()))?;
-    let arrays = backend.state_arrays();
+    let mut arrays = backend.state_arrays();
+    // The material parameters as the run used them: a restart whose materials.toml has
+    // changed them is refused.
+    arrays.push((
+        MATERIAL_PARAMS.into(),
+        bytemuck::cast_slice(&scene.mats).to_vec(),
+    ));
     let history = with_history.then(|| d.join("history.csv"));
     let path = crate::checkpoint::write(d, &meta, &arrays, &driver, history.as_deref())
         .map_err(RunError::Output)?;
@@ -838,6 +872,9 @@ fn checkpoint(
     }
     Ok(())
 }
+
+/// The array of a checkpoint that holds the scene's material parameters.
+const MATERIAL_PARAMS: &str = "material_params";
 
 /// Load a checkpoint for a restart: its deck (or `deck`, which may differ from it only in
 /// the tables of `checkpoint::RESTART_MAY_CHANGE`) with `sets` applied, the backend it was
@@ -915,6 +952,13 @@ pub fn restart(
         _ => make_backend(&scene, written)?,
     };
     let arrays = checkpoint::read_arrays(ckpt, &meta).map_err(RunError::Restart)?;
+    if arrays.get(MATERIAL_PARAMS).map(Vec::as_slice) != Some(bytemuck::cast_slice(&scene.mats)) {
+        return Err(RunError::Restart(format!(
+            "{}: the material parameters differ from those the checkpoint ran with (was materials.toml in {} changed?); rerun the deck from its start",
+            ckpt.display(),
+            meta.deck_dir.as_deref().map(|d| d.display().to_string()).unwrap_or_else(|| "the deck's directory".into())
+        )));
+    }
     b.load_state_arrays(&arrays)
         .map_err(|e| RunError::Restart(format!("{}: {e}", ckpt.display())))?;
     let mut driver: DriverState = rmp_serde::from_slice(&arrays[checkpoint::DRIVER])
@@ -1021,8 +1065,11 @@ mod tests {
             "summary.json",
             "history.csv",
             "density_t1.0000e-5.png",
+            "fields_t2.0000e-5.vti",
             "notes.txt",
             "my.png",
+            "my_test.png",
+            "data_tuned.csv",
         ] {
             std::fs::write(d.join(f), "x").unwrap();
         }
@@ -1035,7 +1082,10 @@ mod tests {
             .map(|e| e.file_name().to_string_lossy().to_string())
             .collect();
         left.sort();
-        assert_eq!(left, ["my.png", "notes.txt"]);
+        assert_eq!(
+            left,
+            ["data_tuned.csv", "my.png", "my_test.png", "notes.txt"]
+        );
         let _ = std::fs::remove_dir_all(&d);
     }
 }

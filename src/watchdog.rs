@@ -39,6 +39,12 @@ pub struct DtWatch {
 }
 
 impl DtWatch {
+    /// New fractions (a restart with another `[time]`), the samples kept.
+    pub fn set_fractions(&mut self, watch_fraction: f64, stop_fraction: f64) {
+        self.watch = watch_fraction;
+        self.stop = stop_fraction;
+    }
+
     pub fn new(watch_fraction: f64, stop_fraction: f64) -> DtWatch {
         DtWatch {
             samples: VecDeque::with_capacity(WINDOW),

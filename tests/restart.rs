@@ -364,3 +364,36 @@ fn sigint_ends_a_run_with_a_summary() {
     assert_eq!(ballista::checkpoint::list(&out).len(), 1);
     let _ = std::fs::remove_dir_all(out);
 }
+
+/// A checkpoint that falls due as a batch lands on an output time is written after that
+/// time's outputs; the restart does not write them again and still ends bit for bit.
+#[test]
+fn checkpoint_at_an_output_time() {
+    let (plain, with, cont) = (dir("at_plain"), dir("at_ckpt"), dir("at_cont"));
+    let a = run_to(&plain, BackendChoice::Cpu, &[]);
+    run_to(
+        &with,
+        BackendChoice::Cpu,
+        &[
+            "output.checkpoint_every=3.99e-6",
+            "output.checkpoint_keep=5",
+        ],
+    );
+    let list = ballista::checkpoint::list(&with);
+    let (meta, _) = ballista::checkpoint::read_meta(&list[0], false).unwrap();
+    assert!(
+        (meta.t_s - 4.0e-6).abs() < 1e-11,
+        "first checkpoint at {} s",
+        meta.t_s
+    );
+    let c = restart_to(&list[0], &cont, &[]);
+    assert_same_run(&a, &c, "restarted at the output time");
+    assert_eq!(history(&plain), history(&cont));
+    assert!(
+        !has_file_with(&cont, "t4.0000e-6"),
+        "the 4 µs output written again"
+    );
+    for d in [plain, with, cont] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

@@ -294,11 +294,12 @@ impl Runner {
                 .and_then(|t| serde_json::from_str::<Value>(&t).ok())
                 .is_some_and(|old| old == settings);
             if same {
-                // A run that failed writes a summary too, with its error: not a result.
+                // A run that failed writes a summary too, with its error, and an interrupted
+                // one stopped early: neither is a result.
                 if let Some(s) = std::fs::read_to_string(&summary_path)
                     .ok()
                     .and_then(|t| serde_json::from_str::<Value>(&t).ok())
-                    .filter(|s| s.get("error").is_none())
+                    .filter(|s| s.get("error").is_none() && s["stop_reason"] != "interrupted")
                 {
                     rec.summary = Some(s);
                     rec.reused = true;
