@@ -213,25 +213,22 @@ fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCod
     } else {
         format!("memory {}", ballista::memory::human(mem.host_bytes()))
     };
-    match &resume {
-        Some(r) => eprintln!(
-            "ballista: {} restarted from {} (t = {:.4e} s, step {}) on {} ({}), {} cells, {mem_line}",
-            scene.deck.file,
+    let origin = match &resume {
+        Some(r) => format!(
+            " restarted from {} (t = {:.4e} s, step {})",
             r.from.display(),
             r.meta.t_s,
-            r.meta.step,
-            b.kind(),
-            b.adapter(),
-            scene.layout.cells()
+            r.meta.step
         ),
-        None => eprintln!(
-            "ballista: {} on {} ({}), {} cells, {mem_line}",
-            scene.deck.file,
-            b.kind(),
-            b.adapter(),
-            scene.layout.cells()
-        ),
-    }
+        None => String::new(),
+    };
+    eprintln!(
+        "ballista: {}{origin} on {} ({}), {} cells, {mem_line}",
+        scene.deck.file,
+        b.kind(),
+        b.adapter(),
+        scene.layout.cells()
+    );
     if resume.is_none() {
         for w in &scene.warnings {
             eprintln!("warning: {w}");

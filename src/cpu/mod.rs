@@ -139,6 +139,30 @@ pub fn par_row_chunks(j0: usize, j1: usize, f: impl Fn(std::ops::Range<usize>) +
     });
 }
 
+/// The field arrays of `Fields` by name, shared or mutable (`named_arrays!(self, mut)`):
+/// one list for `arrays` and `arrays_mut`, in memory::array_lengths' order.
+macro_rules! named_arrays {
+    ($f:ident $(, $m:ident)?) => {{
+        let [vf0, vf1] = &$($m)? $f.vf;
+        let [rho0, rho1] = &$($m)? $f.rho;
+        let [e0, e1] = &$($m)? $f.e;
+        let [ux0, ux1, ux2] = &$($m)? $f.ux;
+        let [uy0, uy1, uy2] = &$($m)? $f.uy;
+        let [sv0, sv1] = &$($m)? $f.sv;
+        vec![
+            ("vf0", vf0), ("vf1", vf1), ("rho0", rho0), ("rho1", rho1), ("e0", e0), ("e1", e1),
+            ("ux0", ux0), ("ux1", ux1), ("ux2", ux2), ("uy0", uy0), ("uy1", uy1), ("uy2", uy2),
+            ("sv0", sv0), ("sv1", sv1), ("pm", &$($m)? $f.pm), ("ph", &$($m)? $f.ph),
+            ("cs", &$($m)? $f.cs), ("q", &$($m)? $f.q), ("p_half", &$($m)? $f.p_half),
+            ("vflux_x", &$($m)? $f.vflux_x), ("vflux_y", &$($m)? $f.vflux_y),
+            ("mflux", &$($m)? $f.mflux), ("mpost", &$($m)? $f.mpost), ("dep", &$($m)? $f.dep),
+            ("sh", &$($m)? $f.sh), ("nm_pre", &$($m)? $f.nm_pre),
+            ("nm_post", &$($m)? $f.nm_post), ("dke", &$($m)? $f.dke), ("disc", &$($m)? $f.disc),
+            ("bflux", &$($m)? $f.bflux), ("bnode", &$($m)? $f.bnode),
+        ]
+    }};
+}
+
 /// Control block of the CPU path (the `Control` struct of the GPU, in R).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CpuControl<R> {
@@ -273,88 +297,12 @@ impl<R: Real> Fields<R> {
 
     /// Every field array by name (the GPU's buffer names): what a checkpoint holds.
     pub fn arrays(&self) -> Vec<(&'static str, &Buf<R>)> {
-        let [vf0, vf1] = &self.vf;
-        let [rho0, rho1] = &self.rho;
-        let [e0, e1] = &self.e;
-        let [ux0, ux1, ux2] = &self.ux;
-        let [uy0, uy1, uy2] = &self.uy;
-        let [sv0, sv1] = &self.sv;
-        vec![
-            ("vf0", vf0),
-            ("vf1", vf1),
-            ("rho0", rho0),
-            ("rho1", rho1),
-            ("e0", e0),
-            ("e1", e1),
-            ("ux0", ux0),
-            ("ux1", ux1),
-            ("ux2", ux2),
-            ("uy0", uy0),
-            ("uy1", uy1),
-            ("uy2", uy2),
-            ("sv0", sv0),
-            ("sv1", sv1),
-            ("pm", &self.pm),
-            ("ph", &self.ph),
-            ("cs", &self.cs),
-            ("q", &self.q),
-            ("p_half", &self.p_half),
-            ("vflux_x", &self.vflux_x),
-            ("vflux_y", &self.vflux_y),
-            ("mflux", &self.mflux),
-            ("mpost", &self.mpost),
-            ("dep", &self.dep),
-            ("sh", &self.sh),
-            ("nm_pre", &self.nm_pre),
-            ("nm_post", &self.nm_post),
-            ("dke", &self.dke),
-            ("disc", &self.disc),
-            ("bflux", &self.bflux),
-            ("bnode", &self.bnode),
-        ]
+        named_arrays!(self)
     }
 
     /// The same arrays, writable (a checkpoint is loaded into them).
     pub fn arrays_mut(&mut self) -> Vec<(&'static str, &mut Buf<R>)> {
-        let [vf0, vf1] = &mut self.vf;
-        let [rho0, rho1] = &mut self.rho;
-        let [e0, e1] = &mut self.e;
-        let [ux0, ux1, ux2] = &mut self.ux;
-        let [uy0, uy1, uy2] = &mut self.uy;
-        let [sv0, sv1] = &mut self.sv;
-        vec![
-            ("vf0", vf0),
-            ("vf1", vf1),
-            ("rho0", rho0),
-            ("rho1", rho1),
-            ("e0", e0),
-            ("e1", e1),
-            ("ux0", ux0),
-            ("ux1", ux1),
-            ("ux2", ux2),
-            ("uy0", uy0),
-            ("uy1", uy1),
-            ("uy2", uy2),
-            ("sv0", sv0),
-            ("sv1", sv1),
-            ("pm", &mut self.pm),
-            ("ph", &mut self.ph),
-            ("cs", &mut self.cs),
-            ("q", &mut self.q),
-            ("p_half", &mut self.p_half),
-            ("vflux_x", &mut self.vflux_x),
-            ("vflux_y", &mut self.vflux_y),
-            ("mflux", &mut self.mflux),
-            ("mpost", &mut self.mpost),
-            ("dep", &mut self.dep),
-            ("sh", &mut self.sh),
-            ("nm_pre", &mut self.nm_pre),
-            ("nm_post", &mut self.nm_post),
-            ("dke", &mut self.dke),
-            ("disc", &mut self.disc),
-            ("bflux", &mut self.bflux),
-            ("bnode", &mut self.bnode),
-        ]
+        named_arrays!(self, mut)
     }
 
     /// Bytes of all field arrays.
