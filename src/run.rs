@@ -952,7 +952,9 @@ pub fn restart(
         _ => make_backend(&scene, written)?,
     };
     let arrays = checkpoint::read_arrays(ckpt, &meta).map_err(RunError::Restart)?;
-    if arrays.get(MATERIAL_PARAMS).map(Vec::as_slice) != Some(bytemuck::cast_slice(&scene.mats)) {
+    // (A checkpoint of an earlier build, taken with --any-build, may not record them.)
+    let recorded = arrays.get(MATERIAL_PARAMS).map(Vec::as_slice);
+    if recorded.is_some_and(|m| m != bytemuck::cast_slice::<_, u8>(&scene.mats)) {
         return Err(RunError::Restart(format!(
             "{}: the material parameters differ from those the checkpoint ran with (was materials.toml in {} changed?); rerun the deck from its start",
             ckpt.display(),
