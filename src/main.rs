@@ -27,40 +27,7 @@ enum Cmd {
     /// Ctrl-C (SIGINT) or SIGTERM ends the run after the current step batch with a field
     /// dump, a checkpoint and summary.json (stop_reason "interrupted"), exit status 130; a
     /// second one ends it at once.
-    Run {
-        /// The deck (with --restart: optional, compared with the checkpoint's).
-        #[arg(required_unless_present = "restart")]
-        deck: Option<PathBuf>,
-        /// Output directory (default: out/<deck name>; with --restart, the checkpoint's).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// auto (default): a hardware GPU if present, else the CPU; with --restart, the
-        /// checkpoint's backend.
-        #[arg(long, value_enum)]
-        backend: Option<BackendChoice>,
-        /// Override a deck value: --set grid.cells=[400] (repeatable).
-        #[arg(long = "set")]
-        sets: Vec<String>,
-        /// Continue from a checkpoint directory (OUT/checkpoint_<step>); --set may change
-        /// [output], [time] and [stop] keys, e.g. a later time.t_end.
-        #[arg(long)]
-        restart: Option<PathBuf>,
-        /// Continue a checkpoint written by another build (not bit for bit; a warning).
-        #[arg(long, requires = "restart")]
-        any_build: bool,
-        /// Replace the outputs of a previous run in the output directory.
-        #[arg(long)]
-        force: bool,
-        /// No progress bar or progress lines.
-        #[arg(long)]
-        quiet: bool,
-        /// Print the whole summary (summary.json) on stdout instead of one line.
-        #[arg(long)]
-        json: bool,
-        /// Without a terminal, a progress line every this many seconds.
-        #[arg(long, default_value_t = ballista::progress::LOG_EVERY_S)]
-        progress_every: f64,
-    },
+    Run(RunArgs),
     /// Run a deck on the CPU and on the GPU side by side and report their field differences.
     Check {
         deck: PathBuf,
@@ -142,17 +109,43 @@ enum Cmd {
 }
 
 /// `ballista run`: a deck from its start, or a checkpoint continued.
+#[derive(clap::Args)]
 struct RunArgs {
+    /// The deck (with --restart: optional, compared with the checkpoint's).
+    #[arg(required_unless_present = "restart")]
     deck: Option<PathBuf>,
+    /// Output directory (default: out/<deck name>; with --restart, the checkpoint's).
+    #[arg(long)]
     out: Option<PathBuf>,
+    /// auto (default): a hardware GPU if present, else the CPU; with --restart, the
+    /// checkpoint's backend.
+    #[arg(long, value_enum)]
     backend: Option<BackendChoice>,
+    /// Override a deck value: --set grid.cells=[400] (repeatable).
+    #[arg(long = "set")]
     sets: Vec<String>,
+    /// Continue from a checkpoint directory (OUT/checkpoint_<step>); --set may change
+    /// [output], [time] and [stop] keys, e.g. a later time.t_end.
+    #[arg(long)]
     restart: Option<PathBuf>,
+    /// Continue a checkpoint written by another build (not bit for bit; a warning).
+    #[arg(long, requires = "restart")]
     any_build: bool,
+    /// Replace the outputs of a previous run in the output directory.
+    #[arg(long)]
     force: bool,
+    /// No progress bar or progress lines.
+    #[arg(long)]
+    quiet: bool,
+    /// Print the whole summary (summary.json) on stdout instead of one line.
+    #[arg(long)]
+    json: bool,
+    /// Without a terminal, a progress line every this many seconds.
+    #[arg(long, default_value_t = ballista::progress::LOG_EVERY_S)]
+    progress_every: f64,
 }
 
-fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCode {
+fn run_main(a: RunArgs) -> ExitCode {
     let RunArgs {
         deck,
         out,
@@ -161,6 +154,9 @@ fn run_main(a: RunArgs, quiet: bool, json: bool, progress_every: f64) -> ExitCod
         restart,
         any_build,
         force,
+        quiet,
+        json,
+        progress_every,
     } = a;
     let loaded = match &restart {
         Some(ckpt) => {
@@ -526,31 +522,7 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Cmd::Run {
-            deck,
-            out,
-            backend,
-            sets,
-            restart,
-            any_build,
-            force,
-            quiet,
-            json,
-            progress_every,
-        } => run_main(
-            RunArgs {
-                deck,
-                out,
-                backend,
-                sets,
-                restart,
-                any_build,
-                force,
-            },
-            quiet,
-            json,
-            progress_every,
-        ),
+        Cmd::Run(a) => run_main(a),
         Cmd::Check { deck, steps, sets } => {
             match ballista::check::check_deck(&deck, &sets, steps) {
                 Ok((report, pass)) => {
