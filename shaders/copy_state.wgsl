@@ -1,4 +1,4 @@
-// copy_state pass: twin of the CPU's CopyState (a swap of state copies 1 and 0). A 1D step
+// copy_state pass: twin of src/cpu/copy_state.rs (state copy 1 into copy 0). A 1D step
 // has one sweep, which ends in copy 1. The copy is a kernel, not a buffer copy, so that like
 // every other pass it does nothing once the step loop has stopped: an ungated copy in the
 // steps of a batch after the stop put copy 1 (the state before ke_fix) back into copy 0.

@@ -5,7 +5,7 @@
 use crate::deck;
 use crate::run::BackendChoice;
 use crate::scene::Scene;
-use crate::schedule::{Pass, Schedule};
+use crate::schedule::Schedule;
 use crate::solver::{Backend, CpuBackend};
 
 /// End time of the mini-app's short benchmark (bm_short, [Mallinson13]) and the kinetic
@@ -135,38 +135,19 @@ velocity = [0.0, -500.0]
     )
 }
 
-/// f32 words each pass reads plus writes per cell (nm = materials): the minimum traffic if
-/// every array a pass touches moves once. Halo passes touch only the ghost frame.
-pub fn words_per_cell(p: &Pass, nm: usize) -> usize {
-    match p {
-        Pass::Eos => 3 * nm + nm + 1,
-        Pass::Viscosity => 2 * nm + 3 + 1,
-        Pass::DtReduce => 3 * nm + 4,
-        Pass::PdvPredict => 4 * nm + 3 + nm + 1,
-        Pass::Accelerate => 2 * nm + 4 + 2,
-        Pass::FluxCalc => 4 + 2,
-        Pass::PdvCorrect => 5 * nm + 4 + 3 * nm,
-        Pass::AdvectCell { .. } => 3 * nm + 2 + 3 * nm + 2,
-        Pass::AdvectMomMass { .. } => 4,
-        Pass::AdvectMom { .. } => 5 + 3,
-        Pass::KeFix => 3 + 2 * nm + nm,
-        Pass::Plasticity => 4 * nm + 4 + 2 * 5 * nm + nm,
-        Pass::Damage => 3 * nm + 2 * 5 * nm + nm,
-        Pass::CopyState => 6 * nm,
-        Pass::SliverTarget => 2 * nm + 1,
-        Pass::SliverGather => 3 * nm + 3,
-        Pass::SliverClear => 1,
-        _ => 0,
-    }
+/// f32 words per cell-step from the pass table (`passes::Row::words_per_cell`): the
+/// minimum traffic if every array a pass touches moves once (a read-write array twice).
+/// Halo passes touch only the ghost frame.
+pub fn words_per_cell_step(scene: &Scene) -> usize {
+    let s = Schedule::build(scene);
+    s.steps[0]
+        .iter()
+        .map(|p| crate::passes::row(*p, &scene.layout).words_per_cell(&scene.layout))
+        .sum()
 }
 
 pub fn bytes_per_cell_step(scene: &Scene) -> f64 {
-    let s = Schedule::build(scene);
-    let w: usize = s.steps[0]
-        .iter()
-        .map(|p| words_per_cell(p, scene.layout.nmat))
-        .sum();
-    (w * 4) as f64
+    (words_per_cell_step(scene) * 4) as f64
 }
 
 fn measure(b: &mut dyn Backend, scene: &Scene, steps: u64) -> (f64, u64) {

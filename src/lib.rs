@@ -18,6 +18,7 @@ pub mod materials;
 pub mod memory;
 pub mod model;
 pub mod output;
+pub mod passes;
 pub mod progress;
 pub mod real;
 pub mod run;

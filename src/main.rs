@@ -36,6 +36,13 @@ enum Cmd {
         #[arg(long = "set")]
         sets: Vec<String>,
     },
+    /// Print the pass table of a deck's step: what each pass reads and writes, the range it
+    /// runs over, and the traffic per cell (src/passes.rs).
+    Passes {
+        deck: PathBuf,
+        #[arg(long = "set")]
+        sets: Vec<String>,
+    },
     /// Throughput benchmark (hydro-only 2D ideal gas, 960² cells × 87 steps) on each backend.
     Bench {
         #[arg(long, default_value_t = 960)]
@@ -659,6 +666,16 @@ fn main() -> ExitCode {
                 }
             }
         }
+        Cmd::Passes { deck, sets } => match ballista::run::load_scene(&deck, &sets) {
+            Ok(scene) => {
+                print!("{}", ballista::passes::step_table(&scene));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
         Cmd::Bench {
             size,
             steps,

@@ -28,45 +28,9 @@ impl Estimate {
 /// Length of every field array of a run, by the GPU's buffer names; the CPU path allocates
 /// exactly these (cpu::Fields::new, checked in its test) and the GPU the same in f32.
 pub fn array_lengths(l: &Layout) -> Vec<(&'static str, usize)> {
-    let (n, nm) = (l.n, l.n * l.nmat);
-    let (sl, dep, sh) = (
-        l.strength_len(),
-        if l.strength { nm } else { 1 },
-        if l.strength { 3 * n } else { 1 },
-    );
-    vec![
-        ("vf0", nm),
-        ("vf1", nm),
-        ("rho0", nm),
-        ("rho1", nm),
-        ("e0", nm),
-        ("e1", nm),
-        ("ux0", n),
-        ("ux1", n),
-        ("ux2", n),
-        ("uy0", n),
-        ("uy1", n),
-        ("uy2", n),
-        ("sv0", sl),
-        ("sv1", sl),
-        ("pm", nm),
-        ("ph", nm),
-        ("cs", n),
-        ("q", n),
-        ("p_half", n),
-        ("vflux_x", n),
-        ("vflux_y", n),
-        ("mflux", n),
-        ("mpost", n),
-        ("dep", dep),
-        ("sh", sh),
-        ("nm_pre", n),
-        ("nm_post", n),
-        ("dke", n),
-        ("disc", 3 * n),
-        ("bflux", (l.nmat + 1) * l.perimeter()),
-        ("bnode", l.node_perimeter()),
-    ]
+    crate::passes::Arr::fields()
+        .map(|a| (a.name(), a.len(l)))
+        .collect()
 }
 
 /// Entries of all field arrays.

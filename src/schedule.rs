@@ -5,7 +5,7 @@
 
 use crate::scene::Scene;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Pass {
     Eos,
     Viscosity,

@@ -6,6 +6,7 @@ use std::fmt;
 use crate::cpu::{self, Fields};
 use crate::layout::{Layout, Params, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST};
 use crate::materials::MaterialParams;
+use crate::passes;
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::schedule::{Pass, Schedule};
@@ -97,6 +98,8 @@ pub struct CpuBackend<R: Real> {
     pub has_void: bool,
     pub ke_fix: bool,
     pub schedule: Schedule,
+    /// The pass table's row of every pass in the schedule.
+    rows: std::collections::HashMap<Pass, passes::Row>,
     pub f: Fields<R>,
     /// dt_reduce's result handed to dt_finalize (the GPU keeps it in a buffer).
     pending_dt: Option<(R, u32, bool)>,
@@ -108,7 +111,6 @@ impl<R: Real> CpuBackend<R> {
     pub fn new(scene: &Scene) -> Self {
         let l = scene.layout.clone();
         let mut f = Fields::<R>::new(&l);
-        f.vf_min_cell = scene.params.vf_min;
         for k in 0..2 {
             f.vf[k].copy_from_slice(
                 &scene
@@ -142,74 +144,104 @@ impl<R: Real> CpuBackend<R> {
                     .collect::<Vec<_>>(),
             );
         }
-        cpu::halo::halo_state(&l, &scene.params, &f, 0);
-        cpu::halo::halo_state(&l, &scene.params, &f, 1);
-        cpu::halo::halo_nodes(&l, &scene.params, &f.ux[0], &f.uy[0], 0.0);
-        CpuBackend {
+        let schedule = Schedule::build(scene);
+        // The table rows of every pass this backend dispatches (the ghost fills of the
+        // initial state below included).
+        let init = [Pass::HaloState(0), Pass::HaloState(1), Pass::HaloNodes(0)];
+        let mut rows = std::collections::HashMap::new();
+        for p in schedule.steps.iter().flatten().chain(&init) {
+            rows.entry(*p).or_insert_with(|| passes::row(*p, &l));
+        }
+        let mut b = CpuBackend {
             layout: l,
             params: scene.params,
             mats: scene.mats.clone(),
             has_void: scene.has_void,
             ke_fix: scene.deck.hydro.kinetic_energy_fix,
-            schedule: Schedule::build(scene),
+            schedule,
+            rows,
             f,
             pending_dt: None,
             pass_seconds: Default::default(),
+        };
+        // Fill the ghosts of the initial state, as the GPU does (halo passes run whatever
+        // the control block says).
+        for p in init {
+            b.exec(p);
         }
+        b
     }
 
-    /// Execute one pass of the schedule.
+    /// Execute one pass of the schedule on the view its table row names.
     pub fn exec(&mut self, pass: Pass) {
-        let (l, prm) = (&self.layout, &self.params);
-        let f = &mut self.f;
-        if f.ctrl.running == 0 && !matches!(pass, Pass::HaloState(_) | Pass::HaloNodes(_)) {
+        use cpu::view as v;
+        let (l, prm, mats) = (&self.layout, &self.params, &self.mats[..]);
+        let row = &self.rows[&pass];
+        let (mut slots, ctrl) = self.f.split();
+        if ctrl.running == 0 && !matches!(pass, Pass::HaloState(_) | Pass::HaloNodes(_)) {
             return;
         }
+        let s = &mut slots;
+        let (dt, t) = (ctrl.dt, ctrl.t.f64() as f32);
+        let vf_min = R::of(prm.vf_min as f64);
         match pass {
-            Pass::Eos => cpu::eos::eos(l, prm, &self.mats, f),
-            Pass::Viscosity => cpu::viscosity::viscosity(l, prm, f),
+            Pass::Eos => cpu::eos::eos(l, prm, mats, v::Eos::take(row, s)),
+            Pass::Viscosity => cpu::viscosity::viscosity(l, prm, v::Viscosity::take(row, s)),
             Pass::DtReduce => {
-                let (dt, cell, nan) = cpu::dt::dt_reduce(l, prm, f);
-                self.pending_dt = Some((dt, cell, nan));
+                let r = cpu::dt::dt_reduce(l, prm, v::DtReduce::take(row, s));
+                self.pending_dt = Some(r);
             }
             Pass::DtFinalize => {
                 let (dt, cell, nan) = self
                     .pending_dt
                     .take()
                     .expect("dt_reduce before dt_finalize");
-                cpu::dt::dt_finalize(prm, &mut f.ctrl, dt, cell, nan);
+                cpu::dt::dt_finalize(prm, ctrl, dt, cell, nan);
             }
-            Pass::PdvPredict => cpu::pdv::pdv_predict(l, prm, &self.mats, f, self.has_void),
-            Pass::Accelerate => cpu::accelerate::accelerate(l, prm, f),
-            Pass::HaloNodes(k) => {
-                let t = f.ctrl.t.f64() as f32;
-                cpu::halo::halo_nodes(l, prm, &f.ux[k], &f.uy[k], t)
+            Pass::PdvPredict => {
+                let fv = v::PdvPredict::take(row, s);
+                cpu::pdv::pdv_predict(l, prm, mats, dt, self.has_void, fv)
             }
-            Pass::FluxCalc => cpu::flux_calc::flux_calc(l, f),
+            Pass::Accelerate => {
+                cpu::accelerate::accelerate(l, prm, dt, t, v::Accelerate::take(row, s))
+            }
+            Pass::HaloNodes(_) => cpu::halo::halo_nodes(l, prm, t, v::HaloNodes::take(row, s)),
+            Pass::FluxCalc => cpu::flux_calc::flux_calc(l, dt, v::FluxCalc::take(row, s)),
             Pass::PdvCorrect => {
-                cpu::pdv::pdv_correct(l, prm, &self.mats, f, self.has_void);
+                let fv = v::PdvCorrect::take(row, s);
+                if let Some(b) = cpu::pdv::pdv_correct(l, prm, mats, self.has_void, fv) {
+                    ctrl.vol_err = ctrl.vol_err.min(b);
+                }
             }
-            Pass::StressPredict => cpu::plasticity::stress_predict(l, prm, &self.mats, f),
-            Pass::Plasticity => cpu::plasticity::plasticity(l, prm, &self.mats, f),
-            Pass::Damage => cpu::damage::damage(l, prm, &self.mats, f),
-            Pass::HaloState(k) => cpu::halo::halo_state(l, prm, f, k),
-            Pass::AdvectCell { dir, first, src } => {
-                cpu::advect_cell::advect_cell(l, f, dir, first, src, self.has_void)
+            Pass::StressPredict => {
+                let fv = v::StressPredict::take(row, s);
+                cpu::plasticity::stress_predict(l, prm, mats, dt, fv)
             }
-            Pass::HaloSweep { dir } => cpu::halo::halo_sweep(l, prm, f, dir),
-            Pass::AdvectMomMass { dir } => cpu::advect_mom::advect_mom_mass(l, f, dir),
-            Pass::AdvectMom {
-                dir,
-                src,
-                dst,
-                first,
-            } => cpu::advect_mom::advect_mom(l, prm, f, dir, src, dst, first, self.ke_fix),
-            Pass::CopyState => cpu::copy_state::copy_state(f),
-            Pass::KeFix => cpu::ke_fix::ke_fix(l, prm, f),
-            Pass::SliverTarget => cpu::sliver::sliver_target(l, prm, f),
-            Pass::SliverGather => cpu::sliver::sliver_gather(l, prm, f),
-            Pass::SliverClear => cpu::sliver::sliver_clear(l, f),
-            Pass::Advance => cpu::dt::advance(&mut f.ctrl),
+            Pass::Plasticity => {
+                cpu::plasticity::plasticity(l, prm, mats, dt, v::Plasticity::take(row, s))
+            }
+            Pass::Damage => cpu::damage::damage(l, prm, mats, dt, v::Damage::take(row, s)),
+            Pass::HaloState(_) => cpu::halo::halo_state(l, prm, v::HaloState::take(row, s)),
+            Pass::AdvectCell { dir, first, .. } => {
+                let fv = v::AdvectCell::take(row, s);
+                cpu::advect_cell::advect_cell(l, vf_min, dir, first, self.has_void, fv)
+            }
+            Pass::HaloSweep { dir } => {
+                cpu::halo::halo_sweep(l, prm, dir, v::HaloSweep::take(row, s))
+            }
+            Pass::AdvectMomMass { dir } => {
+                cpu::advect_mom::advect_mom_mass(l, dir, v::AdvectMomMass::take(row, s))
+            }
+            Pass::AdvectMom { dir, first, .. } => {
+                let fv = v::AdvectMom::take(row, s);
+                cpu::advect_mom::advect_mom(l, prm, t, dir, first, self.ke_fix, fv)
+            }
+            Pass::CopyState => cpu::copy_state::copy_state(v::CopyState::take(row, s)),
+            Pass::KeFix => cpu::ke_fix::ke_fix(l, prm, v::KeFix::take(row, s)),
+            Pass::SliverTarget => cpu::sliver::sliver_target(l, prm, v::SliverTarget::take(row, s)),
+            Pass::SliverGather => cpu::sliver::sliver_gather(l, prm, v::SliverGather::take(row, s)),
+            Pass::SliverClear => cpu::sliver::sliver_clear(l, v::SliverClear::take(row, s)),
+            Pass::Advance => cpu::dt::advance(ctrl),
         }
     }
 }

@@ -3,7 +3,8 @@
 //! velocity update uⁿ⁺¹ = uⁿ + dt ΣF/m_n, then the velocity boundary conditions.
 //! Nodal mass m_n = ¼ Σ M_c over the 4 cells around the node (ghosts by the boundary rule).
 
-use super::{par_rows, Fields};
+use super::par_rows;
+use super::view::Accelerate;
 use crate::layout::{Layout, Params, GHOST};
 use crate::model::boundary::apply_node_bc;
 use crate::real::Real;
@@ -11,13 +12,13 @@ use crate::real::Real;
 /// Cell load for the corner forces and the nodal mass: [p + q, |mass|, s_xx, s_yy, s_xy]
 /// with the cell's half-step deviatoric stress Σ f_m s_m^{n+1/2} (stress_predict).
 #[inline(always)]
-pub fn cell_load<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> [R; 5] {
+pub fn cell_load<R: Real>(l: &Layout, f: &Accelerate<R>, i: usize, j: usize) -> [R; 5] {
     let c = l.idx(i, j);
     let mut rho_c = R::ZERO;
     let (mut sxx, mut syy, mut sxy) = (R::ZERO, R::ZERO, R::ZERO);
     for m in 0..l.nmat {
         let k = m * l.n + c;
-        rho_c += f.vf[0][k] * f.rho[0][k];
+        rho_c += f.vf[k] * f.rho[k];
     }
     if l.strength {
         sxx = f.sh[c];
@@ -71,12 +72,10 @@ pub fn boundary_work<R: Real>(m_int: R, f_int: (R, R), u0: (R, R), u1: (R, R), d
         + half * (u0.1 + u1.1) * (m_int * (u1.1 - u0.1) - dt * f_int.1)
 }
 
-pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
-    let ff: &Fields<R> = f;
-    let (ux1, uy1) = (ff.ux[1].writer(), ff.uy[1].writer());
+pub fn accelerate<R: Real>(l: &Layout, prm: &Params, dt: R, t: f32, fv: Accelerate<R>) {
+    let ff = &fv;
+    let (ux1, uy1) = (ff.ux1.writer(), ff.uy1.writer());
     let bn = ff.bnode.writer();
-    let dt = ff.ctrl.dt;
-    let t = ff.ctrl.t.f64() as f32;
     let half = R::of(0.5);
     let inv2dx = half / R::of(l.dx as f64);
     let inv2dy = half / R::of(l.dy as f64);
@@ -120,8 +119,8 @@ pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             let mass = R::of(0.25) * (l00[1] + l10[1] + l01[1] + l11[1]);
             let (mut ux, mut uy) = (R::ZERO, R::ZERO);
             if mass > m_min {
-                ux = ff.ux[0][n] + dt * fx / mass;
-                uy = ff.uy[0][n] + dt * fy / mass;
+                ux = ff.ux[n] + dt * fx / mass;
+                uy = ff.uy[n] + dt * fy / mass;
             }
             apply_node_bc(l, prm, t, i, j, &mut ux, &mut uy);
             ux1.set(n, ux);
@@ -142,7 +141,7 @@ pub fn accelerate<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                         m_int += R::of(0.25) * ld[1];
                     }
                 }
-                let u0 = (ff.ux[0][n], ff.uy[0][n]);
+                let u0 = (ff.ux[n], ff.uy[n]);
                 let w = boundary_work(m_int, fi, u0, (ux, uy), dt);
                 bn.set(slot, bn.get(slot) + w);
             }

@@ -8,7 +8,8 @@
 //! by mass. Volumes, masses and energies are updated conservatively; the total face mass
 //! flux and the post-sweep cell mass are stored for the momentum sweep.
 
-use super::{par_row_chunks, Fields, Out};
+use super::view::AdvectCell;
+use super::{par_row_chunks, Out};
 use crate::deck::MAX_MATERIALS;
 use crate::layout::{Layout, GHOST, S_DMG, S_EPS};
 use crate::model::advection::limited_face;
@@ -20,7 +21,7 @@ use crate::real::Real;
 #[inline(always)]
 pub fn pre_volume<R: Real>(
     l: &Layout,
-    f: &Fields<R>,
+    f: &AdvectCell<R>,
     i: usize,
     j: usize,
     dir: usize,
@@ -51,8 +52,8 @@ pub fn pre_volume<R: Real>(
 #[allow(clippy::too_many_arguments)]
 pub fn face_flux<R: Real>(
     l: &Layout,
-    f: &Fields<R>,
-    src: usize,
+    f: &AdvectCell<R>,
+    vf_min: R,
     dir: usize,
     first: bool,
     has_void: bool,
@@ -73,7 +74,7 @@ pub fn face_flux<R: Real>(
     let af = flux.abs();
     let sigma_v = af / pre_d;
     let sign = flux.signum0();
-    let (vf, rho, e) = (&f.vf[src], &f.rho[src], &f.e[src]);
+    let (vf, rho, e) = (f.vf_in, f.rho_in, f.e_in);
     // Material volume fluxes: Youngs' PLIC in a mixed donor (interface.rs); one material
     // without void has fraction 1 everywhere, so the reconstruction is skipped.
     let mut dvm = [R::ZERO; MAX_MATERIALS];
@@ -87,7 +88,6 @@ pub fn face_flux<R: Real>(
         };
         material_volume_fluxes(l, vf, d, af, pre_d, strip, has_void, &mut dvm);
     }
-    let vf_min = R::of(f.vf_min_cell as f64);
     for (m, o) in out.iter_mut().enumerate().take(l.nmat) {
         let (kd, ku, kw) = (m * l.n + d, m * l.n + u, m * l.n + w);
         let dv = dvm[m];
@@ -121,7 +121,7 @@ pub fn face_flux<R: Real>(
         if l.strength {
             // Stress by material volume, plastic strain and damage by mass; donor values
             // (method notes §2.5, 10.5).
-            let sv = &f.sv[src];
+            let sv = f.sv_in;
             for q in 0..3 {
                 o[3 + q] = sign * dv * sv[l.sidx(q, m, d)];
             }
@@ -144,8 +144,8 @@ type FaceFlux<R> = [[R; 8]; MAX_MATERIALS];
 #[allow(clippy::too_many_arguments)]
 fn update_cell<R: Real>(
     l: &Layout,
-    f: &Fields<R>,
-    src: usize,
+    f: &AdvectCell<R>,
+    vf_min: R,
     dir: usize,
     first: bool,
     has_void: bool,
@@ -170,18 +170,17 @@ fn update_cell<R: Real>(
     let mut vsum = R::ZERO;
     for m in 0..l.nmat {
         let k = m * l.n + c;
-        let v0 = f.vf[src][k] * pre;
-        let m0 = f.rho[src][k] * v0;
+        let v0 = f.vf_in[k] * pre;
+        let m0 = f.rho_in[k] * v0;
         vol[m] = (v0 + lo[m][0] - hi[m][0]).max(R::ZERO);
         mass[m] = m0 + lo[m][1] - hi[m][1];
-        en[m] = m0 * f.e[src][k] + lo[m][2] - hi[m][2];
+        en[m] = m0 * f.e_in[k] + lo[m][2] - hi[m][2];
         vsum += vol[m];
     }
     // Without void the materials fill the cell exactly; with void they may not overfill
     // it. Densities follow from the renormalised fractions, so mass is exact.
     // A void share below volume_fraction_min is round-off, not void: it is dropped (the
     // materials fill the cell), so it cannot nucleate void in tension (method notes §11.5).
-    let vf_min = R::of(f.vf_min_cell as f64);
     let norm = if !has_void || vsum > post || post - vsum < vf_min * post {
         vsum
     } else {
@@ -203,9 +202,9 @@ fn update_cell<R: Real>(
             e_o.set(k, R::ZERO);
         }
         if l.strength {
-            let sv = &f.sv[src];
-            let v0 = f.vf[src][k] * pre;
-            let m0 = f.rho[src][k] * v0;
+            let sv = f.sv_in;
+            let v0 = f.vf_in[k] * pre;
+            let m0 = f.rho_in[k] * v0;
             for q in 0..3 {
                 let s = if alive {
                     (sv[l.sidx(q, m, c)] * v0 + lo[m][3 + q] - hi[m][3 + q]) / vol[m]
@@ -254,17 +253,16 @@ fn face_mass<R: Real>(l: &Layout, o: &FaceFlux<R>) -> R {
 /// computes each once per row chunk and keeps it in a local buffer (same arithmetic).
 pub fn advect_cell<R: Real>(
     l: &Layout,
-    f: &mut Fields<R>,
+    vf_min: R,
     dir: usize,
     first: bool,
-    src: usize,
     has_void: bool,
+    fv: AdvectCell<R>,
 ) {
-    let ff: &Fields<R> = f;
-    let dst = 1 - src;
-    let (vf_o, rho_o, e_o) = ff.state_writers(dst);
+    let ff = &fv;
+    let (vf_o, rho_o, e_o) = (ff.vf_out.writer(), ff.rho_out.writer(), ff.e_out.writer());
     let (mf, mp) = (ff.mflux.writer(), ff.mpost.writer());
-    let out = (vf_o, rho_o, e_o, mp, ff.sv[dst].writer(), ff.bflux.writer());
+    let out = (vf_o, rho_o, e_o, mp, ff.sv_out.writer(), ff.bflux.writer());
     let zero = [[R::ZERO; 8]; MAX_MATERIALS];
     if dir == 0 {
         par_row_chunks(GHOST, GHOST + l.ny, |rows| {
@@ -272,14 +270,14 @@ pub fn advect_cell<R: Real>(
             for j in rows {
                 for (k, face) in faces.iter_mut().enumerate() {
                     let i = GHOST + k;
-                    face_flux(l, ff, src, 0, first, has_void, i, j, face);
+                    face_flux(l, ff, vf_min, 0, first, has_void, i, j, face);
                     mf.set(l.idx(i, j), face_mass(l, face));
                 }
                 for k in 0..l.nx {
                     update_cell(
                         l,
                         ff,
-                        src,
+                        vf_min,
                         0,
                         first,
                         has_void,
@@ -298,7 +296,7 @@ pub fn advect_cell<R: Real>(
             let mut hi = vec![zero; l.nx];
             let j0 = rows.start;
             for (k, face) in lo.iter_mut().enumerate() {
-                face_flux(l, ff, src, 1, first, has_void, GHOST + k, j0, face);
+                face_flux(l, ff, vf_min, 1, first, has_void, GHOST + k, j0, face);
                 // The chunk above this one computed the same face row as its top: only the
                 // first chunk stores it, so every face row is written once.
                 if j0 == GHOST {
@@ -307,14 +305,14 @@ pub fn advect_cell<R: Real>(
             }
             for j in rows {
                 for (k, face) in hi.iter_mut().enumerate() {
-                    face_flux(l, ff, src, 1, first, has_void, GHOST + k, j + 1, face);
+                    face_flux(l, ff, vf_min, 1, first, has_void, GHOST + k, j + 1, face);
                     mf.set(l.idx(GHOST + k, j + 1), face_mass(l, face));
                 }
                 for k in 0..l.nx {
                     update_cell(
                         l,
                         ff,
-                        src,
+                        vf_min,
                         1,
                         first,
                         has_void,

@@ -6,7 +6,8 @@
 //! - `advect_mom`: limited donor velocity on each dual face, momentum update, boundary
 //!   conditions, KE defect.
 
-use super::{par_row_chunks, par_rows, Buf, Fields};
+use super::view::{AdvectMom, AdvectMomMass};
+use super::{par_row_chunks, par_rows, Buf};
 use crate::layout::{Layout, Params, GHOST};
 use crate::model::advection::{limited_face, DRAINED_NODE};
 use crate::model::boundary::apply_node_bc;
@@ -15,18 +16,18 @@ use crate::real::Real;
 /// Node mass flux through the dual face between node (i,j) and its +dir neighbour: the
 /// average of the 4 cell-face mass fluxes around it.
 #[inline(always)]
-pub fn node_flux<R: Real>(l: &Layout, f: &Fields<R>, dir: usize, i: usize, j: usize) -> R {
+pub fn node_flux<R: Real>(l: &Layout, mflux: &Buf<R>, dir: usize, i: usize, j: usize) -> R {
     let c = l.idx(i, j);
     let q = R::of(0.25);
     if dir == 0 {
-        q * (f.mflux[c - l.w] + f.mflux[c] + f.mflux[c - l.w + 1] + f.mflux[c + 1])
+        q * (mflux[c - l.w] + mflux[c] + mflux[c - l.w + 1] + mflux[c + 1])
     } else {
-        q * (f.mflux[c - 1] + f.mflux[c] + f.mflux[c - 1 + l.w] + f.mflux[c + l.w])
+        q * (mflux[c - 1] + mflux[c] + mflux[c - 1 + l.w] + mflux[c + l.w])
     }
 }
 
-pub fn advect_mom_mass<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize) {
-    let ff: &Fields<R> = f;
+pub fn advect_mom_mass<R: Real>(l: &Layout, dir: usize, fv: AdvectMomMass<R>) {
+    let ff = &fv;
     let (pre, post) = (ff.nm_pre.writer(), ff.nm_post.writer());
     let (i0, i1, j0, j1) = if dir == 0 {
         (GHOST - 1, GHOST + l.nx + 2, GHOST, GHOST + l.ny + 1)
@@ -38,11 +39,11 @@ pub fn advect_mom_mass<R: Real>(l: &Layout, f: &mut Fields<R>, dir: usize) {
     par_rows(j0, j1, |j| {
         for i in i0..i1 {
             let n = l.idx(i, j);
-            let mp = &ff.mpost;
+            let mp = ff.mpost;
             let m_post = q * (mp[n - l.w - 1] + mp[n - l.w] + mp[n - 1] + mp[n]);
             let (bi, bj) = if dir == 0 { (i - 1, j) } else { (i, j - 1) };
-            let f_in = node_flux(l, ff, dir, bi, bj);
-            let f_out = node_flux(l, ff, dir, i, j);
+            let f_in = node_flux(l, ff.mflux, dir, bi, bj);
+            let f_out = node_flux(l, ff.mflux, dir, i, j);
             post.set(n, m_post);
             pre.set(n, m_post - f_in + f_out);
             let _ = s;
@@ -145,7 +146,7 @@ pub fn defect_bound<R: Real>(
 #[inline(always)]
 fn interior_node_mass<R: Real>(
     l: &Layout,
-    f: &Fields<R>,
+    f: &AdvectMom<R>,
     dir: usize,
     i: usize,
     j: usize,
@@ -232,7 +233,7 @@ fn boundary_remap_energy<R: Real>(
 #[inline(always)]
 fn dual_face<R: Real>(
     l: &Layout,
-    f: &Fields<R>,
+    f: &AdvectMom<R>,
     ux: &Buf<R>,
     uy: &Buf<R>,
     dir: usize,
@@ -241,9 +242,9 @@ fn dual_face<R: Real>(
 ) -> DualFace<R> {
     let s = if dir == 0 { 1 } else { l.w };
     let n = l.idx(i, j);
-    let nf = node_flux(l, f, dir, i, j);
-    let fx = face_velocity(ux, &f.nm_pre, n, s, nf);
-    let fy = face_velocity(uy, &f.nm_pre, n, s, nf);
+    let nf = node_flux(l, f.mflux, dir, i, j);
+    let fx = face_velocity(ux, f.nm_pre, n, s, nf);
+    let fy = face_velocity(uy, f.nm_pre, n, s, nf);
     DualFace {
         nf,
         ux: fx,
@@ -265,23 +266,21 @@ fn dual_face<R: Real>(
 pub fn advect_mom<R: Real>(
     l: &Layout,
     prm: &Params,
-    f: &mut Fields<R>,
+    t: f32,
     dir: usize,
-    src: usize,
-    dst: usize,
     first: bool,
     ke_fix: bool,
+    fv: AdvectMom<R>,
 ) {
-    let ff: &Fields<R> = f;
-    let (ox, oy) = (ff.ux[dst].writer(), ff.uy[dst].writer());
+    let ff = &fv;
+    let (ox, oy) = (ff.ux_out.writer(), ff.uy_out.writer());
     let dke = ff.dke.writer();
     // The KE defect the bound keeps out of the internal energy, booked per node.
     let kex = ff.disc.writer();
     let kx = 2 * l.n;
     let bn = ff.bnode.writer();
     let s = if dir == 0 { 1 } else { l.w };
-    let (ux, uy) = (&ff.ux[src], &ff.uy[src]);
-    let t = ff.ctrl.t.f64() as f32;
+    let (ux, uy) = (ff.ux_in, ff.uy_in);
     let m_min = R::of(prm.node_mass_min as f64);
     let half = R::of(0.5);
     let node = |i: usize, j: usize, lo: &DualFace<R>, hi: &DualFace<R>| {

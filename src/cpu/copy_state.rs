@@ -1,13 +1,13 @@
 //! `copy_state` pass (shaders/copy_state.wgsl): a 1D step has one sweep, which ends in state
-//! copy 1; copy 1 becomes copy 0. The CPU swaps the arrays (same result, no copy); the GPU
-//! copies in a kernel gated on the control block like every pass.
+//! copy 1; copy 1 is copied into copy 0, on both backends (the GPU's kernel is gated on the
+//! control block like every pass). Only 1D steps have it, so the copy costs little.
 
-use super::Fields;
+use super::view::CopyState;
 use crate::real::Real;
 
-pub fn copy_state<R: Real>(f: &mut Fields<R>) {
-    f.vf.swap(0, 1);
-    f.rho.swap(0, 1);
-    f.e.swap(0, 1);
-    f.sv.swap(0, 1);
+pub fn copy_state<R: Real>(mut v: CopyState<R>) {
+    v.vf_out.copy_from(v.vf_in);
+    v.rho_out.copy_from(v.rho_in);
+    v.e_out.copy_from(v.e_in);
+    v.sv_out.copy_from(v.sv_in);
 }

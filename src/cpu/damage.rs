@@ -3,7 +3,8 @@
 //! stress, ε̇_p = Δε_p/dt; D ≤ 1. At D = 1 the material has failed: no deviatoric stress
 //! from then on, and no tension (the eos pass clamps p ≥ 0).
 
-use super::{par_rows, Fields};
+use super::par_rows;
+use super::view::Damage;
 use crate::layout::{Layout, Params, GHOST, S_DMG, S_XX, S_XY, S_YY};
 use crate::materials::strength::{
     failure_strain, homologous, temperature, DAMAGE_NONE, SIGMA_EQ_TINY,
@@ -33,17 +34,16 @@ pub fn damage_increment<R: Real>(
     (dmg + dep / ef).min(R::ONE)
 }
 
-pub fn damage<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>) {
-    let ff: &Fields<R> = f;
-    let sv = ff.sv[0].writer();
-    let dt = ff.ctrl.dt;
+pub fn damage<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], dt: R, v: Damage<R>) {
+    let sv = v.sv.writer();
+    let ff = &v;
     let vf_min = R::of(prm.vf_min as f64);
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
             for (m, mat) in mats.iter().enumerate() {
                 let k = m * l.n + c;
-                if mat.damage_kind == DAMAGE_NONE || ff.vf[0][k] <= vf_min {
+                if mat.damage_kind == DAMAGE_NONE || ff.vf[k] <= vf_min {
                     continue;
                 }
                 let (ixx, iyy, ixy, idm) = (
@@ -53,7 +53,7 @@ pub fn damage<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mu
                     l.sidx(S_DMG, m, c),
                 );
                 let s = [sv.get(ixx), sv.get(iyy), sv.get(ixy)];
-                let d = damage_increment(mat, s, sv.get(idm), ff.dep[k], dt, ff.pm[k], ff.e[0][k]);
+                let d = damage_increment(mat, s, sv.get(idm), ff.dep[k], dt, ff.pm[k], ff.e[k]);
                 sv.set(idm, d);
                 if d >= R::ONE {
                     sv.set(ixx, R::ZERO);

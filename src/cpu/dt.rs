@@ -4,7 +4,8 @@
 //! dt_div = DT_DIV_SAFE/|tr D| in compression, then growth, dt_max and t_stop limits.
 //! The growth limit applies to the last full dt: a step cut to land on t_stop is not one.
 
-use super::{CpuControl, Fields};
+use super::view::DtReduce;
+use super::CpuControl;
 use crate::layout::{
     Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST,
 };
@@ -17,15 +18,21 @@ pub const DT_NONE: f32 = f32::MAX;
 
 /// Candidate dt of one interior cell; None if its state is not finite.
 #[inline(always)]
-pub fn dt_cell<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, i: usize, j: usize) -> Option<R> {
+pub fn dt_cell<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    f: &DtReduce<R>,
+    i: usize,
+    j: usize,
+) -> Option<R> {
     let c = l.idx(i, j);
-    let (ux, uy) = (&f.ux[0], &f.uy[0]);
+    let (ux, uy) = (f.ux, f.uy);
     let mut rho_c = R::ZERO;
     let mut ok = true;
     for m in 0..l.nmat {
         let k = m * l.n + c;
-        rho_c += f.vf[0][k] * f.rho[0][k];
-        ok &= f.e[0][k].is_finite() && f.rho[0][k].is_finite();
+        rho_c += f.vf[k] * f.rho[k];
+        ok &= f.e[k].is_finite() && f.rho[k].is_finite();
     }
     let n00 = c;
     let n10 = c + 1;
@@ -66,8 +73,8 @@ pub fn dt_cell<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, i: usize, j: us
 }
 
 /// Reduce the interior to (dt_min, controlling cell); an error (NaN) cell wins.
-pub fn dt_reduce<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) -> (R, u32, bool) {
-    let ff: &Fields<R> = f;
+pub fn dt_reduce<R: Real>(l: &Layout, prm: &Params, fv: DtReduce<R>) -> (R, u32, bool) {
+    let ff = &fv;
     (GHOST..GHOST + l.ny)
         .into_par_iter()
         .map(|j| {

@@ -2,7 +2,8 @@
 //! speed c = max_m c_m, on every cell including ghosts. (The cell pressure Σ f_m p_m at tⁿ
 //! is not stored: the forces use the half-step one, outputs evaluate it from the state.)
 
-use super::{par_rows, Fields};
+use super::par_rows;
+use super::view::Eos;
 use crate::layout::S_DMG;
 use crate::layout::{Layout, Params};
 use crate::materials::eos::{eos_pressure, eos_sound_speed2};
@@ -10,9 +11,9 @@ use crate::materials::strength::{shear_modulus, temperature, STRENGTH_NONE};
 use crate::materials::MaterialParams;
 use crate::real::Real;
 
-pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>) {
-    let (vf, rho, e) = (&f.vf[0], &f.rho[0], &f.e[0]);
-    let (pm, cs) = (f.pm.writer(), f.cs.writer());
+pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], v: Eos<R>) {
+    let (vf, rho, e, sv) = (v.vf, v.rho, v.e, v.sv);
+    let (pm, cs) = (v.pm.writer(), v.cs.writer());
     let vf_min = R::of(prm.vf_min as f64);
     par_rows(0, l.h - 1, |j| {
         for i in 0..l.w - 1 {
@@ -27,7 +28,7 @@ pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut F
                     if l.strength && mat.strength_kind != STRENGTH_NONE {
                         // Failed material carries no tension; an intact solid adds its shear
                         // stiffness to the CFL speed: c_L² = c² + 4G/(3ρ) (method notes §5).
-                        if f.sv[0][l.sidx(S_DMG, m, c)] >= R::ONE {
+                        if sv[l.sidx(S_DMG, m, c)] >= R::ONE {
                             pk = pk.max(R::ZERO);
                         } else {
                             let t = temperature(mat, e[k]);

@@ -2,16 +2,15 @@
 //! F = dt A_f ū_f with ū the face average of (uⁿ + uⁿ⁺¹)/2 (method notes §2.1, 3.5). The
 //! same numbers give the corrector's ΔV, so PdV work and remap agree.
 
-use super::{par_rows, Fields};
+use super::par_rows;
+use super::view::FluxCalc;
 use crate::layout::{Layout, GHOST};
 use crate::real::Real;
 
-pub fn flux_calc<R: Real>(l: &Layout, f: &mut Fields<R>) {
-    let ff: &Fields<R> = f;
-    let (fx, fy) = (ff.vflux_x.writer(), ff.vflux_y.writer());
-    let dt = ff.ctrl.dt;
+pub fn flux_calc<R: Real>(l: &Layout, dt: R, v: FluxCalc<R>) {
+    let (fx, fy) = (v.vflux_x.writer(), v.vflux_y.writer());
     let quarter = R::of(0.25);
-    let (u0, u1, v0, v1) = (&ff.ux[0], &ff.ux[1], &ff.uy[0], &ff.uy[1]);
+    let (u0, u1, v0, v1) = (v.ux, v.ux1, v.uy, v.uy1);
     par_rows(GHOST, GHOST + l.ny + 1, |j| {
         for i in GHOST..GHOST + l.nx + 1 {
             let n = l.idx(i, j);

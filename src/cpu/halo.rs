@@ -3,7 +3,8 @@
 //! (normal velocity and normal fluxes odd, about the prescribed boundary velocity);
 //! transmitting sides copy the nearest interior value.
 
-use super::{Buf, Fields, Out};
+use super::view::{HaloNodes, HaloState, HaloSweep};
+use super::Out;
 use crate::layout::{Layout, Params, BC_CLAMPED, GHOST, NS, S_XY};
 use crate::model::boundary::{frame_entry, frame_len, ghost_source};
 use crate::real::Real;
@@ -22,12 +23,11 @@ fn par_frame(l: &Layout, f: impl Fn(usize, usize) + Sync + Send) {
 }
 
 /// Mirror/copy every array in `bufs` (cell-staggered, even) into the ghosts.
-pub fn mirror_cell_arrays<R: Real>(l: &Layout, prm: &Params, bufs: &[(&Buf<R>, usize)]) {
-    let outs: Vec<(Out<R>, usize)> = bufs.iter().map(|(b, count)| (b.writer(), *count)).collect();
+pub fn mirror_cell_arrays<R: Real>(l: &Layout, prm: &Params, outs: &[(Out<R>, usize)]) {
     par_frame(l, |i, j| {
         if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
             let (c, s) = (l.idx(i, j), l.idx(si, sj));
-            for (o, count) in &outs {
+            for (o, count) in outs {
                 for m in 0..*count {
                     o.set(m * l.n + c, o.get(m * l.n + s));
                 }
@@ -37,8 +37,8 @@ pub fn mirror_cell_arrays<R: Real>(l: &Layout, prm: &Params, bufs: &[(&Buf<R>, u
 }
 
 /// Node velocities: the normal component is odd about the boundary's prescribed velocity.
-pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, ux: &Buf<R>, uy: &Buf<R>, t: f32) {
-    let (ox, oy) = (ux.writer(), uy.writer());
+pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, t: f32, fv: HaloNodes<R>) {
+    let (ox, oy) = (fv.ux.writer(), fv.uy.writer());
     let two = R::of(2.0);
     par_frame(l, |i, j| {
         if let Some((si, sj, mx, my)) = ghost_source(l, prm, true, true, i, j) {
@@ -75,8 +75,8 @@ pub fn halo_nodes<R: Real>(l: &Layout, prm: &Params, ux: &Buf<R>, uy: &Buf<R>, t
 
 /// After a cell sweep in direction `dir`: the face mass fluxes (node-staggered and odd
 /// along `dir`) and the post-sweep cell masses (even) into the ghosts.
-pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usize) {
-    let (mf, mp) = (f.mflux.writer(), f.mpost.writer());
+pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, dir: usize, fv: HaloSweep<R>) {
+    let (mf, mp) = (fv.mflux.writer(), fv.mpost.writer());
     par_frame(l, |i, j| {
         if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
             mp.set(l.idx(i, j), mp.get(l.idx(si, sj)));
@@ -91,14 +91,18 @@ pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>, dir: usi
 
 /// Ghosts of the cell state copy k (and its strength state: the shear stress s_xy is odd
 /// under a mirror in x or in y, even under both).
-pub fn halo_state<R: Real>(l: &Layout, prm: &Params, f: &Fields<R>, k: usize) {
+pub fn halo_state<R: Real>(l: &Layout, prm: &Params, fv: HaloState<R>) {
     mirror_cell_arrays(
         l,
         prm,
-        &[(&f.vf[k], l.nmat), (&f.rho[k], l.nmat), (&f.e[k], l.nmat)],
+        &[
+            (fv.vf.writer(), l.nmat),
+            (fv.rho.writer(), l.nmat),
+            (fv.e.writer(), l.nmat),
+        ],
     );
     if l.strength {
-        let o = f.sv[k].writer();
+        let o = fv.sv.writer();
         par_frame(l, |i, j| {
             if let Some((si, sj, mx, my)) = ghost_source(l, prm, false, false, i, j) {
                 let (c, s) = (l.idx(i, j), l.idx(si, sj));

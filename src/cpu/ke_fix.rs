@@ -3,13 +3,14 @@
 //! of the node's cells, by mass: cell c receives Σ_corners δKE_n (M_c/4)/m_n, so the
 //! shares of a node sum to its defect and a void cell receives nothing.
 
-use super::{par_rows, Fields};
+use super::par_rows;
+use super::view::KeFix;
 use crate::layout::{Layout, Params, GHOST};
 use crate::real::Real;
 
-pub fn ke_fix<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
-    let ff: &Fields<R> = f;
-    let e_o = ff.e[0].writer();
+pub fn ke_fix<R: Real>(l: &Layout, prm: &Params, v: KeFix<R>) {
+    let e_o = v.e.writer();
+    let ff = &v;
     let m_min = R::of(prm.node_mass_min as f64);
     let quarter = R::of(0.25);
     par_rows(GHOST, GHOST + l.ny, |j| {
@@ -26,8 +27,8 @@ pub fn ke_fix<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             }
             for m in 0..l.nmat {
                 let k = m * l.n + c;
-                if ff.vf[0][k] > R::ZERO {
-                    e_o.set(k, ff.e[0][k] + de);
+                if ff.vf[k] > R::ZERO {
+                    e_o.set(k, ff.e[k] + de);
                 }
             }
         }

@@ -16,6 +16,7 @@ pub mod pdv;
 pub mod plasticity;
 pub mod reduce;
 pub mod sliver;
+pub mod view;
 pub mod viscosity;
 
 use std::ops::{Deref, DerefMut};
@@ -60,16 +61,21 @@ impl<R: Real> Buf<R> {
         }
         b
     }
-    /// Raw shared writer for disjoint parallel writes (each index is read, if at all, and
-    /// then written by the one thread that owns it).
-    pub fn writer(&self) -> Out<R> {
-        Out(self.ptr, self.len)
-    }
 }
 
 /// Element access without the slice bounds check in release builds (checked in debug
 /// builds): every index a pass forms comes from the layout of `layout.rs`, and the debug test
 /// run exercises all of them. This is what the hot loops use (`f.rho[0][k]`).
+impl<R> Buf<R> {
+    /// Raw shared writer for disjoint parallel writes (each index is read, if at all, and
+    /// then written by the one thread that owns it). Only the views' written arrays hand one
+    /// out (`view::WriteOnly`, `view::ReadWrite`), so a pass cannot write an array its row
+    /// names as read-only.
+    fn out(&self) -> Out<R> {
+        Out(self.ptr, self.len)
+    }
+}
+
 impl<R> std::ops::Index<usize> for Buf<R> {
     type Output = R;
     #[inline(always)]
@@ -278,22 +284,10 @@ pub struct Fields<R> {
     /// through the boundary faces (advect_mom).
     pub bnode: Buf<R>,
     pub ctrl: CpuControl<R>,
-    /// hydro.volume_fraction_min (the remap drops void shares below it).
-    pub vf_min_cell: f32,
 }
 
 impl<R: Real> Fields<R> {
-    /// Writers for (vf, ρ, e) of state copy k.
-    pub fn state_writers(&self, k: usize) -> (Out<R>, Out<R>, Out<R>) {
-        // (The strength copy of the same state is `sv[k]`.)
-        (
-            self.vf[k].writer(),
-            self.rho[k].writer(),
-            self.e[k].writer(),
-        )
-    }
-
-    /// Every field array by name (the GPU's buffer names): what a checkpoint holds.
+    /// Every array with its name (`passes::Arr::name`: the checkpoint key).
     pub fn arrays(&self) -> Vec<(&'static str, &Buf<R>)> {
         named_arrays!(self)
     }
@@ -308,43 +302,42 @@ impl<R: Real> Fields<R> {
         self.arrays().iter().map(|(_, b)| b.len()).sum::<usize>() * std::mem::size_of::<R>()
     }
 
+    /// Every array at its length in the pass table (`passes::Arr::len`).
     pub fn new(l: &Layout) -> Self {
-        let n = l.n;
-        let nm = l.n * l.nmat;
+        use crate::passes::Arr;
         let mut slot = 0;
-        let mut b = |len: usize| {
+        let mut b = |a: Arr| {
             slot += 1;
-            Buf::new(len, slot)
+            Buf::new(a.len(l), slot)
         };
         Fields {
-            vf: [b(nm), b(nm)],
-            rho: [b(nm), b(nm)],
-            e: [b(nm), b(nm)],
-            pm: b(nm),
-            ph: b(nm),
-            cs: b(n),
-            q: b(n),
-            p_half: b(n),
-            ux: [b(n), b(n), b(n)],
-            uy: [b(n), b(n), b(n)],
-            sv: [b(l.strength_len()), b(l.strength_len())],
-            dep: b(if l.strength { nm } else { 1 }),
-            sh: b(if l.strength { 3 * n } else { 1 }),
-            vflux_x: b(n),
-            vflux_y: b(n),
-            mflux: b(n),
-            mpost: b(n),
-            nm_pre: b(n),
-            nm_post: b(n),
-            dke: b(n),
-            disc: b(3 * n),
-            bflux: b((l.nmat + 1) * l.perimeter()),
-            bnode: b(l.node_perimeter()),
+            vf: [b(Arr::Vf(0)), b(Arr::Vf(1))],
+            rho: [b(Arr::Rho(0)), b(Arr::Rho(1))],
+            e: [b(Arr::E(0)), b(Arr::E(1))],
+            pm: b(Arr::Pm),
+            ph: b(Arr::Ph),
+            cs: b(Arr::Cs),
+            q: b(Arr::Q),
+            p_half: b(Arr::PHalf),
+            ux: [b(Arr::Ux(0)), b(Arr::Ux(1)), b(Arr::Ux(2))],
+            uy: [b(Arr::Uy(0)), b(Arr::Uy(1)), b(Arr::Uy(2))],
+            sv: [b(Arr::Sv(0)), b(Arr::Sv(1))],
+            dep: b(Arr::Dep),
+            sh: b(Arr::Sh),
+            vflux_x: b(Arr::VfluxX),
+            vflux_y: b(Arr::VfluxY),
+            mflux: b(Arr::Mflux),
+            mpost: b(Arr::Mpost),
+            nm_pre: b(Arr::NmPre),
+            nm_post: b(Arr::NmPost),
+            dke: b(Arr::Dke),
+            disc: b(Arr::Disc),
+            bflux: b(Arr::Bflux),
+            bnode: b(Arr::Bnode),
             ctrl: CpuControl {
                 vol_err: u32::MAX,
                 ..CpuControl::default()
             },
-            vf_min_cell: 0.0,
         }
     }
 }
@@ -361,6 +354,15 @@ mod tests {
         assert!(l.strength);
         let f = super::Fields::<f32>::new(&l);
         let have: Vec<(&str, usize)> = f.arrays().iter().map(|(k, b)| (*k, b.len())).collect();
+        // The names checkpoints use (named_arrays!) are the table's, in its order.
         assert_eq!(have, crate::memory::array_lengths(&l));
+        // Lengths by hand: one material with strength, 5 strength words per material.
+        let len = |k: &str| have.iter().find(|(n, _)| *n == k).unwrap().1;
+        let (n, w, h) = (l.n, l.w, l.h);
+        assert_eq!(n, w * h);
+        assert_eq!((len("vf0"), len("ux2"), len("dep")), (n, n, n));
+        assert_eq!((len("sv1"), len("sh"), len("disc")), (5 * n, 3 * n, 3 * n));
+        assert_eq!(len("bflux"), 2 * (2 * 20 + 2 * 12));
+        assert_eq!(len("bnode"), 2 * 21 + 2 * 13);
     }
 }

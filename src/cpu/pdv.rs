@@ -6,7 +6,8 @@
 //!   p^{n+1/2} + q the forces used, so the Lagrangian step conserves total energy to
 //!   round-off (method notes §1.5–1.6). Interior cells.
 
-use super::{par_rows, Buf, Fields};
+use super::view::{PdvCorrect, PdvPredict};
+use super::{par_rows, Buf};
 use crate::deck::MAX_MATERIALS;
 use crate::layout::{Layout, Params, BC_OPEN, GHOST};
 use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
@@ -18,17 +19,19 @@ use crate::real::Real;
 
 /// Bulk moduli K_m = ρ_m c_m² of the materials of cell c (only needed where void is mixed in).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn bulk_moduli<R: Real>(
     l: &Layout,
     mats: &[MaterialParams],
-    f: &Fields<R>,
+    (vf, rho, e): (&Buf<R>, &Buf<R>, &Buf<R>),
+    pm: &Buf<R>,
     c: usize,
     km: &mut [R; MAX_MATERIALS],
 ) {
     for (m, mat) in mats.iter().enumerate() {
         let k = m * l.n + c;
-        km[m] = if f.vf[0][k] > R::ZERO {
-            f.rho[0][k] * eos_sound_speed2(mat, f.rho[0][k], f.e[0][k], f.pm[k])
+        km[m] = if vf[k] > R::ZERO {
+            rho[k] * eos_sound_speed2(mat, rho[k], e[k], pm[k])
         } else {
             R::ZERO
         };
@@ -102,13 +105,13 @@ pub fn pdv_predict<R: Real>(
     l: &Layout,
     prm: &Params,
     mats: &[MaterialParams],
-    f: &mut Fields<R>,
+    dt: R,
     has_void: bool,
+    fv: PdvPredict<R>,
 ) {
-    let ff: &Fields<R> = f;
+    let ff = &fv;
     let ph = ff.ph.writer();
     let p_half = ff.p_half.writer();
-    let dt = ff.ctrl.dt;
     let vf_min = R::of(prm.vf_min as f64);
     let gas = gas_mask(mats);
     let len = R::of(l.q_length() as f64);
@@ -124,11 +127,11 @@ pub fn pdv_predict<R: Real>(
             let dst = l.idx(i0, j);
             let (i, sj, _) = compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
-            let dvr = R::of(0.5) * dt * divergence(l, &ff.ux[0], &ff.uy[0], i, sj);
-            gather(l, &ff.vf[0], c, &mut vf);
-            gather(l, &ff.pm, c, &mut pm);
+            let dvr = R::of(0.5) * dt * divergence(l, ff.ux, ff.uy, i, sj);
+            gather(l, ff.vf, c, &mut vf);
+            gather(l, ff.pm, c, &mut pm);
             if has_void || gas != 0 {
-                bulk_moduli(l, mats, ff, c, &mut km);
+                bulk_moduli(l, mats, (ff.vf, ff.rho, ff.e), ff.pm, c, &mut km);
             }
             let (_, f_void) = volume_split(l.nmat, &vf, &pm, &km, gas, dvr, vf_min, &mut r);
             // A share facing void pushes on the nodes with its relaxed pressure
@@ -139,10 +142,10 @@ pub fn pdv_predict<R: Real>(
                 let k = m * l.n + c;
                 let mut phm = R::ZERO;
                 if vf[m] > vf_min {
-                    let rho = ff.rho[0][k];
+                    let rho = ff.rho[k];
                     let rho1 = rho / (R::ONE + r[m]);
                     let dv = r[m] / rho;
-                    let e1 = eos_energy_update(mat, rho1, ff.e[0][k], pm[m], ff.q[c], dv, R::ZERO);
+                    let e1 = eos_energy_update(mat, rho1, ff.e[k], pm[m], ff.q[c], dv, R::ZERO);
                     phm = eos_pressure(mat, rho1, e1);
                     let vf1 = vf[m] * (R::ONE + r[m]) / (R::ONE + dvr);
                     let w = if with_void {
@@ -157,10 +160,10 @@ pub fn pdv_predict<R: Real>(
             if open_ghost(l, prm, i0, j) {
                 let mut rho_c = R::ZERO;
                 for m in 0..l.nmat {
-                    rho_c += vf[m] * ff.rho[0][m * l.n + c];
+                    rho_c += vf[m] * ff.rho[m * l.n + c];
                 }
                 let z = rho_c * ff.cs[c];
-                p_cell = open_ghost_pressure(l, prm, &ff.ux[0], &ff.uy[0], i0, j, i, sj, p_cell, z);
+                p_cell = open_ghost_pressure(l, prm, ff.ux, ff.uy, i0, j, i, sj, p_cell, z);
             }
             p_half.set(dst, p_cell);
         }
@@ -172,11 +175,11 @@ pub fn pdv_correct<R: Real>(
     l: &Layout,
     prm: &Params,
     mats: &[MaterialParams],
-    f: &mut Fields<R>,
     has_void: bool,
+    fv: PdvCorrect<R>,
 ) -> Option<u32> {
-    let ff: &Fields<R> = f;
-    let (vf_o, rho_o, e_o) = ff.state_writers(0);
+    let ff = &fv;
+    let (vf_o, rho_o, e_o) = (ff.vf.writer(), ff.rho.writer(), ff.e.writer());
     let vf_min = R::of(prm.vf_min as f64);
     let gas = gas_mask(mats);
     let bad = std::sync::atomic::AtomicU32::new(u32::MAX);
@@ -194,22 +197,22 @@ pub fn pdv_correct<R: Real>(
                 dvol += ff.vflux_y[c + l.w] - ff.vflux_y[c];
             }
             let dvr = dvol / R::of(l.volume(i) as f64);
-            gather(l, &ff.vf[0], c, &mut vf);
-            gather(l, &ff.pm, c, &mut pm);
+            gather(l, &ff.vf, c, &mut vf);
+            gather(l, ff.pm, c, &mut pm);
             if has_void || gas != 0 {
-                bulk_moduli(l, mats, ff, c, &mut km);
+                bulk_moduli(l, mats, (&*ff.vf, &*ff.rho, &*ff.e), ff.pm, c, &mut km);
             }
             let (void_cell, _) = volume_split(l.nmat, &vf, &pm, &km, gas, dvr, vf_min, &mut r);
             let mut rho_c = R::ZERO;
             for m in 0..l.nmat {
-                rho_c += vf[m] * ff.rho[0][m * l.n + c];
+                rho_c += vf[m] * ff.rho[m * l.n + c];
             }
             let pq = ff.p_half[c] + ff.q[c];
             let mut ok = R::ONE + dvr > R::ZERO;
             for m in 0..l.nmat {
                 let k = m * l.n + c;
                 if vf[m] > R::ZERO {
-                    let rho = ff.rho[0][k];
+                    let rho = ff.rho[k];
                     ok &= R::ONE + r[m] > R::ZERO;
                     if vf[m] > vf_min {
                         // Closure A: each material works with its own p^{n+1/2}; a cell with
@@ -220,7 +223,7 @@ pub fn pdv_correct<R: Real>(
                         } else {
                             -(ff.ph[k] + ff.q[c]) * r[m] / rho
                         };
-                        e_o.set(k, ff.e[0][k] + de);
+                        e_o.set(k, ff.e[k] + de);
                     }
                     rho_o.set(k, rho / (R::ONE + r[m]));
                     vf_o.set(k, vf[m] * (R::ONE + r[m]) / (R::ONE + dvr));
@@ -232,10 +235,5 @@ pub fn pdv_correct<R: Real>(
         }
     });
     let b = bad.into_inner();
-    if b != u32::MAX {
-        f.ctrl.vol_err = f.ctrl.vol_err.min(b);
-        Some(b)
-    } else {
-        None
-    }
+    (b != u32::MAX).then_some(b)
 }

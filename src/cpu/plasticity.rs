@@ -9,7 +9,8 @@
 //! to e (the half-step stress the forces used, so the step conserves total energy; a cell
 //! holding void shares the cell's work by mass, as pdv_correct does), then updates s.
 
-use super::{par_rows, Fields};
+use super::view::{Plasticity, StressPredict};
+use super::{par_rows, Buf};
 use crate::deck::MAX_MATERIALS;
 use crate::layout::{Layout, Params, GHOST, S_DMG, S_EPS, S_XX, S_XY, S_YY};
 use crate::materials::strength::{
@@ -83,20 +84,21 @@ pub fn radial_return<R: Real>(
 /// amplification sqrt(1 + (ω dt)²/2) > 1 and elastic waves grow without bound (measured: an
 /// elastic bar gained 15× its kinetic energy in 30 µs); the half step makes it neutral.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn half_step_stress<R: Real>(
     l: &Layout,
     prm: &Params,
     mat: &MaterialParams,
-    f: &Fields<R>,
+    (vf, rho, e, pm, sv): State<'_, R>,
+    dt: R,
     m: usize,
     c: usize,
     d_n: &[R; 6],
 ) -> [R; 3] {
     let k = m * l.n + c;
-    if mat.strength_kind == STRENGTH_NONE || f.vf[0][k] <= R::of(prm.vf_min as f64) {
+    if mat.strength_kind == STRENGTH_NONE || vf[k] <= R::of(prm.vf_min as f64) {
         return [R::ZERO; 3];
     }
-    let sv = &f.sv[0];
     let s = [
         sv[l.sidx(S_XX, m, c)],
         sv[l.sidx(S_YY, m, c)],
@@ -108,20 +110,24 @@ pub fn half_step_stress<R: Real>(
         sv[l.sidx(S_EPS, m, c)],
         sv[l.sidx(S_DMG, m, c)],
         d_n,
-        R::of(0.5) * f.ctrl.dt,
-        f.rho[0][k],
-        f.e[0][k],
-        f.pm[k],
+        R::of(0.5) * dt,
+        rho[k],
+        e[k],
+        pm[k],
     );
     [r[0], r[1], r[2]]
 }
 
+/// The tⁿ state half_step_stress reads: fractions, densities, energies, pressures and the
+/// strength state (read through `Buf`, whose entries another thread may be writing).
+pub type State<'a, R> = (&'a Buf<R>, &'a Buf<R>, &'a Buf<R>, &'a Buf<R>, &'a Buf<R>);
+
 /// Deformation of cell c from the corner velocities of copy k alone (uⁿ: k = 0).
 #[inline(always)]
-fn deformation_at<R: Real>(l: &Layout, f: &Fields<R>, c: usize, i: usize) -> [R; 6] {
+fn deformation_at<R: Real>(l: &Layout, ux: &Buf<R>, uy: &Buf<R>, c: usize, i: usize) -> [R; 6] {
     let n = [c, c + 1, c + l.w, c + l.w + 1];
-    let cx = [f.ux[0][n[0]], f.ux[0][n[1]], f.ux[0][n[2]], f.ux[0][n[3]]];
-    let cy = [f.uy[0][n[0]], f.uy[0][n[1]], f.uy[0][n[2]], f.uy[0][n[3]]];
+    let cx = [ux[n[0]], ux[n[1]], ux[n[2]], ux[n[3]]];
+    let cy = [uy[n[0]], uy[n[1]], uy[n[2]], uy[n[3]]];
     deformation(&velocity_gradient(l, &cx, &cy, i))
 }
 
@@ -132,20 +138,22 @@ pub fn stress_predict<R: Real>(
     l: &Layout,
     prm: &Params,
     mats: &[MaterialParams],
-    f: &mut Fields<R>,
+    dt: R,
+    fv: StressPredict<R>,
 ) {
-    let ff: &Fields<R> = f;
+    let ff = &fv;
+    let state = (ff.vf, ff.rho, ff.e, ff.pm, ff.sv);
     let sh = ff.sh.writer();
     par_rows(0, l.h - 1, |j| {
         for i0 in 0..l.w - 1 {
             let dst = l.idx(i0, j);
             let (i, sj, flip) = crate::model::boundary::compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
-            let d = deformation_at(l, ff, c, i);
+            let d = deformation_at(l, ff.ux, ff.uy, c, i);
             let mut acc = [R::ZERO; 3];
             for (m, mat) in mats.iter().enumerate() {
-                let h = half_step_stress(l, prm, mat, ff, m, c, &d);
-                let v = ff.vf[0][m * l.n + c];
+                let h = half_step_stress(l, prm, mat, state, dt, m, c, &d);
+                let v = ff.vf[m * l.n + c];
                 for q in 0..3 {
                     acc[q] += v * h[q];
                 }
@@ -157,40 +165,46 @@ pub fn stress_predict<R: Real>(
     });
 }
 
-pub fn plasticity<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f: &mut Fields<R>) {
-    let ff: &Fields<R> = f;
-    let (sv, dep) = (ff.sv[0].writer(), ff.dep.writer());
-    let e_o = ff.e[0].writer();
-    let dt = ff.ctrl.dt;
+pub fn plasticity<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    mats: &[MaterialParams],
+    dt: R,
+    fv: Plasticity<R>,
+) {
+    let ff = &fv;
+    let state = (ff.vf, ff.rho, &*ff.e, ff.pm, &*ff.sv);
+    let (sv, dep) = (ff.sv.writer(), ff.dep.writer());
+    let e_o = ff.e.writer();
     let vf_min = R::of(prm.vf_min as f64);
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
-            let cx = corners_mid(l, &ff.ux[0], &ff.ux[1], c);
-            let cy = corners_mid(l, &ff.uy[0], &ff.uy[1], c);
+            let cx = corners_mid(l, ff.ux, ff.ux1, c);
+            let cy = corners_mid(l, ff.uy, ff.uy1, c);
             let grad = velocity_gradient(l, &cx, &cy, i);
             let d = deformation(&grad);
             // Deviatoric work with the s^{n+1/2} the forces used (method notes §1.5): per
             // material, or by mass where void shares the cell.
-            let d_n = deformation_at(l, ff, c, i);
+            let d_n = deformation_at(l, ff.ux, ff.uy, c, i);
             let (mut fmat, mut rho_c, mut dev_cell) = (R::ZERO, R::ZERO, R::ZERO);
             let mut dev = [R::ZERO; MAX_MATERIALS];
             for (m, mat) in mats.iter().enumerate() {
                 let k = m * l.n + c;
-                let h = half_step_stress(l, prm, mat, ff, m, c, &d_n);
+                let h = half_step_stress(l, prm, mat, state, dt, m, c, &d_n);
                 dev[m] = dt * deviatoric_power(h[0], h[1], h[2], &grad);
-                fmat += ff.vf[0][k];
-                rho_c += ff.vf[0][k] * ff.rho[0][k];
-                dev_cell += ff.vf[0][k] * dev[m];
+                fmat += ff.vf[k];
+                rho_c += ff.vf[k] * ff.rho[k];
+                dev_cell += ff.vf[k] * dev[m];
             }
             let void_cell = R::ONE - fmat > vf_min && fmat > R::ZERO;
             for m in 0..l.nmat {
                 let k = m * l.n + c;
-                if ff.vf[0][k] > vf_min {
+                if ff.vf[k] > vf_min {
                     let de = if void_cell {
                         dev_cell / rho_c
                     } else {
-                        dev[m] / ff.rho[0][k]
+                        dev[m] / ff.rho[k]
                     };
                     e_o.set(k, e_o.get(k) + de);
                 }
@@ -207,7 +221,7 @@ pub fn plasticity<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f:
                     l.sidx(S_EPS, m, c),
                     l.sidx(S_DMG, m, c),
                 );
-                let r = if ff.vf[0][k] > vf_min {
+                let r = if ff.vf[k] > vf_min {
                     let s = [sv.get(ixx), sv.get(iyy), sv.get(ixy)];
                     radial_return(
                         mat,
@@ -216,7 +230,7 @@ pub fn plasticity<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], f:
                         sv.get(idm),
                         &d,
                         dt,
-                        ff.rho[0][k],
+                        ff.rho[k],
                         e_o.get(k),
                         ff.pm[k],
                     )

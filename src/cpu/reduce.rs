@@ -3,24 +3,31 @@
 //! (each cell carries a quarter of the mass of each of its 4 nodes; this counts boundary
 //! nodes with their interior share, which is what the scheme conserves), and z/x momentum.
 
-use super::Fields;
+use super::{Buf, Fields};
 use crate::layout::{Layout, GHOST};
 use crate::model::N_SUMS;
 use crate::real::Real;
 use rayon::prelude::*;
 
+/// The state at tⁿ the sums read: fractions, densities, energies, node velocities.
+pub type State<'a, R> = (&'a Buf<R>, &'a Buf<R>, &'a Buf<R>, &'a Buf<R>, &'a Buf<R>);
+
 #[inline(always)]
-pub fn cell_sums<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> [R; N_SUMS] {
+pub fn cell_sums<R: Real>(
+    l: &Layout,
+    (vf, rho, e, ux, uy): State<'_, R>,
+    i: usize,
+    j: usize,
+) -> [R; N_SUMS] {
     let c = l.idx(i, j);
     let vol = R::of(l.volume(i).abs() as f64);
     let (mut mass, mut ie) = (R::ZERO, R::ZERO);
     for m in 0..l.nmat {
         let k = m * l.n + c;
-        let mm = f.vf[0][k] * f.rho[0][k] * vol;
+        let mm = vf[k] * rho[k] * vol;
         mass += mm;
-        ie += mm * f.e[0][k];
+        ie += mm * e[k];
     }
-    let (ux, uy) = (&f.ux[0], &f.uy[0]);
     let (mut u2, mut px, mut py) = (R::ZERO, R::ZERO, R::ZERO);
     for n in [c, c + 1, c + l.w, c + l.w + 1] {
         u2 += ux[n] * ux[n] + uy[n] * uy[n];
@@ -38,12 +45,13 @@ pub fn cell_sums<R: Real>(l: &Layout, f: &Fields<R>, i: usize, j: usize) -> [R; 
 }
 
 pub fn reduce<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; N_SUMS] {
+    let state = (&f.vf[0], &f.rho[0], &f.e[0], &f.ux[0], &f.uy[0]);
     (GHOST..GHOST + l.ny)
         .into_par_iter()
         .map(|j| {
             let mut s = [0f64; N_SUMS];
             for i in GHOST..GHOST + l.nx {
-                let v = cell_sums(l, f, i, j);
+                let v = cell_sums(l, state, i, j);
                 for k in 0..N_SUMS {
                     s[k] += v[k].f64();
                 }

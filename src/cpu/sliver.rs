@@ -30,7 +30,8 @@
 //! The whole-cell codes live in `mflux`, free between the momentum remap and the next sweep.
 
 use super::reduce::cell_sums;
-use super::{par_rows, Fields};
+use super::view::{SliverClear, SliverGather, SliverTarget};
+use super::{par_rows, Buf, Fields};
 use crate::deck::MAX_MATERIALS;
 use crate::layout::{Layout, Params, GHOST, NS, SLIVER_DISCARD, SLIVER_KEEP, S_DMG, S_EPS};
 use crate::real::Real;
@@ -72,8 +73,7 @@ pub fn neighbour(i: usize, j: usize, k: usize) -> (usize, usize) {
 
 /// Σ_corners |u|² of cell c (the reduce's kinetic-energy weight, reduce.rs).
 #[inline(always)]
-pub fn corner_u2<R: Real>(l: &Layout, f: &Fields<R>, c: usize) -> R {
-    let (ux, uy) = (&f.ux[0], &f.uy[0]);
+pub fn corner_u2<R: Real>(l: &Layout, ux: &Buf<R>, uy: &Buf<R>, c: usize) -> R {
     let mut s = R::ZERO;
     for n in [c, c + 1, c + l.w, c + l.w + 1] {
         s += ux[n] * ux[n] + uy[n] * uy[n];
@@ -81,12 +81,12 @@ pub fn corner_u2<R: Real>(l: &Layout, f: &Fields<R>, c: usize) -> R {
     s
 }
 
-pub fn sliver_target<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
-    let ff: &Fields<R> = f;
+pub fn sliver_target<R: Real>(l: &Layout, prm: &Params, fv: SliverTarget<R>) {
+    let ff = &fv;
     let out = ff.mflux.writer();
     let out_m = ff.ph.writer();
     let f_min = R::of(prm.vf_min as f64);
-    let (vf, rho) = (&ff.vf[0], &ff.rho[0]);
+    let (vf, rho) = (ff.vf, ff.rho);
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
             let c = l.idx(i, j);
@@ -169,13 +169,13 @@ pub fn has_work<R: Real>(
     false
 }
 
-pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
-    let ff: &Fields<R> = f;
-    let (vf_o, rho_o, e_o) = ff.state_writers(0);
-    let sv_o = ff.sv[0].writer();
+pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, fv: SliverGather<R>) {
+    let ff = &fv;
+    let (vf_o, rho_o, e_o) = (ff.vf.writer(), ff.rho.writer(), ff.e.writer());
+    let sv_o = ff.sv.writer();
     let f_min = R::of(prm.vf_min as f64);
-    let (vf, rho, e, sv) = (&ff.vf[0], &ff.rho[0], &ff.e[0], &ff.sv[0]);
-    let (code, code_m) = (&ff.mflux, &ff.ph);
+    let (vf, rho, e, sv) = (&*ff.vf, &*ff.rho, &*ff.e, &*ff.sv);
+    let (code, code_m) = (ff.mflux, ff.ph);
     let eighth = R::of(0.125);
     par_rows(GHOST, GHOST + l.ny, |j| {
         for i in GHOST..GHOST + l.nx {
@@ -230,7 +230,7 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
             }
             // Neighbours that send this cell their lone content or a sliver (neighbour k
             // picks code 1 + (k ^ 1)).
-            let u2_c = corner_u2(l, ff, c);
+            let u2_c = corner_u2(l, ff.ux, ff.uy, c);
             for k in 0..2 * l.dim {
                 let (ni, nj) = neighbour(i, j, k);
                 if !l.interior_cell(ni, nj) {
@@ -243,7 +243,7 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
                     continue;
                 }
                 let vol_n = R::of(l.volume(ni).abs() as f64);
-                let u2_n = corner_u2(l, ff, nc);
+                let u2_n = corner_u2(l, ff.ux, ff.uy, nc);
                 for m in 0..l.nmat {
                     let kn = m * l.n + nc;
                     if vf[kn] <= R::ZERO || !(whole || code_m[kn] == here) {
@@ -313,11 +313,12 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
     });
 }
 
-pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
-    let ff: &Fields<R> = f;
-    let (vf_o, rho_o, e_o) = ff.state_writers(0);
-    let sv_o = ff.sv[0].writer();
+pub fn sliver_clear<R: Real>(l: &Layout, fv: SliverClear<R>) {
+    let ff = &fv;
+    let (vf_o, rho_o, e_o) = (ff.vf.writer(), ff.rho.writer(), ff.e.writer());
+    let sv_o = ff.sv.writer();
     let disc = ff.disc.writer();
+    let state = (&*ff.vf, &*ff.rho, &*ff.e, ff.ux, ff.uy);
     // Empty material m's share of cell c: fraction, state and strength state.
     let clear = |m: usize, c: usize| {
         let k = m * l.n + c;
@@ -345,7 +346,7 @@ pub fn sliver_clear<R: Real>(l: &Layout, f: &mut Fields<R>) {
             }
             if code == R::of(SLIVER_DISCARD as f64) {
                 // Its mass and its internal plus kinetic energy as the reduce counts them.
-                let s = cell_sums(l, ff, i, j);
+                let s = cell_sums(l, state, i, j);
                 disc.set(c, ff.disc[c] + s[0]);
                 disc.set(l.n + c, ff.disc[l.n + c] + (s[1] + s[2]));
             }

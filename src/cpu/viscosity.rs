@@ -3,16 +3,17 @@
 //! q = ρ [c_Q² (ℓ ε̇_v)² + c_L c ℓ |ε̇_v|] in compression (ε̇_v = tr D < 0), else 0.
 //! Every cell including ghosts (their q loads boundary nodes).
 
-use super::{par_rows, Fields};
+use super::par_rows;
+use super::view::Viscosity;
 use crate::layout::{Layout, Params};
 use crate::model::boundary::{compute_source, open_ghost};
 use crate::model::kinematics::divergence;
 use crate::real::Real;
 
-pub fn viscosity<R: Real>(l: &Layout, prm: &Params, f: &mut Fields<R>) {
-    let (vf, rho, cs) = (&f.vf[0], &f.rho[0], &f.cs);
-    let (ux, uy) = (&f.ux[0], &f.uy[0]);
-    let q = f.q.writer();
+pub fn viscosity<R: Real>(l: &Layout, prm: &Params, v: Viscosity<R>) {
+    let (vf, rho, cs) = (v.vf, v.rho, v.cs);
+    let (ux, uy) = (v.ux, v.uy);
+    let q = v.q.writer();
     let cq = R::of(prm.q_quad as f64);
     let cl = R::of(prm.q_lin as f64);
     let len = R::of(l.q_length() as f64);

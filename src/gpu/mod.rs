@@ -10,15 +10,13 @@ mod shaders;
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use crate::layout::{Control, Layout, Params, GHOST};
+use crate::layout::{Control, Layout, Params};
+use crate::passes::{self, Access, Arr, Row};
 use crate::scene::Scene;
 use crate::schedule::{Pass, Schedule};
 use crate::solver::{Backend, ControlHost, HostFields};
 
-/// Threads per workgroup (`WG` in common.wgsl).
-pub const WORKGROUP: u32 = 256;
-/// Most workgroups along x of one dispatch (WebGPU's guaranteed minimum limit).
-const MAX_GROUPS_X: u32 = 65535;
+pub use crate::passes::WORKGROUP;
 /// Steps per command buffer when the deck leaves sync_interval at 0.
 pub const DEFAULT_SYNC_STEPS: u64 = 32;
 
@@ -49,64 +47,6 @@ pub fn hardware_adapter_present() -> bool {
         .any(|a| a.get_info().device_type != wgpu::DeviceType::Cpu)
 }
 
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Access {
-    Uniform,
-    Read,
-    ReadWrite,
-}
-
-/// One binding of a pass: the name the shader uses, the buffer it is bound to, access and
-/// the WGSL type.
-struct Bind {
-    name: String,
-    key: String,
-    access: Access,
-    ty: &'static str,
-}
-
-/// Bindings from a compact spec: `name:buffer:access[:type]` entries separated by spaces,
-/// access `r` or `rw`, type `f32s` (default), `u32s`, `u32`, `atomic` or `Control`.
-/// `params` (uniform) and `mats` come first in every pass.
-fn binds(spec: &str) -> Vec<Bind> {
-    let mut v = vec![
-        Bind {
-            name: "params".into(),
-            key: "params".into(),
-            access: Access::Uniform,
-            ty: "Params",
-        },
-        Bind {
-            name: "mats".into(),
-            key: "mats".into(),
-            access: Access::Read,
-            ty: "array<MaterialParams>",
-        },
-    ];
-    for item in spec.split_whitespace() {
-        let parts: Vec<&str> = item.split(':').collect();
-        let access = if parts[2] == "rw" {
-            Access::ReadWrite
-        } else {
-            Access::Read
-        };
-        let ty = match parts.get(3).copied().unwrap_or("f32s") {
-            "u32s" => "array<u32>",
-            "u32" => "u32",
-            "atomic" => "atomic<u32>",
-            "Control" => "Control",
-            _ => "array<f32>",
-        };
-        v.push(Bind {
-            name: parts[0].into(),
-            key: parts[1].into(),
-            access,
-            ty,
-        });
-    }
-    v
-}
-
 /// One recorded dispatch: a pipeline, its bindings and the workgroup grid.
 struct Cmd {
     pipeline: Arc<wgpu::ComputePipeline>,
@@ -119,22 +59,14 @@ pub struct GpuBackend {
     queue: wgpu::Queue,
     info: wgpu::AdapterInfo,
     layout: Layout,
-    buffers: HashMap<String, wgpu::Buffer>,
+    /// Every array's buffer, indexed by `Arr::index`.
+    buffers: Vec<wgpu::Buffer>,
     steps: [Vec<Cmd>; 2],
     /// The conservation-sum pass (built after the buffers exist).
     reduce: Option<Cmd>,
     n_sum_groups: u32,
     sync_steps: u64,
     pipelines: HashMap<String, Arc<wgpu::ComputePipeline>>,
-}
-
-fn groups_for(count: u32) -> (u32, u32) {
-    let g = count.div_ceil(WORKGROUP).max(1);
-    if g <= MAX_GROUPS_X {
-        (g, 1)
-    } else {
-        (MAX_GROUPS_X, g.div_ceil(MAX_GROUPS_X))
-    }
 }
 
 impl GpuBackend {
@@ -180,7 +112,7 @@ impl GpuBackend {
             queue,
             info,
             layout: l.clone(),
-            buffers: HashMap::new(),
+            buffers: Vec::new(),
             steps: [Vec::new(), Vec::new()],
             reduce: None,
             n_sum_groups: 0,
@@ -217,18 +149,8 @@ impl GpuBackend {
             }
             gb.steps[parity] = cmds;
         }
-        gb.reduce = Some(gb.build(
-            &header,
-            "reduce",
-            "reduce",
-            &[],
-            interior(&l),
-            binds("ctrl:ctrl:r:Control geom:geom:r vf:vf0:r rho:rho0:r e:e0:r ux:ux0:r uy:uy0:r part_sum:part_sum:rw"),
-        )?);
-        gb.n_sum_groups = {
-            let (x, y) = groups_for((l.nx * l.ny) as u32);
-            x * y
-        };
+        gb.reduce = Some(gb.build(&header, &passes::reduce_row(&l))?);
+        gb.n_sum_groups = passes::partials(&l) as u32;
         // Fill the ghosts of the initial state, as the CPU path does.
         let init = [
             gb.command(&header, Pass::HaloState(0))?,
@@ -239,268 +161,93 @@ impl GpuBackend {
         Ok(gb)
     }
 
-    fn storage(&mut self, key: &str, data: &[u8]) {
-        use wgpu::util::DeviceExt;
-        let buf = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(key),
-                contents: data,
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
-            });
-        self.buffers.insert(key.to_string(), buf);
+    /// The buffer of one array.
+    fn buf(&self, a: Arr) -> &wgpu::Buffer {
+        &self.buffers[a.index()]
     }
 
+    /// One buffer per array of the table, in `Arr::ALL` order, sized by `Arr::len`: the
+    /// scene's initial state where it has one, zeros elsewhere.
     fn create_buffers(&mut self, scene: &Scene) {
         use wgpu::util::DeviceExt;
         let l = self.layout.clone();
-        let n = l.n;
-        let nm = l.n * l.nmat;
-        let zeros = |len: usize| vec![0u8; len.max(1) * 4];
-        let params = self
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("params"),
-                contents: bytemuck::bytes_of(&scene.params),
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            });
-        self.buffers.insert("params".into(), params);
-        self.storage("mats", bytemuck::cast_slice(&scene.mats));
         let ctrl = Control {
             running: 1,
             ..Control::default()
         };
-        self.storage("ctrl", bytemuck::bytes_of(&ctrl));
-        self.storage("err", bytemuck::bytes_of(&u32::MAX));
-        for k in 0..2 {
-            self.storage(&format!("vf{k}"), bytemuck::cast_slice(&scene.vf));
-            self.storage(&format!("rho{k}"), bytemuck::cast_slice(&scene.rho));
-            self.storage(&format!("e{k}"), bytemuck::cast_slice(&scene.e));
+        let geom = l.geometry_table();
+        for a in Arr::ALL {
+            let zeros;
+            let data: &[u8] = match a {
+                Arr::Params => bytemuck::bytes_of(&scene.params),
+                Arr::Mats => bytemuck::cast_slice(&scene.mats),
+                Arr::Ctrl => bytemuck::bytes_of(&ctrl),
+                Arr::Err => bytemuck::bytes_of(&u32::MAX),
+                Arr::Geom => bytemuck::cast_slice(&geom),
+                Arr::Vf(_) => bytemuck::cast_slice(&scene.vf),
+                Arr::Rho(_) => bytemuck::cast_slice(&scene.rho),
+                Arr::E(_) => bytemuck::cast_slice(&scene.e),
+                Arr::Ux(_) => bytemuck::cast_slice(&scene.ux),
+                Arr::Uy(_) => bytemuck::cast_slice(&scene.uy),
+                // Strength state starts at zero: stress-free, no plastic strain, no damage.
+                _ => {
+                    zeros = vec![0u8; a.len(&l).max(1) * 4];
+                    &zeros
+                }
+            };
+            let usage = if a == Arr::Params {
+                wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST
+            } else {
+                wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST
+            };
+            let buf = self
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(a.name()),
+                    contents: data,
+                    usage,
+                });
+            debug_assert_eq!(self.buffers.len(), a.index());
+            self.buffers.push(buf);
         }
-        for k in 0..3 {
-            self.storage(&format!("ux{k}"), bytemuck::cast_slice(&scene.ux));
-            self.storage(&format!("uy{k}"), bytemuck::cast_slice(&scene.uy));
-        }
-        for key in ["pm", "ph"] {
-            self.storage(key, &zeros(nm));
-        }
-        // Strength state (zero: stress-free, no plastic strain, no damage) and Δε_p.
-        self.storage("sv0", &zeros(l.strength_len()));
-        self.storage("sv1", &zeros(l.strength_len()));
-        self.storage("dep", &zeros(if l.strength { nm } else { 1 }));
-        self.storage("sh", &zeros(if l.strength { 3 * n } else { 1 }));
-        self.storage("disc", &zeros(3 * n));
-        self.storage("bflux", &zeros((l.nmat + 1) * l.perimeter()));
-        self.storage("bnode", &zeros(l.node_perimeter()));
-        self.storage("geom", bytemuck::cast_slice(&l.geometry_table()));
-        for key in [
-            "cs", "q", "p_half", "vflux_x", "vflux_y", "mflux", "mpost", "nm_pre", "nm_post", "dke",
-        ] {
-            self.storage(key, &zeros(n));
-        }
-        let (x, y) = groups_for((l.nx * l.ny) as u32);
-        let npart = (x * y) as usize;
-        for key in ["part_dt", "part_cell", "part_nan"] {
-            self.storage(key, &zeros(npart));
-        }
-        self.storage("part_sum", &zeros(npart * crate::model::N_SUMS));
     }
 
     fn command(&mut self, header: &str, p: Pass) -> Result<Cmd, String> {
-        let l = self.layout.clone();
-        let all_cells = Range::new(0, l.w - 1, 0, l.h - 1);
-        let nodes = Range::new(GHOST, l.nx + 1, GHOST, l.ny + 1);
-        // Halo passes dispatch the ghost frame only (frame_entry in shaders/model/boundary.wgsl).
-        let frame = Range::new(0, crate::model::boundary::frame_len(&l), 0, 1);
-        let one = Range::new(0, 1, 0, 1);
-        let sweep = |dir: usize, first: bool| {
-            let stride = if dir == 0 { 1 } else { l.w };
-            format!("const DIR: u32 = {dir}u;\nconst FIRST: bool = {first};\nconst STRIDE: u32 = {stride}u;\n")
-        };
-        let none = String::new;
-        // Every pass binds params and mats (common.wgsl uses them) and ctrl, then its own.
-        let rc = "ctrl:ctrl:r:Control geom:geom:r";
-        let wc = "ctrl:ctrl:rw:Control geom:geom:r";
-        let dt_fields = "vf:vf0:r rho:rho0:r e:e0:r cs:cs:r q:q:r ux:ux0:r uy:uy0:r";
-        type Spec<'a> = (&'a str, &'a str, &'a [&'a str], String, Range, String);
-        let spec: Spec = match p {
-            Pass::Eos => ("eos", "eos", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:rw cs:cs:rw sv:sv0:r")),
-            Pass::Viscosity => {
-                ("viscosity", "viscosity", &[], none(), all_cells, format!("{rc} vf:vf0:r rho:rho0:r cs:cs:r ux:ux0:r uy:uy0:r q:q:rw"))
-            }
-            Pass::DtReduce => (
-                "dt",
-                "dt_reduce",
-                &["DT_REDUCE"],
-                none(),
-                interior(&l),
-                format!("{rc} {dt_fields} part_dt:part_dt:rw part_cell:part_cell:rw:u32s part_nan:part_nan:rw:u32s err_cell:err:r:u32"),
-            ),
-            Pass::DtFinalize | Pass::Advance => {
-                let (entry, def): (&str, &[&str]) =
-                    if p == Pass::Advance { ("advance", &["ADVANCE"]) } else { ("dt_finalize", &["DT_FINALIZE"]) };
-                let b = format!("{wc} {dt_fields} part_dt:part_dt:r part_cell:part_cell:r:u32s part_nan:part_nan:r:u32s err_cell:err:r:u32");
-                ("dt", entry, def, none(), one, b)
-            }
-            Pass::PdvPredict => (
-                "pdv",
-                "pdv_predict",
-                &["PREDICT"],
-                none(),
-                all_cells,
-                format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:r q:q:r cs:cs:r ux:ux0:r uy:uy0:r ph:ph:rw p_half:p_half:rw"),
-            ),
-            Pass::PdvCorrect => (
-                "pdv",
-                "pdv_correct",
-                &[],
-                none(),
-                interior(&l),
-                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw pm:pm:r ph:ph:r p_half:p_half:r q:q:r vflux_x:vflux_x:r vflux_y:vflux_y:r err_cell:err:rw:atomic"),
-            ),
-            Pass::Accelerate => (
-                "accelerate",
-                "accelerate",
-                &[],
-                none(),
-                nodes,
-                format!("{rc} vf:vf0:r rho:rho0:r p_half:p_half:r q:q:r ux:ux0:r uy:uy0:r ux1:ux1:rw uy1:uy1:rw sh:sh:r bnode:bnode:rw"),
-            ),
-            Pass::HaloNodes(k) => ("halo", "halo_nodes", &["HALO_NODES"], none(), frame, format!("{rc} ux:ux{k}:rw uy:uy{k}:rw")),
-            Pass::FluxCalc => (
-                "flux_calc",
-                "flux_calc",
-                &[],
-                none(),
-                nodes,
-                format!("{rc} ux:ux0:r uy:uy0:r ux1:ux1:r uy1:uy1:r vflux_x:vflux_x:rw vflux_y:vflux_y:rw"),
-            ),
-            Pass::HaloState(k) => ("halo", "halo_state", &["HALO_STATE"], none(), frame, format!("{rc} vf:vf{k}:rw rho:rho{k}:rw e:e{k}:rw sv:sv{k}:rw")),
-            Pass::AdvectCell { dir, first, src } => {
-                let range = if dir == 0 { Range::new(GHOST, l.nx + 1, GHOST, l.ny) } else { Range::new(GHOST, l.nx, GHOST, l.ny + 1) };
-                let d = 1 - src;
-                let b = format!("{rc} vf_in:vf{src}:r rho_in:rho{src}:r e_in:e{src}:r vf_out:vf{d}:rw rho_out:rho{d}:rw e_out:e{d}:rw vflux_x:vflux_x:r vflux_y:vflux_y:r mflux:mflux:rw mpost:mpost:rw sv_in:sv{src}:r sv_out:sv{d}:rw bflux:bflux:rw");
-                ("advect_cell", "advect_cell", &[], sweep(dir, first), range, b)
-            }
-            Pass::HaloSweep { dir } => ("halo", "halo_sweep", &["HALO_SWEEP"], sweep(dir, false), frame, format!("{rc} mflux:mflux:rw mpost:mpost:rw")),
-            Pass::AdvectMomMass { dir } => {
-                let range =
-                    if dir == 0 { Range::new(GHOST - 1, l.nx + 3, GHOST, l.ny + 1) } else { Range::new(GHOST, l.nx + 1, GHOST - 1, l.ny + 3) };
-                let b = format!("{rc} mflux:mflux:r mpost:mpost:r nm_pre:nm_pre:rw nm_post:nm_post:rw");
-                ("advect_mom", "advect_mom_mass", &["MOM_MASS"], sweep(dir, false), range, b)
-            }
-            Pass::AdvectMom { dir, src, dst, first } => {
-                let b = format!("{rc} mflux:mflux:r mpost:mpost:r nm_pre:nm_pre:r nm_post:nm_post:r ux_in:ux{src}:r uy_in:uy{src}:r ux_out:ux{dst}:rw uy_out:uy{dst}:rw dke:dke:rw disc:disc:rw bnode:bnode:rw");
-                ("advect_mom", "advect_mom", &[], sweep(dir, first), nodes, b)
-            }
-            Pass::StressPredict => (
-                "plasticity",
-                "stress_predict",
-                &["PREDICT"],
-                none(),
-                all_cells,
-                format!("{rc} vf:vf0:r rho:rho0:r e:e0:r pm:pm:r ux:ux0:r uy:uy0:r sv:sv0:r sh:sh:rw"),
-            ),
-            Pass::Plasticity => (
-                "plasticity",
-                "plasticity",
-                &[],
-                none(),
-                interior(&l),
-                format!("{rc} vf:vf0:r rho:rho0:r e:e0:rw pm:pm:r ux:ux0:r uy:uy0:r ux1:ux1:r uy1:uy1:r sv:sv0:rw dep:dep:rw"),
-            ),
-            Pass::Damage => ("damage", "damage", &[], none(), interior(&l), format!("{rc} vf:vf0:r e:e0:r pm:pm:r sv:sv0:rw dep:dep:r")),
-            Pass::KeFix => ("ke_fix", "ke_fix", &[], none(), interior(&l), format!("{rc} mpost:mpost:r dke:dke:r nm_post:nm_post:r vf:vf0:r e:e0:rw")),
-            // Each binds what it writes read-write and the rest read-only, so that every
-            // hand-over (codes, then the state) is a usage change the backend orders.
-            Pass::SliverTarget => {
-                ("sliver", "sliver_target", &["SLIVER_TARGET"], none(), interior(&l), format!("{rc} vf:vf0:r rho:rho0:r mflux:mflux:rw ph:ph:rw ux:ux0:r uy:uy0:r"))
-            }
-            Pass::SliverGather => (
-                "sliver",
-                "sliver_gather",
-                &["SLIVER_GATHER"],
-                none(),
-                interior(&l),
-                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw sv:sv0:rw mflux:mflux:r ph:ph:r ux:ux0:r uy:uy0:r"),
-            ),
-            Pass::SliverClear => (
-                "sliver",
-                "sliver_clear",
-                &["SLIVER_CLEAR"],
-                none(),
-                interior(&l),
-                format!("{rc} vf:vf0:rw rho:rho0:rw e:e0:rw sv:sv0:rw mflux:mflux:r ph:ph:r ux:ux0:r uy:uy0:r disc:disc:rw"),
-            ),
-            Pass::CopyState => (
-                "copy_state",
-                "copy_state",
-                &[],
-                none(),
-                Range::new(0, l.n, 0, 1),
-                format!("{rc} vf_in:vf1:r rho_in:rho1:r e_in:e1:r sv_in:sv1:r vf_out:vf0:rw rho_out:rho0:rw e_out:e0:rw sv_out:sv0:rw"),
-            ),
-        };
-        let (file, entry, defines, consts, range, b) = spec;
-        let mut cmd = self.build_with(header, file, entry, defines, &consts, range, binds(&b))?;
-        if matches!(p, Pass::DtFinalize | Pass::Advance) {
-            // One workgroup: dt_finalize reduces the partials itself; advance is one thread.
-            cmd.groups = (1, 1);
-        }
-        Ok(cmd)
+        let row = passes::row(p, &self.layout);
+        self.build(header, &row)
     }
 
-    fn build(
-        &mut self,
-        header: &str,
-        file: &str,
-        entry: &str,
-        defines: &[&str],
-        range: Range,
-        binds: Vec<Bind>,
-    ) -> Result<Cmd, String> {
-        self.build_with(header, file, entry, defines, "", range, binds)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn build_with(
-        &mut self,
-        header: &str,
-        file: &str,
-        entry: &str,
-        defines: &[&str],
-        consts: &str,
-        range: Range,
-        binds: Vec<Bind>,
-    ) -> Result<Cmd, String> {
+    /// The pipeline of one table row: header, shared WGSL, the row's range constants and
+    /// bindings (in row order), then the pass's own source.
+    fn build(&mut self, header: &str, row: &Row) -> Result<Cmd, String> {
+        let (file, entry, range) = (row.file, row.entry, row.range);
         let mut decl = String::new();
-        for (i, bd) in binds.iter().enumerate() {
-            let space = match bd.access {
-                Access::Uniform => "uniform".to_string(),
-                Access::Read => "storage, read".to_string(),
-                Access::ReadWrite => "storage, read_write".to_string(),
+        for (i, io) in row.io.iter().enumerate() {
+            let space = match io.access {
+                Access::Uniform => "uniform",
+                Access::Read => "storage, read",
+                Access::Write | Access::ReadWrite => "storage, read_write",
             };
             decl += &format!(
                 "@group(0) @binding({i}) var<{space}> {}: {};\n",
-                bd.name, bd.ty
+                io.name,
+                io.ty.wgsl()
             );
         }
-        let npart = {
-            let (x, y) = groups_for((self.layout.nx * self.layout.ny) as u32);
-            x * y
-        };
+        let npart = passes::partials(&self.layout);
         let range_consts = format!(
             "const R_I0: u32 = {}u;\nconst R_NI: u32 = {}u;\nconst R_J0: u32 = {}u;\nconst R_NJ: u32 = {}u;\nconst NPART: u32 = {npart}u;\n",
             range.i0, range.ni, range.j0, range.nj
         );
         let body = shaders::preprocess(
             shaders::source(file).ok_or_else(|| format!("missing shader {file}.wgsl"))?,
-            defines,
+            row.defines,
         );
         let src = format!(
-            "{header}{range_consts}{consts}{}\n{decl}\n{body}",
+            "{header}{range_consts}{}{}\n{decl}\n{body}",
+            row.consts,
             shaders::COMMON
         );
         // Entry points of one file share their source text: the entry is part of the key.
@@ -515,17 +262,18 @@ impl GpuBackend {
                     label: Some(entry),
                     source: wgpu::ShaderSource::Wgsl(src.clone().into()),
                 });
-            let entries: Vec<wgpu::BindGroupLayoutEntry> = binds
+            let entries: Vec<wgpu::BindGroupLayoutEntry> = row
+                .io
                 .iter()
                 .enumerate()
-                .map(|(i, bd)| wgpu::BindGroupLayoutEntry {
+                .map(|(i, io)| wgpu::BindGroupLayoutEntry {
                     binding: i as u32,
                     visibility: wgpu::ShaderStages::COMPUTE,
                     ty: wgpu::BindingType::Buffer {
-                        ty: match bd.access {
+                        ty: match io.access {
                             Access::Uniform => wgpu::BufferBindingType::Uniform,
                             Access::Read => wgpu::BufferBindingType::Storage { read_only: true },
-                            Access::ReadWrite => {
+                            Access::Write | Access::ReadWrite => {
                                 wgpu::BufferBindingType::Storage { read_only: false }
                             }
                         },
@@ -566,12 +314,13 @@ impl GpuBackend {
             p
         };
         let bgl = pipeline.get_bind_group_layout(0);
-        let entries: Vec<wgpu::BindGroupEntry> = binds
+        let entries: Vec<wgpu::BindGroupEntry> = row
+            .io
             .iter()
             .enumerate()
-            .map(|(i, bd)| wgpu::BindGroupEntry {
+            .map(|(i, io)| wgpu::BindGroupEntry {
                 binding: i as u32,
-                resource: self.buffers[&bd.key].as_entire_binding(),
+                resource: self.buf(io.arr).as_entire_binding(),
             })
             .collect();
         let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -582,7 +331,7 @@ impl GpuBackend {
         Ok(Cmd {
             pipeline,
             bind_group,
-            groups: groups_for((range.ni * range.nj) as u32),
+            groups: row.groups(),
         })
     }
 
@@ -606,7 +355,7 @@ impl GpuBackend {
         self.queue.submit([enc.finish()]);
     }
 
-    fn read_bytes(&self, key: &str, bytes: u64) -> Vec<u8> {
+    fn read_bytes(&self, a: Arr, bytes: u64) -> Vec<u8> {
         let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: bytes,
@@ -616,7 +365,7 @@ impl GpuBackend {
         let mut enc = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-        enc.copy_buffer_to_buffer(&self.buffers[key], 0, &staging, 0, bytes);
+        enc.copy_buffer_to_buffer(self.buf(a), 0, &staging, 0, bytes);
         self.queue.submit([enc.finish()]);
         let slice = staging.slice(..);
         slice.map_async(wgpu::MapMode::Read, |_| {});
@@ -629,12 +378,12 @@ impl GpuBackend {
         data
     }
 
-    pub fn read_f32(&self, key: &str, count: usize) -> Vec<f32> {
-        bytemuck::cast_slice(&self.read_bytes(key, (count * 4) as u64)).to_vec()
+    pub fn read_f32(&self, a: Arr, count: usize) -> Vec<f32> {
+        bytemuck::cast_slice(&self.read_bytes(a, (count * 4) as u64)).to_vec()
     }
 
     fn ctrl(&self) -> Control {
-        *bytemuck::from_bytes(&self.read_bytes("ctrl", std::mem::size_of::<Control>() as u64))
+        *bytemuck::from_bytes(&self.read_bytes(Arr::Ctrl, std::mem::size_of::<Control>() as u64))
     }
 
     /// Device copy bandwidth [bytes/s] (read + write) of a 64 MiB buffer-to-buffer copy.
@@ -673,23 +422,6 @@ impl GpuBackend {
     }
 }
 
-#[derive(Clone, Copy)]
-struct Range {
-    i0: usize,
-    ni: usize,
-    j0: usize,
-    nj: usize,
-}
-impl Range {
-    fn new(i0: usize, ni: usize, j0: usize, nj: usize) -> Range {
-        Range { i0, ni, j0, nj }
-    }
-}
-
-fn interior(l: &Layout) -> Range {
-    Range::new(GHOST, l.nx, GHOST, l.ny)
-}
-
 fn control_host(c: &Control) -> ControlHost {
     ControlHost {
         t: c.t as f64 - c.t_comp as f64,
@@ -715,7 +447,7 @@ impl Backend for GpuBackend {
             // Write running = 1 and t_stop (fields 5 and 6 of the control block).
             let words: [u32; 2] = [1, (t_stop as f32).to_bits()];
             self.queue
-                .write_buffer(&self.buffers["ctrl"], 20, bytemuck::cast_slice(&words));
+                .write_buffer(self.buf(Arr::Ctrl), 20, bytemuck::cast_slice(&words));
         }
         let start = c.step as u64;
         loop {
@@ -749,7 +481,7 @@ impl Backend for GpuBackend {
         self.record(&mut enc, self.reduce.as_slice());
         self.queue.submit([enc.finish()]);
         let n = crate::model::N_SUMS;
-        let v = self.read_f32("part_sum", self.n_sum_groups as usize * n);
+        let v = self.read_f32(Arr::PartSum, self.n_sum_groups as usize * n);
         let mut s = [0f64; 5];
         for g in 0..self.n_sum_groups as usize {
             for k in 0..n {
@@ -760,13 +492,13 @@ impl Backend for GpuBackend {
     }
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64) {
         let n = self.layout.n;
-        let (cs, q) = (self.read_f32("cs", n), self.read_f32("q", n));
+        let (cs, q) = (self.read_f32(Arr::Cs, n), self.read_f32(Arr::Q, n));
         (cs[c] as f64, q[c] as f64)
     }
     fn inflow(&mut self) -> Vec<[f64; 4]> {
         let (nm, p) = (self.layout.nmat, self.layout.perimeter());
         let v: Vec<f64> = self
-            .read_f32("bflux", nm * p)
+            .read_f32(Arr::Bflux, nm * p)
             .iter()
             .map(|x| *x as f64)
             .collect();
@@ -774,8 +506,8 @@ impl Backend for GpuBackend {
     }
     fn inflow_energy(&mut self) -> f64 {
         let (nm, p) = (self.layout.nmat, self.layout.perimeter());
-        let faces = self.read_f32("bflux", (nm + 1) * p);
-        let nodes = self.read_f32("bnode", self.layout.node_perimeter());
+        let faces = self.read_f32(Arr::Bflux, (nm + 1) * p);
+        let nodes = self.read_f32(Arr::Bnode, self.layout.node_perimeter());
         faces[nm * p..]
             .iter()
             .chain(&nodes)
@@ -784,7 +516,7 @@ impl Backend for GpuBackend {
     }
     fn booked(&mut self) -> [f64; 3] {
         let n = self.layout.n;
-        let v = self.read_f32("disc", 3 * n);
+        let v = self.read_f32(Arr::Disc, 3 * n);
         let mut s = [0f64; 3];
         for c in 0..n {
             for (k, sk) in s.iter_mut().enumerate() {
@@ -796,30 +528,25 @@ impl Backend for GpuBackend {
     fn fields(&mut self) -> HostFields {
         let l = &self.layout;
         HostFields {
-            vf: self.read_f32("vf0", l.n * l.nmat),
-            rho: self.read_f32("rho0", l.n * l.nmat),
-            e: self.read_f32("e0", l.n * l.nmat),
-            ux: self.read_f32("ux0", l.n),
-            uy: self.read_f32("uy0", l.n),
-            sv: self.read_f32("sv0", l.strength_len()),
+            vf: self.read_f32(Arr::Vf(0), l.n * l.nmat),
+            rho: self.read_f32(Arr::Rho(0), l.n * l.nmat),
+            e: self.read_f32(Arr::E(0), l.n * l.nmat),
+            ux: self.read_f32(Arr::Ux(0), l.n),
+            uy: self.read_f32(Arr::Uy(0), l.n),
+            sv: self.read_f32(Arr::Sv(0), l.strength_len()),
         }
     }
     fn precision(&self) -> &'static str {
         "f32"
     }
     fn state_arrays(&mut self) -> crate::checkpoint::Arrays {
-        let mut keys: Vec<String> = self
-            .buffers
-            .keys()
-            .filter(|k| !CONSTANT_BUFFERS.contains(&k.as_str()))
-            .cloned()
-            .collect();
-        keys.sort();
-        keys.into_iter()
-            .map(|k| {
-                let size = self.buffers[&k].size();
-                let v = self.read_bytes(&k, size);
-                (k, v)
+        let mut arrays: Vec<Arr> = Arr::ALL.into_iter().filter(|a| !is_constant(*a)).collect();
+        arrays.sort_by_key(|a| a.name());
+        arrays
+            .into_iter()
+            .map(|a| {
+                let size = self.buf(a).size();
+                (a.name().to_string(), self.read_bytes(a, size))
             })
             .collect()
     }
@@ -827,12 +554,10 @@ impl Backend for GpuBackend {
         &mut self,
         arrays: &std::collections::BTreeMap<String, Vec<u8>>,
     ) -> Result<(), String> {
-        for (k, buf) in &self.buffers {
-            if CONSTANT_BUFFERS.contains(&k.as_str()) {
-                continue;
-            }
+        for a in Arr::ALL.into_iter().filter(|a| !is_constant(*a)) {
+            let buf = self.buf(a);
             let mut dst = vec![0u8; buf.size() as usize];
-            crate::solver::load_array(arrays, k, &mut dst)?;
+            crate::solver::load_array(arrays, a.name(), &mut dst)?;
             self.queue.write_buffer(buf, 0, &dst);
         }
         self.queue.submit([]);
@@ -841,7 +566,9 @@ impl Backend for GpuBackend {
 }
 
 /// Buffers the scene alone defines (parameters, material table, geometry): not state.
-const CONSTANT_BUFFERS: &[&str] = &["params", "mats", "geom"];
+fn is_constant(a: Arr) -> bool {
+    matches!(a, Arr::Params | Arr::Mats | Arr::Geom)
+}
 
 #[allow(dead_code)]
 fn _params_size_check() {
