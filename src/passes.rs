@@ -528,6 +528,20 @@ pub fn row(p: Pass, l: &Layout) -> Row {
             r("uy", Uy(0)),
         ]
     };
+    // What gather and clear share: the state they move, the codes of sliver_target and the
+    // velocities the kinetic-energy weights read.
+    let sliver_moves = || {
+        vec![
+            rw("vf", Vf(0)),
+            rw("rho", Rho(0)),
+            rw("e", E(0)),
+            rw("sv", Sv(0)),
+            r("mflux", Mflux),
+            r("ph", Ph),
+            r("ux", Ux(0)),
+            r("uy", Uy(0)),
+        ]
+    };
     let k8 = |k: usize| k as u8;
     let none = String::new;
     let (file, entry, defines, consts, span, range, own): (
@@ -897,36 +911,21 @@ pub fn row(p: Pass, l: &Layout) -> Row {
             none(),
             Span::Interior,
             interior,
-            vec![
-                rw("vf", Vf(0)),
-                rw("rho", Rho(0)),
-                rw("e", E(0)),
-                rw("sv", Sv(0)),
-                r("mflux", Mflux),
-                r("ph", Ph),
-                r("ux", Ux(0)),
-                r("uy", Uy(0)),
-            ],
+            sliver_moves(),
         ),
-        Pass::SliverClear => (
-            "sliver",
-            "sliver_clear",
-            &["SLIVER_CLEAR"],
-            none(),
-            Span::Interior,
-            interior,
-            vec![
-                rw("vf", Vf(0)),
-                rw("rho", Rho(0)),
-                rw("e", E(0)),
-                rw("sv", Sv(0)),
-                r("mflux", Mflux),
-                r("ph", Ph),
-                r("ux", Ux(0)),
-                r("uy", Uy(0)),
-                rw("disc", Disc),
-            ],
-        ),
+        Pass::SliverClear => {
+            let mut v = sliver_moves();
+            v.push(rw("disc", Disc));
+            (
+                "sliver",
+                "sliver_clear",
+                &["SLIVER_CLEAR"],
+                none(),
+                Span::Interior,
+                interior,
+                v,
+            )
+        }
         Pass::CopyState => (
             "copy_state",
             "copy_state",

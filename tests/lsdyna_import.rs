@@ -65,14 +65,14 @@ fn johnson_cook_with_gruneisen_converts_from_g_cm_us_as_worked_by_hand() {
     assert_relative_eq!(m.shear_modulus.unwrap(), 77e9, max_relative = 1e-12);
     assert_relative_eq!(m.p_cut.unwrap(), -2e9, max_relative = 1e-12);
     match &m.eos {
-        ballista::deck::EosRaw::MieGruneisen { c0, s, gamma0 } => {
+        ballista::materials::Eos::MieGruneisen { c0, s, gamma0 } => {
             assert_relative_eq!(*c0, 4569.0, max_relative = 1e-12);
             assert_eq!((*s, *gamma0), (1.49, 2.17));
         }
         other => panic!("expected Mie-Grüneisen, got {other:?}"),
     }
     match m.strength.as_ref().unwrap() {
-        ballista::deck::StrengthRaw::JohnsonCook {
+        ballista::materials::Strength::JohnsonCook {
             a,
             b,
             n,
@@ -165,7 +165,7 @@ fn elastic_plastic_hydro_with_polynomial_eos_converts_from_ton_mm_s() {
     assert_relative_eq!(m.shear_modulus.unwrap(), 26e9, max_relative = 1e-12);
     assert_relative_eq!(m.p_cut.unwrap(), -1e9, max_relative = 1e-12);
     match &m.eos {
-        ballista::deck::EosRaw::Polynomial { c0, c1, c4, .. } => {
+        ballista::materials::Eos::Polynomial { c0, c1, c4, .. } => {
             assert_eq!(*c0, 0.0);
             assert_relative_eq!(*c1, 74e9, max_relative = 1e-12);
             assert_eq!(*c4, 2.0);
@@ -173,7 +173,7 @@ fn elastic_plastic_hydro_with_polynomial_eos_converts_from_ton_mm_s() {
         other => panic!("expected polynomial, got {other:?}"),
     }
     match m.strength.as_ref().unwrap() {
-        ballista::deck::StrengthRaw::ElasticPlastic {
+        ballista::materials::Strength::ElasticPlastic {
             yield_stress,
             hardening,
         } => {
@@ -217,7 +217,7 @@ fn steinberg_with_control_units_converts_and_names_what_it_drops() {
     assert_relative_eq!(m.shear_modulus.unwrap(), 47.7e9, max_relative = 1e-12);
     assert_relative_eq!(m.p_cut.unwrap(), -1.2e9, max_relative = 1e-12);
     match m.strength.as_ref().unwrap() {
-        ballista::deck::StrengthRaw::SteinbergGuinan {
+        ballista::materials::Strength::SteinbergGuinan {
             y0,
             y_max,
             beta,
@@ -397,7 +397,7 @@ shape = "all"
     let s = d.materials[0].solid.as_ref().unwrap();
     assert_eq!(s.cv, 896.0);
     assert!(
-        matches!(s.strength, Strength::ElasticPlastic { yield_pa, .. } if (yield_pa - 290e6).abs() < 1e-3)
+        matches!(s.strength, Strength::ElasticPlastic { yield_stress, .. } if (yield_stress - 290e6).abs() < 1e-3)
     );
     std::fs::remove_dir_all(&dir).ok();
 }

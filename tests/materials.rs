@@ -85,7 +85,13 @@ fn mie_gruneisen_density_is_capped_below_the_singularity() {
 fn polynomial_and_ideal_gas_by_hand() {
     let poly = mat(
         Eos::Polynomial {
-            c: [0.0, 100e9, 50e9, 10e9, 2.0, 0.0, 0.0],
+            c0: 0.0,
+            c1: 100e9,
+            c2: 50e9,
+            c3: 10e9,
+            c4: 2.0,
+            c5: 0.0,
+            c6: 0.0,
         },
         8000.0,
     )

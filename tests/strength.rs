@@ -14,7 +14,13 @@ fn solid(strength: Strength, g: f64, t_melt: f64, damage: Option<Damage>) -> Mat
         name: "m".into(),
         rho0_kg_m3: 7830.0,
         eos: Eos::Polynomial {
-            c: [0.0, 173.3e9, 0.0, 0.0, 0.0, 0.0, 0.0],
+            c0: 0.0,
+            c1: 173.3e9,
+            c2: 0.0,
+            c3: 0.0,
+            c4: 0.0,
+            c5: 0.0,
+            c6: 0.0,
         },
         solid: Some(Solid {
             shear_modulus_pa: g,
@@ -87,8 +93,8 @@ fn johnson_cook_by_hand_with_edge_cases() {
 fn elastic_plastic_steinberg_guinan_and_zerilli_armstrong_by_hand() {
     let epp = solid(
         Strength::ElasticPlastic {
-            yield_pa: 400e6,
-            hardening_pa: 100e6,
+            yield_stress: 400e6,
+            hardening: 100e6,
         },
         43e9,
         f32::MAX as f64,
@@ -141,15 +147,11 @@ fn elastic_plastic_steinberg_guinan_and_zerilli_armstrong_by_hand() {
     assert_eq!(yield_stress::<f64>(&sg, 0.1, 1e3, 5000.0, 7830.0, 0.0), 0.0);
     // Zerilli-Armstrong fcc copper: C2 890 MPa, C3 0.0028, C4 1.15e-4 ([ZA87]).
     let za = solid(
-        Strength::ZerilliArmstrong {
-            bcc: false,
+        Strength::ZerilliArmstrongFcc {
             c0: 65e6,
-            c1: 0.0,
             c2: 890e6,
             c3: 0.0028,
             c4: 1.15e-4,
-            c5: 0.0,
-            n: 0.0,
         },
         46e9,
         1356.0,
@@ -180,8 +182,8 @@ fn johnson_cook_failure_strain_by_hand() {
     };
     let m = solid(
         Strength::ElasticPlastic {
-            yield_pa: 1e9,
-            hardening_pa: 0.0,
+            yield_stress: 1e9,
+            hardening: 0.0,
         },
         80e9,
         1793.0,
@@ -228,8 +230,8 @@ fn temperature_follows_internal_energy() {
 fn radial_return_caps_uniaxial_loading_at_yield() {
     let m = solid(
         Strength::ElasticPlastic {
-            yield_pa: 290e6,
-            hardening_pa: 0.0,
+            yield_stress: 290e6,
+            hardening: 0.0,
         },
         27.6e9,
         f32::MAX as f64,
@@ -264,8 +266,8 @@ fn radial_return_caps_uniaxial_loading_at_yield() {
 fn pure_spin_keeps_stress_magnitude() {
     let m = solid(
         Strength::ElasticPlastic {
-            yield_pa: 1e12,
-            hardening_pa: 0.0,
+            yield_stress: 1e12,
+            hardening: 0.0,
         },
         80e9,
         f32::MAX as f64,

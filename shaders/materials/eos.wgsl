@@ -1,8 +1,7 @@
 // Equations of state: twin of src/materials/eos.rs.
 
-const EOS_IDEAL_GAS: u32 = 0u;
-const EOS_POLYNOMIAL: u32 = 1u;
-const EOS_MIE_GRUNEISEN: u32 = 2u;
+// The kind codes and parameter slots (EOS_MIE_GRUNEISEN, MG_S, …) are generated into the
+// header from src/materials/models.rs.
 
 // (η, capped ρ) of a Mie-Grüneisen material (eos.rs::mg_state; cap of seed 4.2.1).
 fn mg_state(m: u32, rho: f32) -> vec2<f32> {
@@ -15,11 +14,11 @@ fn eos_ab(m: u32, rho: f32) -> vec2<f32> {
     let mp = mats[m];
     let rho0 = mp.rho0;
     if (mp.eos_kind == EOS_IDEAL_GAS) {
-        return vec2<f32>(0.0, (mp.k[0] - 1.0) * rho);
+        return vec2<f32>(0.0, (mp.k[IG_GAMMA] - 1.0) * rho);
     } else if (mp.eos_kind == EOS_MIE_GRUNEISEN) {
-        let s = mp.k[1];
-        let g0 = mp.k[2];
-        let k0 = mp.k[3];
+        let s = mp.k[MG_S];
+        let g0 = mp.k[MG_GAMMA0];
+        let k0 = mp.k[MG_K0];
         let eta = mg_state(m, rho).x;
         var xi: f32;
         if (eta > 0.0) {
@@ -33,11 +32,11 @@ fn eos_ab(m: u32, rho: f32) -> vec2<f32> {
         return vec2<f32>(xi, b);
     }
     let mu = rho / rho0 - 1.0;
-    var c2 = mp.k[2];
-    var c6 = mp.k[6];
+    var c2 = mp.k[PL_C2];
+    var c6 = mp.k[PL_C6];
     if (mu < 0.0) { c2 = 0.0; c6 = 0.0; }
-    let a = mp.k[0] + mu * (mp.k[1] + mu * (c2 + mu * mp.k[3]));
-    let b = (mp.k[4] + mu * (mp.k[5] + mu * c6)) * rho0;
+    let a = mp.k[PL_C0] + mu * (mp.k[PL_C1] + mu * (c2 + mu * mp.k[PL_C3]));
+    let b = (mp.k[PL_C4] + mu * (mp.k[PL_C5] + mu * c6)) * rho0;
     return vec2<f32>(a, b);
 }
 
@@ -52,11 +51,11 @@ fn eos_sound_speed2(m: u32, rho: f32, e: f32, p: f32) -> f32 {
     let rho0 = mp.rho0;
     var c2: f32;
     if (mp.eos_kind == EOS_IDEAL_GAS) {
-        c2 = mp.k[0] * p / rho;
+        c2 = mp.k[IG_GAMMA] * p / rho;
     } else if (mp.eos_kind == EOS_MIE_GRUNEISEN) {
-        let s = mp.k[1];
-        let g0 = mp.k[2];
-        let k0 = mp.k[3];
+        let s = mp.k[MG_S];
+        let g0 = mp.k[MG_GAMMA0];
+        let k0 = mp.k[MG_K0];
         let st = mg_state(m, rho);
         let eta = st.x;
         let rho_c = st.y;
@@ -69,12 +68,12 @@ fn eos_sound_speed2(m: u32, rho: f32, e: f32, p: f32) -> f32 {
         }
     } else {
         let mu = rho / rho0 - 1.0;
-        var cc2 = mp.k[2];
-        var c6 = mp.k[6];
+        var cc2 = mp.k[PL_C2];
+        var c6 = mp.k[PL_C6];
         if (mu < 0.0) { cc2 = 0.0; c6 = 0.0; }
         let big_e = rho0 * e;
-        let dp_dmu = mp.k[1] + mu * (2.0 * cc2 + 3.0 * mu * mp.k[3]) + (mp.k[5] + 2.0 * c6 * mu) * big_e;
-        let b = (mp.k[4] + mu * (mp.k[5] + mu * c6)) * rho0;
+        let dp_dmu = mp.k[PL_C1] + mu * (2.0 * cc2 + 3.0 * mu * mp.k[PL_C3]) + (mp.k[PL_C5] + 2.0 * c6 * mu) * big_e;
+        let b = (mp.k[PL_C4] + mu * (mp.k[PL_C5] + mu * c6)) * rho0;
         c2 = dp_dmu / rho0 + p / (rho * rho) * b;
     }
     return max(c2, mp.c2_min);

@@ -1,11 +1,8 @@
 // Strength and damage laws: twin of src/materials/strength.rs.
 
+// The kind codes and parameter slots (STRENGTH_JOHNSON_COOK, JC_A, …) are generated into
+// the header from src/materials/models.rs.
 const STRENGTH_NONE: u32 = 0u;
-const STRENGTH_ELASTIC_PLASTIC: u32 = 1u;
-const STRENGTH_JOHNSON_COOK: u32 = 2u;
-const STRENGTH_STEINBERG_GUINAN: u32 = 3u;
-const STRENGTH_ZERILLI_ARMSTRONG_BCC: u32 = 4u;
-const STRENGTH_ZERILLI_ARMSTRONG_FCC: u32 = 5u;
 const DAMAGE_NONE: u32 = 0u;
 const DAMAGE_JC_SOFTENING: u32 = 1u;
 const S_XX: u32 = 0u;
@@ -29,7 +26,7 @@ fn homologous(m: u32, t: f32) -> f32 {
 
 fn sg_melt(m: u32, eta: f32) -> f32 {
     let y = mats[m].y;
-    return y[7] * exp(2.0 * y[9] * (1.0 - 1.0 / eta)) * pow(eta, 2.0 * (y[8] - y[9] - 1.0 / 3.0));
+    return y[SG_T_M0] * exp(2.0 * y[SG_A] * (1.0 - 1.0 / eta)) * pow(eta, 2.0 * (y[SG_GAMMA0] - y[SG_A] - 1.0 / 3.0));
 }
 
 fn shear_modulus(m: u32, rho: f32, p: f32, t: f32) -> f32 {
@@ -38,7 +35,7 @@ fn shear_modulus(m: u32, rho: f32, p: f32, t: f32) -> f32 {
     if (mp.strength_kind == STRENGTH_STEINBERG_GUINAN) {
         let eta = rho / mp.rho0;
         if (t >= sg_melt(m, eta)) { return 0.0; }
-        let g = g0 * (1.0 + mp.y[5] * max(p, 0.0) / pow(eta, 1.0 / 3.0) + mp.y[6] * (t - SG_T_REF_K));
+        let g = g0 * (1.0 + mp.y[SG_GP] * max(p, 0.0) / pow(eta, 1.0 / 3.0) + mp.y[SG_GT] * (t - SG_T_REF_K));
         return max(g, 0.0);
     }
     if (t >= mp.t_melt) { return 0.0; }
@@ -51,29 +48,30 @@ fn yield_stress(m: u32, eps_p: f32, rate: f32, t: f32, rho: f32, p: f32) -> f32 
     let eps = max(eps_p, 0.0);
     var yv = 0.0;
     if (mp.strength_kind == STRENGTH_ELASTIC_PLASTIC) {
-        if (t >= mp.t_melt) { yv = 0.0; } else { yv = y[0] + y[1] * eps; }
+        if (t >= mp.t_melt) { yv = 0.0; } else { yv = y[EPP_Y0] + y[EPP_H] * eps; }
     } else if (mp.strength_kind == STRENGTH_JOHNSON_COOK) {
         let ts = homologous(m, t);
-        let rs = max(rate / y[7], 1.0);
-        var hard = y[0];
-        if (eps > 0.0) { hard = y[0] + y[1] * pow(eps, y[2]); }
+        let rs = max(rate / y[JC_EPS_DOT0], 1.0);
+        var hard = y[JC_A];
+        if (eps > 0.0) { hard = y[JC_A] + y[JC_B] * pow(eps, y[JC_N]); }
         var soft = 1.0;
-        if (ts >= 1.0) { soft = 0.0; } else if (ts > 0.0) { soft = 1.0 - pow(ts, y[4]); }
-        yv = hard * (1.0 + y[3] * log(rs)) * soft;
+        if (ts >= 1.0) { soft = 0.0; } else if (ts > 0.0) { soft = 1.0 - pow(ts, y[JC_M]); }
+        yv = hard * (1.0 + y[JC_C] * log(rs)) * soft;
     } else if (mp.strength_kind == STRENGTH_STEINBERG_GUINAN) {
         let g = shear_modulus(m, rho, p, t);
-        let work = y[0] * pow(1.0 + y[2] * (eps + y[4]), y[3]);
-        yv = min(work, y[1]) * g / mp.shear_g;
+        let work = y[SG_Y0] * pow(1.0 + y[SG_BETA] * (eps + y[SG_EPS_I]), y[SG_N]);
+        yv = min(work, y[SG_Y_MAX]) * g / mp.shear_g;
     } else if (mp.strength_kind == STRENGTH_ZERILLI_ARMSTRONG_BCC || mp.strength_kind == STRENGTH_ZERILLI_ARMSTRONG_FCC) {
         if (t < mp.t_melt) {
             let lr = log(max(rate, ZA_RATE_MIN));
-            let th = exp(-y[2] * t + y[3] * t * lr);
             if (mp.strength_kind == STRENGTH_ZERILLI_ARMSTRONG_BCC) {
+                let th = exp(-y[ZAB_C3] * t + y[ZAB_C4] * t * lr);
                 var ep = 0.0;
-                if (eps > 0.0) { ep = pow(eps, y[5]); }
-                yv = y[0] + y[1] * th + y[4] * ep;
+                if (eps > 0.0) { ep = pow(eps, y[ZAB_N]); }
+                yv = y[ZAB_C0] + y[ZAB_C1] * th + y[ZAB_C5] * ep;
             } else {
-                yv = y[0] + y[1] * sqrt(eps) * th;
+                let th = exp(-y[ZAF_C3] * t + y[ZAF_C4] * t * lr);
+                yv = y[ZAF_C0] + y[ZAF_C2] * sqrt(eps) * th;
             }
         }
     }

@@ -3,7 +3,15 @@
 //! documented in `docs/decks.md`.
 
 pub mod ballistic;
+pub mod boundary;
+pub mod diagnostics;
+pub mod grid;
+pub mod hydro;
+pub mod material;
+pub mod output;
+pub mod region;
 pub mod schema;
+pub mod time;
 
 use std::fmt;
 use std::path::{Path, PathBuf};

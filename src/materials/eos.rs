@@ -1,6 +1,9 @@
 //! Equations of state: p(ρ, e) = A(ρ) + B(ρ) e and the sound speed. Twin of the EOS
 //! functions in `shaders/materials/eos.wgsl`.
 
+use super::models::{
+    IG_GAMMA, MG_GAMMA0, MG_K0, MG_S, PL_C0, PL_C1, PL_C2, PL_C3, PL_C4, PL_C5, PL_C6,
+};
 use super::{MaterialParams, EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN};
 use crate::real::Real;
 
@@ -13,9 +16,9 @@ fn mg_state<R: Real>(m: &MaterialParams, rho: R) -> (R, R, R, R, R) {
     (
         eta,
         rho_c,
-        R::of(m.k[1] as f64),
-        R::of(m.k[2] as f64),
-        R::of(m.k[3] as f64),
+        R::of(m.k[MG_S] as f64),
+        R::of(m.k[MG_GAMMA0] as f64),
+        R::of(m.k[MG_K0] as f64),
     )
 }
 
@@ -36,7 +39,7 @@ fn mg_state<R: Real>(m: &MaterialParams, rho: R) -> (R, R, R, R, R) {
 pub fn eos_ab<R: Real>(m: &MaterialParams, rho: R) -> (R, R) {
     let rho0 = R::of(m.rho0 as f64);
     if m.eos_kind == EOS_IDEAL_GAS {
-        let gamma = R::of(m.k[0] as f64);
+        let gamma = R::of(m.k[IG_GAMMA] as f64);
         (R::ZERO, (gamma - R::ONE) * rho)
     } else if m.eos_kind == EOS_MIE_GRUNEISEN {
         let (eta, _, s, g0, k0) = mg_state(m, rho);
@@ -54,10 +57,10 @@ pub fn eos_ab<R: Real>(m: &MaterialParams, rho: R) -> (R, R) {
         let (c2, c6) = if mu < R::ZERO {
             (R::ZERO, R::ZERO)
         } else {
-            (c(2), c(6))
+            (c(PL_C2), c(PL_C6))
         };
-        let a = c(0) + mu * (c(1) + mu * (c2 + mu * c(3)));
-        let b = (c(4) + mu * (c(5) + mu * c6)) * rho0;
+        let a = c(PL_C0) + mu * (c(PL_C1) + mu * (c2 + mu * c(PL_C3)));
+        let b = (c(PL_C4) + mu * (c(PL_C5) + mu * c6)) * rho0;
         (a, b)
     }
 }
@@ -77,7 +80,7 @@ pub fn eos_pressure<R: Real>(m: &MaterialParams, rho: R, e: R) -> R {
 pub fn eos_sound_speed2<R: Real>(m: &MaterialParams, rho: R, e: R, p: R) -> R {
     let rho0 = R::of(m.rho0 as f64);
     let c2 = if m.eos_kind == EOS_IDEAL_GAS {
-        let gamma = R::of(m.k[0] as f64);
+        let gamma = R::of(m.k[IG_GAMMA] as f64);
         gamma * p / rho
     } else if m.eos_kind == EOS_MIE_GRUNEISEN {
         let (eta, rho_c, s, g0, k0) = mg_state(m, rho);
@@ -95,13 +98,13 @@ pub fn eos_sound_speed2<R: Real>(m: &MaterialParams, rho: R, e: R, p: R) -> R {
         let (c2, c6) = if mu < R::ZERO {
             (R::ZERO, R::ZERO)
         } else {
-            (c(2), c(6))
+            (c(PL_C2), c(PL_C6))
         };
         let big_e = rho0 * e;
-        let dp_dmu = c(1)
-            + mu * (R::of(2.0) * c2 + R::of(3.0) * mu * c(3))
-            + (c(5) + R::of(2.0) * c6 * mu) * big_e;
-        let b = (c(4) + mu * (c(5) + mu * c6)) * rho0;
+        let dp_dmu = c(PL_C1)
+            + mu * (R::of(2.0) * c2 + R::of(3.0) * mu * c(PL_C3))
+            + (c(PL_C5) + R::of(2.0) * c6 * mu) * big_e;
+        let b = (c(PL_C4) + mu * (c(PL_C5) + mu * c6)) * rho0;
         dp_dmu / rho0 + p / (rho * rho) * b
     };
     c2.max(R::of(m.c2_min as f64))

@@ -13,10 +13,10 @@ pub const LIBRARY_TOML: &str = include_str!("../../decks/materials.toml");
 pub struct LibraryEntry {
     pub description: String,
     pub rho0: f64,
-    pub eos: super::raw::EosRaw,
+    pub eos: super::models::Eos,
     pub p_cut: Option<f64>,
     pub shear_modulus: Option<f64>,
-    pub strength: Option<super::raw::StrengthRaw>,
+    pub strength: Option<super::models::Strength>,
     pub thermal: Option<super::raw::ThermalRaw>,
     pub damage: Option<super::raw::DamageRaw>,
     pub source: String,
@@ -132,21 +132,10 @@ pub fn merge(base: Option<MaterialRaw>, over: MaterialRaw) -> MaterialRaw {
 
 /// A library entry for people: every parameter with its unit (SI, stresses in MPa or GPa).
 pub fn describe(name: &str, e: &LibraryEntry) -> String {
-    use crate::materials::raw::{EosRaw, StrengthRaw};
     let gpa = |x: f64| format!("{} GPa", (x / 1e9 * 1e4).round() / 1e4);
-    let mpa = |x: f64| format!("{} MPa", (x / 1e6 * 1e2).round() / 1e2);
     let mut s = format!("{name}: {}\n", e.description);
     s += &format!("  density      ρ0 = {} kg/m³\n", e.rho0);
-    s += &match &e.eos {
-        EosRaw::IdealGas { gamma } => format!("  EOS          ideal gas, γ = {gamma}\n"),
-        EosRaw::Polynomial { c0, c1, c2, c3, c4, c5, c6 } => format!(
-            "  EOS          polynomial: C0 = {}, C1 = {}, C2 = {}, C3 = {}; C4 = {c4}, C5 = {c5}, C6 = {c6} (C0–C3 in Pa)\n",
-            gpa(*c0), gpa(*c1), gpa(*c2), gpa(*c3)
-        ),
-        EosRaw::MieGruneisen { c0, s: sl, gamma0 } => format!(
-            "  EOS          Mie-Grüneisen: c0 = {c0} m/s, s = {sl}, Γ0 = {gamma0}\n"
-        ),
-    };
+    s += &format!("  EOS          {}\n", e.eos.describe());
     if let Some(p) = e.p_cut {
         s += &format!("  tension cut  p_min = {}\n", gpa(p));
     }
@@ -154,34 +143,7 @@ pub fn describe(name: &str, e: &LibraryEntry) -> String {
         s += &format!("  shear        G = {}\n", gpa(g));
     }
     if let Some(st) = &e.strength {
-        s += &match st {
-            StrengthRaw::ElasticPlastic { yield_stress, hardening } => format!(
-                "  strength     elastic-plastic: Y = {}, hardening H = dY/dε_p = {}\n",
-                mpa(*yield_stress),
-                mpa(*hardening)
-            ),
-            StrengthRaw::JohnsonCook { a, b, n, c, m, eps_dot0 } => format!(
-                "  strength     Johnson-Cook: A = {}, B = {}, n = {n}, C = {c}, m = {m}, ε̇0 = {eps_dot0} 1/s\n",
-                mpa(*a),
-                mpa(*b)
-            ),
-            StrengthRaw::SteinbergGuinan { y0, y_max, beta, n, eps_i, gp, gt, t_m0, gamma0, a } => format!(
-                "  strength     Steinberg-Guinan: Y0 = {}, Y_max = {}, β = {beta}, n = {n}, ε_i = {eps_i}, G'p/G0 = {gp:e} 1/Pa, G'T/G0 = {gt:e} 1/K, melt T_m0 = {t_m0} K (Γ0 = {gamma0}, a = {a})\n",
-                mpa(*y0),
-                mpa(*y_max)
-            ),
-            StrengthRaw::ZerilliArmstrongBcc { c0, c1, c3, c4, c5, n } => format!(
-                "  strength     Zerilli-Armstrong (bcc): C0 = {}, C1 = {}, C3 = {c3} 1/K, C4 = {c4} 1/K, C5 = {}, n = {n}\n",
-                mpa(*c0),
-                mpa(*c1),
-                mpa(*c5)
-            ),
-            StrengthRaw::ZerilliArmstrongFcc { c0, c2, c3, c4 } => format!(
-                "  strength     Zerilli-Armstrong (fcc): C0 = {}, C2 = {}, C3 = {c3} 1/K, C4 = {c4} 1/K\n",
-                mpa(*c0),
-                mpa(*c2)
-            ),
-        };
+        s += &format!("  strength     {}\n", st.describe());
     }
     if let Some(t) = &e.thermal {
         s += &format!(

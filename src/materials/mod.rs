@@ -4,68 +4,20 @@
 pub mod eos;
 pub mod library;
 pub mod lsdyna;
+pub mod models;
 pub mod raw;
 pub mod strength;
 
 /// Most materials per cell (the per-material arrays are sized by the scene's count).
 pub const MAX_MATERIALS: usize = 8;
 
-/// EOS kinds, the `eos_kind` code used by both backends.
-pub const EOS_IDEAL_GAS: u32 = 0;
-pub const EOS_POLYNOMIAL: u32 = 1;
-pub const EOS_MIE_GRUNEISEN: u32 = 2;
+pub use models::Strength;
+pub use models::{Eos, EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN, EOS_POLYNOMIAL};
 
-/// Equation of state, in deck terms.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Eos {
-    /// p = (γ−1) ρ e.
-    IdealGas { gamma: f64 },
-    /// LS-DYNA *EOS_LINEAR_POLYNOMIAL: p = C0 + C1 μ + C2 μ² + C3 μ³ + (C4 + C5 μ + C6 μ²) ρ0 e,
-    /// μ = ρ/ρ0 − 1, with C2 = C6 = 0 in expansion.
-    Polynomial { c: [f64; 7] },
-    /// Mie-Grüneisen on a linear Us = c0 + s up Hugoniot (seed eq 3.16).
-    MieGruneisen { c0: f64, s: f64, gamma0: f64 },
-}
-
-/// Yield model, in deck terms (all stresses in Pa, temperatures in K).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Strength {
-    /// Y = yield + hardening · ε_p.
-    ElasticPlastic { yield_pa: f64, hardening_pa: f64 },
-    /// Seed eq 3.22.
-    JohnsonCook {
-        a: f64,
-        b: f64,
-        n: f64,
-        c: f64,
-        m: f64,
-        eps_dot0: f64,
-    },
-    /// Seed eq 3.25. `gp` = G'_p/G0 [1/Pa], `gt` = G'_T/G0 [1/K].
-    SteinbergGuinan {
-        y0: f64,
-        y_max: f64,
-        beta: f64,
-        n: f64,
-        eps_i: f64,
-        gp: f64,
-        gt: f64,
-        t_m0: f64,
-        gamma0: f64,
-        a: f64,
-    },
-    /// Seed eqs 3.23 (bcc: c0, c1, c3, c4, c5, n) and 3.24 (fcc: c0, c2, c3, c4).
-    ZerilliArmstrong {
-        bcc: bool,
-        c0: f64,
-        c1: f64,
-        c2: f64,
-        c3: f64,
-        c4: f64,
-        c5: f64,
-        n: f64,
-    },
-}
+const _: () = assert!(
+    models::N_Y == 12 && models::N_K == 8,
+    "MaterialParams.y and .k are array<f32, 12> and array<f32, 8> in WGSL"
+);
 
 /// Johnson-Cook failure (seed eqs 3.32–3.33).
 #[derive(Clone, Debug, PartialEq)]
@@ -122,15 +74,15 @@ crate::wgsl_struct! {
         pub c2_min: f32 = "f32",
         /// MG density cap (B/(B−1) − ½) ρ0 (seed 4.2.1); f32::MAX when no cap applies.
         pub rho_max: f32 = "f32",
-        /// Ideal gas: [γ]. Polynomial: C0..C6. MG: [c0, s, Γ0, K0 = ρ0 c0²].
-        pub k: [f32; 8] = "array<f32, 8>",
+        /// EOS parameters, in the slots `models.rs` names per model (MG: K0 = ρ0 c0² derived).
+        pub k: [f32; models::N_K] = "array<f32, 8>",
         /// Shear modulus G0 [Pa], c_v [J/(kg K)], room and melt temperature [K].
         pub shear_g: f32 = "f32",
         pub cv: f32 = "f32",
         pub t_room: f32 = "f32",
         pub t_melt: f32 = "f32",
-        /// Yield model parameters (see strength.rs::yield_stress for the order per model).
-        pub y: [f32; 12] = "array<f32, 12>",
+        /// Yield model parameters, in the slots `models.rs` names per model.
+        pub y: [f32; models::N_Y] = "array<f32, 12>",
         /// Damage: D1..D5, ε̇0, σ*_max, unused.
         pub d: [f32; 8] = "array<f32, 8>",
     }
@@ -141,7 +93,7 @@ impl Material {
     pub fn reference_sound_speed(&self) -> f64 {
         match &self.eos {
             Eos::IdealGas { .. } => 0.0,
-            Eos::Polynomial { c } => (c[1] / self.rho0_kg_m3).max(0.0).sqrt(),
+            Eos::Polynomial { c1, .. } => (c1 / self.rho0_kg_m3).max(0.0).sqrt(),
             Eos::MieGruneisen { c0, .. } => *c0,
         }
     }
@@ -160,27 +112,12 @@ impl Material {
 
     pub fn params(&self) -> MaterialParams {
         let c0 = self.reference_sound_speed();
-        let mut k = [0f32; 8];
-        let eos_kind = match &self.eos {
-            Eos::IdealGas { gamma } => {
-                k[0] = *gamma as f32;
-                EOS_IDEAL_GAS
-            }
-            Eos::Polynomial { c } => {
-                for (i, v) in c.iter().enumerate() {
-                    k[i] = *v as f32;
-                }
-                EOS_POLYNOMIAL
-            }
-            Eos::MieGruneisen { c0, s, gamma0 } => {
-                k[0] = *c0 as f32;
-                k[1] = *s as f32;
-                k[2] = *gamma0 as f32;
-                k[3] = (self.rho0_kg_m3 * c0 * c0) as f32;
-                EOS_MIE_GRUNEISEN
-            }
-        };
-        let mut y = [0f32; 12];
+        let mut k = self.eos.pack();
+        if let Eos::MieGruneisen { c0, .. } = &self.eos {
+            k[models::MG_K0] = (self.rho0_kg_m3 * c0 * c0) as f32;
+        }
+        let eos_kind = self.eos.code();
+        let mut y = [0f32; models::N_Y];
         let mut d = [0f32; 8];
         let (mut strength_kind, mut damage_kind) = (strength::STRENGTH_NONE, strength::DAMAGE_NONE);
         let (mut shear_g, mut cv, mut t_room, mut t_melt) = (0.0, 1.0, 294.0, f32::MAX);
@@ -189,64 +126,8 @@ impl Material {
             cv = sd.cv as f32;
             t_room = sd.t_room as f32;
             t_melt = sd.t_melt as f32;
-            let mut put = |v: &[f64]| {
-                for (i, x) in v.iter().enumerate() {
-                    y[i] = *x as f32;
-                }
-            };
-            strength_kind = match &sd.strength {
-                Strength::ElasticPlastic {
-                    yield_pa,
-                    hardening_pa,
-                } => {
-                    put(&[*yield_pa, *hardening_pa]);
-                    strength::STRENGTH_ELASTIC_PLASTIC
-                }
-                Strength::JohnsonCook {
-                    a,
-                    b,
-                    n,
-                    c,
-                    m,
-                    eps_dot0,
-                } => {
-                    put(&[*a, *b, *n, *c, *m, 0.0, 0.0, *eps_dot0]);
-                    strength::STRENGTH_JOHNSON_COOK
-                }
-                Strength::SteinbergGuinan {
-                    y0,
-                    y_max,
-                    beta,
-                    n,
-                    eps_i,
-                    gp,
-                    gt,
-                    t_m0,
-                    gamma0,
-                    a,
-                } => {
-                    put(&[*y0, *y_max, *beta, *n, *eps_i, *gp, *gt, *t_m0, *gamma0, *a]);
-                    strength::STRENGTH_STEINBERG_GUINAN
-                }
-                Strength::ZerilliArmstrong {
-                    bcc,
-                    c0,
-                    c1,
-                    c2,
-                    c3,
-                    c4,
-                    c5,
-                    n,
-                } => {
-                    if *bcc {
-                        put(&[*c0, *c1, *c3, *c4, *c5, *n]);
-                        strength::STRENGTH_ZERILLI_ARMSTRONG_BCC
-                    } else {
-                        put(&[*c0, *c2, *c3, *c4]);
-                        strength::STRENGTH_ZERILLI_ARMSTRONG_FCC
-                    }
-                }
-            };
+            y = sd.strength.pack();
+            strength_kind = sd.strength.code();
             if let Some(dm) = &sd.damage {
                 for i in 0..5 {
                     d[i] = dm.d[i] as f32;

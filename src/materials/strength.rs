@@ -2,19 +2,12 @@
 //! and shaders/damage.wgsl): yield models, shear modulus, temperature from internal energy,
 //! Johnson-Cook failure strain.
 
+use super::models::*;
 use super::MaterialParams;
 use crate::real::Real;
 
+/// `strength_kind` of a fluid (the yield models' codes are in models.rs).
 pub const STRENGTH_NONE: u32 = 0;
-/// Elastic–plastic with linear hardening: Y = Y0 + H ε_p (H = 0: perfectly plastic).
-pub const STRENGTH_ELASTIC_PLASTIC: u32 = 1;
-/// Seed eq 3.22.
-pub const STRENGTH_JOHNSON_COOK: u32 = 2;
-/// Seed eq 3.25.
-pub const STRENGTH_STEINBERG_GUINAN: u32 = 3;
-/// Seed eq 3.23 (bcc) and 3.24 (fcc).
-pub const STRENGTH_ZERILLI_ARMSTRONG_BCC: u32 = 4;
-pub const STRENGTH_ZERILLI_ARMSTRONG_FCC: u32 = 5;
 
 pub const DAMAGE_NONE: u32 = 0;
 /// Johnson-Cook failure (seed eqs 3.32–3.33), operator-split softening (1 − D) σy (seed 4.4.1).
@@ -62,8 +55,8 @@ pub fn shear_modulus<R: Real>(m: &MaterialParams, rho: R, p: R, t: R) -> R {
         }
         let g = g0
             * (R::ONE
-                + y(5) * p.max(R::ZERO) / eta.powf(R::of(1.0 / 3.0))
-                + y(6) * (t - R::of(SG_T_REF_K)));
+                + y(SG_GP) * p.max(R::ZERO) / eta.powf(R::of(1.0 / 3.0))
+                + y(SG_GT) * (t - R::of(SG_T_REF_K)));
         return g.max(R::ZERO);
     }
     if t >= R::of(m.t_melt as f64) {
@@ -77,7 +70,7 @@ pub fn shear_modulus<R: Real>(m: &MaterialParams, rho: R, p: R, t: R) -> R {
 #[inline(always)]
 pub fn sg_melt<R: Real>(m: &MaterialParams, eta: R) -> R {
     let y = |i: usize| R::of(m.y[i] as f64);
-    let (tm0, g0, a) = (y(7), y(8), y(9));
+    let (tm0, g0, a) = (y(SG_T_M0), y(SG_GAMMA0), y(SG_A));
     tm0 * (R::of(2.0) * a * (R::ONE - R::ONE / eta)).exp()
         * eta.powf(R::of(2.0) * (g0 - a - R::of(1.0 / 3.0)))
 }
@@ -98,46 +91,47 @@ pub fn yield_stress<R: Real>(m: &MaterialParams, eps_p: R, rate: R, t: R, rho: R
             if t >= R::of(m.t_melt as f64) {
                 R::ZERO
             } else {
-                y(0) + y(1) * eps
+                y(EPP_Y0) + y(EPP_H) * eps
             }
         }
         STRENGTH_JOHNSON_COOK => {
             let ts = homologous(m, t);
-            let rs = (rate / y(7)).max(R::ONE);
+            let rs = (rate / y(JC_EPS_DOT0)).max(R::ONE);
             let hard = if eps > R::ZERO {
-                y(0) + y(1) * eps.powf(y(2))
+                y(JC_A) + y(JC_B) * eps.powf(y(JC_N))
             } else {
-                y(0)
+                y(JC_A)
             };
             let soft = if ts >= R::ONE {
                 R::ZERO
             } else if ts > R::ZERO {
-                R::ONE - ts.powf(y(4))
+                R::ONE - ts.powf(y(JC_M))
             } else {
                 R::ONE
             };
-            hard * (R::ONE + y(3) * rs.ln()) * soft
+            hard * (R::ONE + y(JC_C) * rs.ln()) * soft
         }
         STRENGTH_STEINBERG_GUINAN => {
             let g = shear_modulus(m, rho, p, t);
-            let work = y(0) * (R::ONE + y(2) * (eps + y(4))).powf(y(3));
-            work.min(y(1)) * g / R::of(m.shear_g as f64)
+            let work = y(SG_Y0) * (R::ONE + y(SG_BETA) * (eps + y(SG_EPS_I))).powf(y(SG_N));
+            work.min(y(SG_Y_MAX)) * g / R::of(m.shear_g as f64)
         }
         STRENGTH_ZERILLI_ARMSTRONG_BCC | STRENGTH_ZERILLI_ARMSTRONG_FCC => {
             if t >= R::of(m.t_melt as f64) {
                 R::ZERO
             } else {
                 let lr = rate.max(R::of(ZA_RATE_MIN)).ln();
-                let th = (-y(2) * t + y(3) * t * lr).exp();
                 if m.strength_kind == STRENGTH_ZERILLI_ARMSTRONG_BCC {
+                    let th = (-y(ZAB_C3) * t + y(ZAB_C4) * t * lr).exp();
                     let ep = if eps > R::ZERO {
-                        eps.powf(y(5))
+                        eps.powf(y(ZAB_N))
                     } else {
                         R::ZERO
                     };
-                    y(0) + y(1) * th + y(4) * ep
+                    y(ZAB_C0) + y(ZAB_C1) * th + y(ZAB_C5) * ep
                 } else {
-                    y(0) + y(1) * eps.sqrt() * th
+                    let th = (-y(ZAF_C3) * t + y(ZAF_C4) * t * lr).exp();
+                    y(ZAF_C0) + y(ZAF_C2) * eps.sqrt() * th
                 }
             }
         }
