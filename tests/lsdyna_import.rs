@@ -90,12 +90,17 @@ fn johnson_cook_with_gruneisen_converts_from_g_cm_us_as_worked_by_hand() {
     let t = m.thermal.as_ref().unwrap();
     assert_relative_eq!(t.cv, 477.0, max_relative = 1e-12);
     assert_eq!((t.t_room, t.t_melt), (294.0, Some(1793.0)));
-    let d = m.damage.as_ref().unwrap();
-    assert_eq!(
-        (d.d1, d.d2, d.d3, d.d4, d.d5),
-        (0.05, 3.44, -2.12, 0.002, 0.61)
-    );
-    assert_eq!(d.mode, "discrete");
+    let ballista::materials::Damage::JohnsonCook {
+        d1,
+        d2,
+        d3,
+        d4,
+        d5,
+        mode,
+        ..
+    } = m.damage.as_ref().unwrap();
+    assert_eq!((*d1, *d2, *d3, *d4, *d5), (0.05, 3.44, -2.12, 0.002, 0.61));
+    assert_eq!(mode, "discrete");
     assert!(
         m.source.contains("steel.k: *MAT_JOHNSON_COOK MID 1"),
         "{}",
@@ -183,8 +188,8 @@ fn elastic_plastic_hydro_with_polynomial_eos_converts_from_ton_mm_s() {
         other => panic!("expected elastic-plastic, got {other:?}"),
     }
     // FS: failure at a plastic strain of 0.5 (D1 = FS, D2 = 0).
-    let d = m.damage.as_ref().unwrap();
-    assert_eq!((d.d1, d.d2, d.mode.as_str()), (0.5, 0.0, "discrete"));
+    let ballista::materials::Damage::JohnsonCook { d1, d2, mode, .. } = m.damage.as_ref().unwrap();
+    assert_eq!((*d1, *d2, mode.as_str()), (0.5, 0.0, "discrete"));
 }
 
 /// OFHC copper, Steinberg-Guinan, units stated by *CONTROL_UNITS (mm, ms, kg: GPa).
@@ -367,7 +372,7 @@ shape = "all"
     assert!(matches!(m.eos, Eos::MieGruneisen { .. }));
     let s = m.solid.as_ref().unwrap();
     assert!(matches!(s.strength, Strength::JohnsonCook { a, .. } if (a - 792e6).abs() < 1e-3));
-    assert!(s.damage.as_ref().unwrap().discrete);
+    assert!(s.damage.as_ref().unwrap().discrete());
     // A missing library file is a deck error naming the key.
     let Err(e) = ballista::deck::parse(
         "d.toml",

@@ -1,4 +1,4 @@
-//! The EOS and yield-model tables in docs/decks.md are generated from
+//! The EOS, yield and failure tables in docs/decks.md are generated from
 //! src/materials/models.rs: this test fails when they differ (BALLISTA_UPDATE_DOCS=1
 //! rewrites the sections).
 
@@ -21,13 +21,14 @@ fn section(text: &str, name: &str) -> (usize, usize) {
 
 #[test]
 fn docs_carry_the_generated_material_tables() {
-    use ballista::materials::{Eos, Strength};
+    use ballista::materials::{Damage, Eos, Strength};
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/decks.md");
     let mut text = std::fs::read_to_string(&path).unwrap();
     let update = std::env::var("BALLISTA_UPDATE_DOCS").is_ok();
     for (name, table) in [
         ("eos", Eos::docs_table()),
         ("strength", Strength::docs_table()),
+        ("damage", Damage::docs_table()),
     ] {
         let (a, b) = section(&text, name);
         if update {

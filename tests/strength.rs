@@ -174,11 +174,15 @@ fn elastic_plastic_steinberg_guinan_and_zerilli_armstrong_by_hand() {
 
 #[test]
 fn johnson_cook_failure_strain_by_hand() {
-    let dmg = Damage {
-        d: [0.05, 3.44, -2.12, 0.002, 0.61],
+    let dmg = Damage::JohnsonCook {
+        d1: 0.05,
+        d2: 3.44,
+        d3: -2.12,
+        d4: 0.002,
+        d5: 0.61,
         eps_dot0: 1.0,
-        discrete: false,
         triaxiality_max: 1.5,
+        mode: "softening".into(),
     };
     let m = solid(
         Strength::ElasticPlastic {

@@ -1,10 +1,9 @@
 // Strength and damage laws: twin of src/materials/strength.rs.
 
-// The kind codes and parameter slots (STRENGTH_JOHNSON_COOK, JC_A, …) are generated into
-// the header from src/materials/models.rs.
+// The kind codes and parameter slots (STRENGTH_JOHNSON_COOK, JC_A, DAMAGE_JC_SOFTENING,
+// JCD_D1, …) are generated into the header from src/materials/models.rs.
 const STRENGTH_NONE: u32 = 0u;
 const DAMAGE_NONE: u32 = 0u;
-const DAMAGE_JC_SOFTENING: u32 = 1u;
 const S_XX: u32 = 0u;
 const S_YY: u32 = 1u;
 const S_XY: u32 = 2u;
@@ -80,8 +79,8 @@ fn yield_stress(m: u32, eps_p: f32, rate: f32, t: f32, rho: f32, p: f32) -> f32 
 
 fn failure_strain(m: u32, triaxiality: f32, rate: f32, t_star: f32) -> f32 {
     let d = mats[m].d;
-    let sig = min(triaxiality, d[6]);
-    let rs = max(rate / d[5], 1.0);
-    let ef = (d[0] + d[1] * exp(d[2] * sig)) * (1.0 + d[3] * log(rs)) * (1.0 + d[4] * t_star);
+    let sig = min(triaxiality, d[JCD_TRIAX_MAX]);
+    let rs = max(rate / d[JCD_EPS_DOT0], 1.0);
+    let ef = (d[JCD_D1] + d[JCD_D2] * exp(d[JCD_D3] * sig)) * (1.0 + d[JCD_D4] * log(rs)) * (1.0 + d[JCD_D5] * t_star);
     return max(ef, FAILURE_STRAIN_MIN);
 }

@@ -1,10 +1,10 @@
 //! `[[material]]`: each material merged with its library entry and checked (the EOS and
 //! yield models check their own parameters: `materials/models.rs`).
 
-use super::schema::{finite, positive, MAX_MATERIALS};
+use super::schema::{positive, MAX_MATERIALS};
 use super::{DeckError, Source};
-pub use crate::materials::raw::{DamageRaw, MaterialRaw, ThermalRaw};
-use crate::materials::{library, Damage, Eos, Material, Solid};
+pub use crate::materials::raw::{MaterialRaw, ThermalRaw};
+use crate::materials::{library, Eos, Material, Solid};
 
 /// "No cutoff": a tension far beyond any solid's strength that stays finite in f32.
 pub const NO_TENSION_CUTOFF_PA: f64 = -1.0e30;
@@ -119,33 +119,10 @@ fn solid_from_raw(src: &Source, key: &str, m: &MaterialRaw) -> Result<Option<Sol
     let damage = match &m.damage {
         None => None,
         Some(d) => {
-            let dk = format!("{key}.damage");
-            if d.kind != "johnson_cook" {
-                return Err(src.error(
-                    &format!("{dk}.kind"),
-                    format!("expected \"johnson_cook\", got \"{}\"", d.kind),
-                ));
-            }
-            let discrete = match d.mode.as_str() {
-                "softening" => false,
-                "discrete" => true,
-                o => {
-                    return Err(src.error(
-                        &format!("{dk}.mode"),
-                        format!("expected \"softening\" or \"discrete\", got \"{o}\""),
-                    ))
-                }
-            };
-            let ds = [d.d1, d.d2, d.d3, d.d4, d.d5];
-            if ds.iter().any(|x| !x.is_finite()) {
-                return Err(src.error(&dk, "expected finite d1 … d5"));
-            }
-            Some(Damage {
-                d: ds,
-                eps_dot0: positive(src, &format!("{dk}.eps_dot0"), d.eps_dot0)?,
-                discrete,
-                triaxiality_max: finite(src, &format!("{dk}.triaxiality_max"), d.triaxiality_max)?,
-            })
+            // Each parameter's check is in its one definition (materials/models.rs).
+            d.check()
+                .map_err(|(k, msg)| src.error(&format!("{key}.damage.{k}"), msg))?;
+            Some(d.clone())
         }
     };
     Ok(Some(Solid {

@@ -241,11 +241,11 @@ fn set_value(v: &str) -> Result<toml_edit::Value, String> {
     Ok(toml_edit::Value::from(v))
 }
 
-/// Serde's words for people: no internal type names (`TimeRaw`, `EosRaw`), plain names for
+/// Serde's words for people: no internal type names (`TimeRaw`, `Eos`), plain names for
 /// the TOML kinds expected.
 pub fn humanize(message: &str) -> String {
     let mut m = message.to_string();
-    // "expected struct TimeRaw", "expected internally tagged enum EosRaw"
+    // "expected struct TimeRaw", "expected internally tagged enum Eos"
     for (pat, with) in [
         (
             "expected internally tagged enum ",

@@ -23,7 +23,7 @@ pub use super::output::{
 pub use super::region::{Region, RegionRaw, Shape};
 pub use super::time::{TimeRaw, TimeSpec};
 use super::{DeckError, Source};
-pub use crate::materials::raw::{DamageRaw, MaterialRaw, ThermalRaw};
+pub use crate::materials::raw::{MaterialRaw, ThermalRaw};
 use crate::materials::{library, Material};
 
 // ------------------------------------------------------------------------------------------

@@ -18,7 +18,7 @@ pub struct LibraryEntry {
     pub shear_modulus: Option<f64>,
     pub strength: Option<super::models::Strength>,
     pub thermal: Option<super::raw::ThermalRaw>,
-    pub damage: Option<super::raw::DamageRaw>,
+    pub damage: Option<super::models::Damage>,
     pub source: String,
     /// True where a number is provisional (literature value not re-read, or a stand-in).
     #[serde(default)]
@@ -156,10 +156,7 @@ pub fn describe(name: &str, e: &LibraryEntry) -> String {
         );
     }
     if let Some(d) = &e.damage {
-        s += &format!(
-            "  failure      Johnson-Cook ({}): D1 = {}, D2 = {}, D3 = {}, D4 = {}, D5 = {}, ε̇0 = {} 1/s, σ* ≤ {}\n",
-            d.mode, d.d1, d.d2, d.d3, d.d4, d.d5, d.eps_dot0, d.triaxiality_max
-        );
+        s += &format!("  failure      {}\n", d.describe());
     }
     s += &format!(
         "  source       {}{}\n",

@@ -15,20 +15,11 @@ pub use models::Strength;
 pub use models::{Eos, EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN, EOS_POLYNOMIAL};
 
 const _: () = assert!(
-    models::N_Y == 12 && models::N_K == 8,
-    "MaterialParams.y and .k are array<f32, 12> and array<f32, 8> in WGSL"
+    models::N_Y == 12 && models::N_K == 8 && models::N_D == 8,
+    "MaterialParams.y, .k and .d are array<f32, 12>, array<f32, 8> and array<f32, 8> in WGSL"
 );
 
-/// Johnson-Cook failure (seed eqs 3.32–3.33).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Damage {
-    pub d: [f64; 5],
-    pub eps_dot0: f64,
-    /// Operator-split softening (1 − D)σy (seed 4.4.1, default) or discrete failure at D = 1.
-    pub discrete: bool,
-    /// Upper clamp on the triaxiality σ* used in ε_f.
-    pub triaxiality_max: f64,
-}
+pub use models::Damage;
 
 /// Shear response and thermal constants of a solid.
 #[derive(Clone, Debug, PartialEq)]
@@ -83,8 +74,8 @@ crate::wgsl_struct! {
         pub t_melt: f32 = "f32",
         /// Yield model parameters, in the slots `models.rs` names per model.
         pub y: [f32; models::N_Y] = "array<f32, 12>",
-        /// Damage: D1..D5, ε̇0, σ*_max, unused.
-        pub d: [f32; 8] = "array<f32, 8>",
+        /// Failure parameters, in the slots `models.rs` names.
+        pub d: [f32; models::N_D] = "array<f32, 8>",
     }
 }
 
@@ -118,7 +109,7 @@ impl Material {
         }
         let eos_kind = self.eos.code();
         let mut y = [0f32; models::N_Y];
-        let mut d = [0f32; 8];
+        let mut d = [0f32; models::N_D];
         let (mut strength_kind, mut damage_kind) = (strength::STRENGTH_NONE, strength::DAMAGE_NONE);
         let (mut shear_g, mut cv, mut t_room, mut t_melt) = (0.0, 1.0, 294.0, f32::MAX);
         if let Some(sd) = &self.solid {
@@ -129,16 +120,8 @@ impl Material {
             y = sd.strength.pack();
             strength_kind = sd.strength.code();
             if let Some(dm) = &sd.damage {
-                for i in 0..5 {
-                    d[i] = dm.d[i] as f32;
-                }
-                d[5] = dm.eps_dot0 as f32;
-                d[6] = dm.triaxiality_max as f32;
-                damage_kind = if dm.discrete {
-                    strength::DAMAGE_JC_DISCRETE
-                } else {
-                    strength::DAMAGE_JC_SOFTENING
-                };
+                d = dm.pack();
+                damage_kind = dm.kind_code();
             }
         }
         MaterialParams {

@@ -16,11 +16,20 @@ fn zero() -> f64 {
 fn one() -> f64 {
     1.0
 }
+/// Johnson & Cook (1985) fitted their failure data up to σ* ≈ 1.5 (method notes §8.1).
+fn triaxiality_max_jc() -> f64 {
+    1.5
+}
+fn softening() -> String {
+    "softening".into()
+}
 /// The value of a default named in the table (for the docs).
 fn default_value(name: &str) -> &'static str {
     match name {
         "zero" => "0",
         "one" => "1",
+        "triaxiality_max_jc" => "1.5",
+        "softening" => "`\"softening\"`",
         _ => "?",
     }
 }
@@ -100,6 +109,7 @@ macro_rules! param_models {
                     $( $field:ident : $check:ident $(= $default:literal)?, $unit:literal, $symbol:literal,
                        $slot:ident = $slotv:literal; )*
                 }
+                $( + keys { $( $xfield:ident : $xty:ty = $xdefault:literal, $xvalues:literal; )* } )?
             )*
         }
     ) => {
@@ -116,7 +126,10 @@ macro_rules! param_models {
         pub enum $Enum {
             $(
                 $(#[$vdoc])*
-                $variant { $( $(#[serde(default = $default)])? $field: f64, )* },
+                $variant {
+                    $( $(#[serde(default = $default)])? $field: f64, )*
+                    $( $( #[serde(default = $xdefault)] $xfield: $xty, )* )?
+                },
             )*
         }
 
@@ -133,23 +146,25 @@ macro_rules! param_models {
             pub fn pack(&self) -> [f32; $n] {
                 let mut y = [0f32; $n];
                 match self {
-                    $( $Enum::$variant { $($field),* } => { $( y[$slot] = *$field as f32; )* } )*
+                    $( $Enum::$variant { $($field,)* .. } => { $( y[$slot] = *$field as f32; )* } )*
                 }
                 y
             }
             /// Each parameter against its check, then the model's own relations.
             pub fn check(&self) -> Check {
                 match self {
-                    $( $Enum::$variant { $($field),* } => { $( $check(stringify!($field), *$field)?; )* } )*
+                    $( $Enum::$variant { $($field,)* .. } => { $( $check(stringify!($field), *$field)?; )* } )*
                 }
                 self.relations()
             }
             /// One line for `ballista materials`.
             pub fn describe(&self) -> String {
                 match self {
-                    $( $Enum::$variant { $($field),* } => {
-                        let parts: Vec<String> =
+                    $( $Enum::$variant { $($field,)* $( $($xfield,)* )? } => {
+                        #[allow(unused_mut)]
+                        let mut parts: Vec<String> =
                             vec![$( format!("{} = {}", $symbol, shown(*$field, $unit)) ),*];
+                        $( $( parts.push(format!("{} = {:?}", stringify!($xfield), $xfield)); )* )?
                         format!("{}: {}", $title, parts.join(", "))
                     } )*
                 }
@@ -195,6 +210,14 @@ macro_rules! param_models {
                             check_label(stringify!($check))
                         );
                     )*
+                    $( $(
+                        s += &format!(
+                            "|  |  | `{}` | — |  | {} | {} |\n",
+                            stringify!($xfield),
+                            $xvalues,
+                            default_value($xdefault)
+                        );
+                    )* )?
                     let _ = first;
                 )*
                 s
@@ -287,6 +310,60 @@ param_models! {
     }
 }
 
+param_models! {
+    /// Failure model of a solid as decks and library files give it; `check` validates it.
+    pub enum Damage: "d" [N_D] {
+        /// ε_f = [D1 + D2 exp(D3 σ*)][1 + D4 ln ε̇*][1 + D5 T*], σ* ≤ σ*_max; ΔD = Δε_p/ε_f.
+        /// `mode`: operator-split softening (1 − D)σy (seed 4.4.1), or discrete failure at
+        /// D = 1 (`kind_code`).
+        JohnsonCook = "johnson_cook", DAMAGE_JC_SOFTENING = 1, "Johnson-Cook failure",
+        "seed eqs 3.32–3.33" {
+            d1: finite, "", "D1", JCD_D1 = 0;
+            d2: finite, "", "D2", JCD_D2 = 1;
+            d3: finite, "", "D3", JCD_D3 = 2;
+            d4: finite = "zero", "", "D4", JCD_D4 = 3;
+            d5: finite = "zero", "", "D5", JCD_D5 = 4;
+            eps_dot0: positive = "one", "1/s", "ε̇0", JCD_EPS_DOT0 = 5;
+            triaxiality_max: finite = "triaxiality_max_jc", "", "σ*_max", JCD_TRIAX_MAX = 6;
+        }
+        + keys { mode: String = "softening", "`\"softening\"` or `\"discrete\"`"; }
+    }
+}
+
+/// `damage_kind` of Johnson-Cook failure in mode "discrete": no effect until D = 1.
+pub const DAMAGE_JC_DISCRETE: u32 = 2;
+/// Entries of `MaterialParams::d`.
+pub const N_D: usize = 8;
+
+impl Damage {
+    /// Discrete failure at D = 1 rather than softening?
+    pub fn discrete(&self) -> bool {
+        matches!(self, Damage::JohnsonCook { mode, .. } if mode == "discrete")
+    }
+    /// The `damage_kind` both backends switch on (the mode picks one of two).
+    pub fn kind_code(&self) -> u32 {
+        if self.discrete() {
+            DAMAGE_JC_DISCRETE
+        } else {
+            self.code()
+        }
+    }
+    fn relations(&self) -> Check {
+        match self {
+            Damage::JohnsonCook { mode, .. } if mode != "softening" && mode != "discrete" => Err((
+                "mode",
+                format!("expected \"softening\" or \"discrete\", got \"{mode}\""),
+            )),
+            _ => Ok(()),
+        }
+    }
+    /// All WGSL constants of the failure models.
+    pub fn wgsl_all() -> String {
+        Damage::wgsl_constants()
+            + &format!("const DAMAGE_JC_DISCRETE: u32 = {DAMAGE_JC_DISCRETE}u;\n")
+    }
+}
+
 /// Entries of `MaterialParams::k`.
 pub const N_K: usize = 8;
 /// Slot of the Mie-Grüneisen bulk modulus K0 = ρ0 c0² (derived, not a deck key).
@@ -334,20 +411,19 @@ mod tests {
 
     #[test]
     fn slots_are_distinct_within_a_model_and_fit() {
-        let mut s = [Strength::slots(), Eos::slots()].concat();
-        s.push(("mie_gruneisen", "K0 (derived)", MG_K0));
-        for (kind, field, slot) in &s {
-            let n = if Eos::slots().iter().any(|(k, _, _)| k == kind) {
-                N_K
-            } else {
-                N_Y
-            };
-            assert!(*slot < n, "{kind}.{field}");
-            let same: Vec<_> = s
-                .iter()
-                .filter(|(k, _, sl)| k == kind && sl == slot)
-                .collect();
-            assert_eq!(same.len(), 1, "{kind}: slot {slot} twice");
+        let mut eos = Eos::slots();
+        eos.push(("mie_gruneisen", "K0 (derived)", MG_K0));
+        // Kinds are unique within a family only (Johnson-Cook names a yield and a failure
+        // model), so each family is checked against its own array.
+        for (s, n) in [(Strength::slots(), N_Y), (eos, N_K), (Damage::slots(), N_D)] {
+            for (kind, field, slot) in &s {
+                assert!(*slot < n, "{kind}.{field}");
+                let same = s
+                    .iter()
+                    .filter(|(k, _, sl)| k == kind && sl == slot)
+                    .count();
+                assert_eq!(same, 1, "{kind}: slot {slot} twice");
+            }
         }
     }
 

@@ -20,11 +20,8 @@ pub struct MaterialRaw {
     /// Yield model (`models::Strength`: one definition per parameter, checked by the deck).
     pub strength: Option<super::models::Strength>,
     pub thermal: Option<ThermalRaw>,
-    pub damage: Option<DamageRaw>,
-}
-
-fn one() -> f64 {
-    1.0
+    /// Failure model (`models::Damage`, checked by the deck).
+    pub damage: Option<super::models::Damage>,
 }
 
 #[derive(Deserialize, Debug, Clone)]
@@ -39,32 +36,4 @@ pub struct ThermalRaw {
 }
 fn default_t_room() -> f64 {
     294.0
-}
-
-#[derive(Deserialize, Debug, Clone)]
-#[serde(deny_unknown_fields)]
-pub struct DamageRaw {
-    /// Only "johnson_cook".
-    pub kind: String,
-    pub d1: f64,
-    pub d2: f64,
-    pub d3: f64,
-    #[serde(default)]
-    pub d4: f64,
-    #[serde(default)]
-    pub d5: f64,
-    #[serde(default = "one")]
-    pub eps_dot0: f64,
-    /// "softening" (operator split, default) or "discrete".
-    #[serde(default = "default_damage_mode")]
-    pub mode: String,
-    #[serde(default = "default_triax_max")]
-    pub triaxiality_max: f64,
-}
-fn default_damage_mode() -> String {
-    "softening".into()
-}
-/// Johnson & Cook (1985) fitted their failure data up to σ* ≈ 1.5 (method notes §8.1).
-fn default_triax_max() -> f64 {
-    1.5
 }

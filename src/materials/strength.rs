@@ -2,18 +2,15 @@
 //! and shaders/damage.wgsl): yield models, shear modulus, temperature from internal energy,
 //! Johnson-Cook failure strain.
 
-use super::models::*;
+pub use super::models::*;
 use super::MaterialParams;
 use crate::real::Real;
 
 /// `strength_kind` of a fluid (the yield models' codes are in models.rs).
 pub const STRENGTH_NONE: u32 = 0;
 
+/// `damage_kind` without failure (the failure models' codes are in models.rs).
 pub const DAMAGE_NONE: u32 = 0;
-/// Johnson-Cook failure (seed eqs 3.32–3.33), operator-split softening (1 − D) σy (seed 4.4.1).
-pub const DAMAGE_JC_SOFTENING: u32 = 1;
-/// Johnson-Cook failure, discrete: no effect until D = 1, then failure.
-pub const DAMAGE_JC_DISCRETE: u32 = 2;
 
 /// Rates below this are clamped before taking a logarithm (Zerilli-Armstrong has no
 /// reference rate; JC clamps ε̇* ≥ 1 itself): method notes §7.5.
@@ -145,9 +142,10 @@ pub fn yield_stress<R: Real>(m: &MaterialParams, eps_p: R, rate: R, t: R, rho: R
 #[inline(always)]
 pub fn failure_strain<R: Real>(m: &MaterialParams, triaxiality: R, rate: R, t_star: R) -> R {
     let d = |i: usize| R::of(m.d[i] as f64);
-    let sig = triaxiality.min(d(6));
-    let rs = (rate / d(5)).max(R::ONE);
-    let ef =
-        (d(0) + d(1) * (d(2) * sig).exp()) * (R::ONE + d(3) * rs.ln()) * (R::ONE + d(4) * t_star);
+    let sig = triaxiality.min(d(JCD_TRIAX_MAX));
+    let rs = (rate / d(JCD_EPS_DOT0)).max(R::ONE);
+    let ef = (d(JCD_D1) + d(JCD_D2) * (d(JCD_D3) * sig).exp())
+        * (R::ONE + d(JCD_D4) * rs.ln())
+        * (R::ONE + d(JCD_D5) * t_star);
     ef.max(R::of(FAILURE_STRAIN_MIN))
 }
