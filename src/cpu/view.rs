@@ -47,7 +47,8 @@ impl<R> Deref for ReadWrite<'_, R> {
 
 /// The field arrays of a step, each handed out once.
 pub struct Slots<'a, R> {
-    slots: Vec<Option<&'a mut Buf<R>>>,
+    /// On the stack: a view is taken per pass per step, so no allocation.
+    slots: [Option<&'a mut Buf<R>>; Arr::COUNT],
 }
 
 impl<R> Fields<R> {
@@ -79,7 +80,7 @@ impl<R> Fields<R> {
             bnode,
             ctrl,
         } = self;
-        let mut slots: Vec<Option<&mut Buf<R>>> = (0..Arr::COUNT).map(|_| None).collect();
+        let mut slots: [Option<&mut Buf<R>>; Arr::COUNT] = std::array::from_fn(|_| None);
         for (a, b) in [
             (Arr::Vf(0), vf0),
             (Arr::Vf(1), vf1),
