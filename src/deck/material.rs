@@ -1,5 +1,5 @@
-//! `[[material]]`: each material merged with its library entry and checked (the EOS and
-//! yield models check their own parameters: `materials/models.rs`).
+//! `[[material]]`: each material merged with its library entry and checked (the EOS, yield
+//! and failure models check their own parameters: `materials/models.rs`).
 
 use super::schema::{positive, MAX_MATERIALS};
 use super::{DeckError, Source};

@@ -13,6 +13,7 @@ use crate::deck::{ImpactSpec, ImpedanceSpec};
 use crate::derived::Derived;
 use crate::layout::GHOST;
 use crate::materials::eos::eos_sound_speed2;
+use crate::materials::models::{MG_K0, MG_S};
 use crate::materials::{MaterialParams, EOS_MIE_GRUNEISEN};
 use crate::scene::Scene;
 use crate::solver::HostFields;
@@ -153,8 +154,8 @@ pub fn measure_impedance(d: &Derived, s: &ImpedanceSpec, incident_pa: f64) -> Im
 pub fn us_up(mat: &MaterialParams) -> (f64, f64, f64) {
     let rho0 = mat.rho0 as f64;
     if mat.eos_kind == EOS_MIE_GRUNEISEN {
-        let k0 = mat.k[3] as f64;
-        ((rho0), (k0 / rho0).sqrt(), mat.k[1] as f64)
+        let k0 = mat.k[MG_K0] as f64;
+        ((rho0), (k0 / rho0).sqrt(), mat.k[MG_S] as f64)
     } else {
         (rho0, impedance(mat) / rho0, 0.0)
     }

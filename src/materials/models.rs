@@ -1,9 +1,10 @@
-//! The yield models, each parameter defined once: its deck key, default, check, unit, symbol
-//! and slot in `MaterialParams::y`. From this one table come the deck type (`Strength`,
-//! read by serde from decks and library files and checked by `Strength::check`), the GPU
-//! packing (`Strength::pack`), the named slots both backends read (`JC_EPS_DOT0` in Rust
-//! and, generated into the WGSL header by `wgsl_constants`, in every kernel), the library
-//! listing (`Strength::describe`) and the table in `docs/decks.md` (`docs_table`).
+//! The material models — equations of state, yield models, failure models — each parameter
+//! defined once: its deck key, default, check, unit, symbol and slot in `MaterialParams::k`,
+//! `::y` or `::d`. From this one table come the deck types (`Eos`, `Strength`, `Damage`,
+//! read by serde from decks and library files and validated by `check`), the GPU packing
+//! (`pack`), the named slots both backends read (`JC_EPS_DOT0` in Rust and, generated into
+//! the WGSL header by `wgsl_constants`, in every kernel), the library listing (`describe`)
+//! and the tables in `docs/decks.md` (`docs_table`).
 
 use serde::Deserialize;
 
@@ -248,7 +249,7 @@ param_models! {
         }
         /// Y0 [1 + β(ε_p + ε_i)]^n ≤ Y_max, times G/G0; G from pressure and temperature.
         SteinbergGuinan = "steinberg_guinan", STRENGTH_STEINBERG_GUINAN = 3, "Steinberg-Guinan",
-        "seed eq 3.25; melt from its own curve" {
+        "seed eq 3.25; y_max ≥ y0; melt from its own curve" {
             y0: positive, "Pa", "Y0", SG_Y0 = 0;
             y_max: finite, "Pa", "Y_max", SG_Y_MAX = 1;
             beta: nonneg, "", "β", SG_BETA = 2;
@@ -291,9 +292,9 @@ param_models! {
         /// LS-DYNA *EOS_LINEAR_POLYNOMIAL: p = C0 + C1 μ + C2 μ² + C3 μ³ + (C4 + C5 μ + C6 μ²) ρ0 e,
         /// μ = ρ/ρ0 − 1, with C2 = C6 = 0 in expansion.
         Polynomial = "polynomial", EOS_POLYNOMIAL = 1, "linear polynomial",
-        "LS-DYNA *EOS_LINEAR_POLYNOMIAL; c1 > 0" {
+        "LS-DYNA *EOS_LINEAR_POLYNOMIAL; c1 is the bulk modulus" {
             c0: finite = "zero", "Pa", "C0", PL_C0 = 0;
-            c1: finite = "zero", "Pa", "C1", PL_C1 = 1;
+            c1: positive, "Pa", "C1", PL_C1 = 1;
             c2: finite = "zero", "Pa", "C2", PL_C2 = 2;
             c3: finite = "zero", "Pa", "C3", PL_C3 = 3;
             c4: finite = "zero", "", "C4", PL_C4 = 4;
@@ -370,15 +371,9 @@ pub const N_K: usize = 8;
 pub const MG_K0: usize = 3;
 
 impl Eos {
-    /// Relations between a model's parameters.
+    /// Relations between a model's parameters (none beyond the per-key checks).
     fn relations(&self) -> Check {
-        match self {
-            Eos::Polynomial { c1, .. } if *c1 <= 0.0 => Err((
-                "c1",
-                format!("expected a bulk modulus c1 > 0 [Pa], got {c1}"),
-            )),
-            _ => Ok(()),
-        }
+        Ok(())
     }
     /// All WGSL constants of the EOS, the derived slot included.
     pub fn wgsl_all() -> String {
