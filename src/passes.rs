@@ -306,9 +306,6 @@ impl Access {
     pub fn writes(self) -> bool {
         matches!(self, Access::Write | Access::ReadWrite)
     }
-    pub fn reads(self) -> bool {
-        !matches!(self, Access::Write)
-    }
     /// Times the array moves through memory in one pass over it.
     fn moves(self) -> usize {
         match self {
