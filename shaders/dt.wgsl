@@ -54,16 +54,19 @@ fn dt_reduce(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
         let u10 = vec2<f32>(ux[c + 1u], uy[c + 1u]);
         let u01 = vec2<f32>(ux[c + W], uy[c + W]);
         let u11 = vec2<f32>(ux[c + W + 1u], uy[c + W + 1u]);
-        let umx = max(max(abs(u00.x), abs(u10.x)), max(abs(u01.x), abs(u11.x)));
-        let umy = max(max(abs(u00.y), abs(u10.y)), max(abs(u01.y), abs(u11.y)));
-        ok = ok && finite(rho_c) && finite(cs[c]) && finite(q[c]) && finite(umx) && finite(umy);
+        let usum = (u00.x + u10.x + u01.x + u11.x) + (u00.y + u10.y + u01.y + u11.y);
+        ok = ok && finite(rho_c) && finite(cs[c]) && finite(q[c]) && finite(usum);
         if (!ok) {
             nan = 1u;
             best = 0.0;
         } else if (rho_c > 0.0) {
             let ce = sqrt(cs[c] * cs[c] + 2.0 * q[c] / rho_c);
-            if (ce + umx > 0.0) { best = min(best, params.cfl * DX / (ce + umx)); }
-            if (DIM > 1u && ce + umy > 0.0) { best = min(best, params.cfl * DY / (ce + umy)); }
+            var h = DX;
+            if (DIM > 1u) { h = min(DX, DY); }
+            if (ce > 0.0) { best = min(best, params.cfl * h / ce); }
+            let rate = advection_rates(i, u00, u10, u01, u11);
+            if (rate.x > 0.0) { best = min(best, params.cfl_advection / rate.x); }
+            if (DIM > 1u && rate.y > 0.0) { best = min(best, params.cfl_advection / rate.y); }
             let div = divergence(i, u00, u10, u01, u11);
             if (div < 0.0) { best = min(best, DT_DIV_SAFE / (-div)); }
         }

@@ -316,7 +316,8 @@ crate::wgsl_struct! {
         pub node_mass_min: f32 = "f32",
         /// Volume fractions below this are not a material's presence (deck hydro.volume_fraction_min).
         pub vf_min: f32 = "f32",
-        pub _pad0: f32 = "f32",
+        /// Safety factor of the advective (per-sweep Courant) bound on dt (deck time.cfl_advection).
+        pub cfl_advection: f32 = "f32",
         pub _pad1: f32 = "f32",
         pub _pad2: f32 = "f32",
         /// Per boundary (x_low, x_high, y_low, y_high): BC code, velocity, t_start, t_stop.
@@ -358,6 +359,7 @@ impl Params {
     pub fn new(deck: &Deck, layout: &Layout) -> Params {
         let mut p = Params {
             cfl: deck.time.cfl as f32,
+            cfl_advection: deck.time.cfl_advection as f32,
             growth: deck.time.growth as f32,
             dt_max: deck.time.dt_max_s as f32,
             dt_min: deck.time.dt_min_s as f32,

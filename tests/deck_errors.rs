@@ -250,3 +250,11 @@ fn set_errors_blame_the_set() {
         assert!(!m.contains("Raw") && !m.contains("sod.toml:"), "{m}");
     }
 }
+
+#[test]
+fn advective_safety_factor_above_one_is_rejected() {
+    let e = err(&GOOD.replace("t_end = 1.0", "t_end = 1.0\ncfl_advection = 1.5"));
+    assert_eq!(e.key, "time.cfl_advection");
+    assert_eq!(e.line, Some(9));
+    assert!(e.message.contains("Courant"), "{e}");
+}

@@ -300,3 +300,76 @@ fn open_sides_book_energy() {
         }
     }
 }
+
+/// The time step's bounds are separate (docs/method.md, "Time step"): a uniform gas (c =
+/// √1.4) moving at u takes dt = cfl·Δx/c while the sound bound is the smaller, and
+/// cfl_advection·Δx/u once the flow is fast enough that the advective one is; the old
+/// combined bound cfl·Δx/(c + u) would be below both. First step from the CFL limit
+/// (dt_initial above it), so dt is the bound itself to f32 rounding.
+#[test]
+fn time_step_bounds_are_separate() {
+    let first_dt = |u: f64, cfl_adv: f64| {
+        let text = format!(
+            "[grid]\ncells = [16, 16]\nlower = [0.0, 0.0]\nupper = [1.0, 1.0]\n\
+             [time]\nt_end = 1.0\ncfl = 0.5\ncfl_advection = {cfl_adv}\ndt_initial = 10.0\n\
+             [[material]]\nname = \"gas\"\nrho0 = 1.0\neos = {{ kind = \"ideal_gas\", gamma = 1.4 }}\n\
+             [[region]]\nmaterial = \"gas\"\nshape = \"all\"\ndensity = 1.0\npressure = 1.0\nvelocity = [{u}, 0.0]\n\
+             [boundary]\nx_low = \"transmit\"\nx_high = \"transmit\"\ny_low = \"transmit\"\ny_high = \"transmit\"\n"
+        );
+        let (d, src) = ballista::deck::parse("dt", text, None).unwrap();
+        let s = ballista::scene::Scene::build(d, &src).unwrap();
+        let mut b = ballista::run::make_backend(&s, ballista::run::BackendChoice::Cpu).unwrap();
+        b.advance_to(1.0, 1).dt
+    };
+    let (dx, c) = (1.0 / 16.0, 1.4f64.sqrt());
+    let cases = [
+        (0.5, 0.5, 0.5 * dx / c, "sound"),
+        (5.0, 0.5, 0.5 * dx / 5.0, "advection"),
+        (
+            5.0,
+            0.25,
+            0.25 * dx / 5.0,
+            "advection, cfl_advection = 0.25",
+        ),
+    ];
+    for (u, cfl_adv, expect, what) in cases {
+        let dt = first_dt(u, cfl_adv);
+        println!(
+            "u = {u}: dt = {dt:.6e}, {what} bound {expect:.6e}, combined {:.6e}",
+            0.5 * dx / (c + u)
+        );
+        assert!(
+            (dt / expect - 1.0).abs() < 1e-6,
+            "u = {u}: dt {dt} against the {what} bound {expect}"
+        );
+    }
+}
+
+/// Toro's strong-shock tests 3–5 (pressure ratio 1e5; two colliding shocks; test 3 in a frame
+/// moving at 19.6, where the cold gas moves faster than its sound speed, so the advective
+/// bound of the time step acts) stay finite and within 3× of the L1 errors measured at 400
+/// cells with the separate time-step bounds (density 0.0234 / 0.0880 / 0.0108, velocity
+/// 0.093 / 0.058 / 0.099).
+#[test]
+fn toro_strong_shock_tests_stay_stable_and_accurate() {
+    for (deck, l1_rho, l1_u) in [
+        ("toro_3.toml", 0.0234, 0.093),
+        ("toro_4.toml", 0.0880, 0.058),
+        ("toro_5.toml", 0.0108, 0.099),
+    ] {
+        let (_, r) = run_cpu(deck, &[]);
+        let (e_rho, e_u) = (
+            result(&r, "riemann", "l1_density"),
+            result(&r, "riemann", "l1_velocity"),
+        );
+        println!(
+            "{deck}: {} steps, L1 density {e_rho:.4}, velocity {e_u:.4}, run time {:.3} s",
+            r.steps, r.wall_s
+        );
+        assert_eq!(r.summary["stop_reason"], "t_end", "{deck}");
+        assert!(
+            e_rho <= 3.0 * l1_rho && e_u <= 3.0 * l1_u,
+            "{deck}: L1 density {e_rho}, velocity {e_u}"
+        );
+    }
+}

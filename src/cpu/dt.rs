@@ -1,7 +1,9 @@
 //! `dt` passes (shaders/dt.wgsl): the CFL reduction, its finalisation into the control
 //! block, and the end-of-step time advance. Method notes §5 and §4.4:
-//! dt_c = CFL · min_d Δx_d / (c_e + max|u_d|), c_e = sqrt(c² + 2q/ρ) (viscous limit),
-//! dt_div = DT_DIV_SAFE/|tr D| in compression, then growth, dt_max and t_stop limits.
+//! three bounds, each with its own safety factor: the Lagrangian phase's sound-speed limit
+//! dt_c = cfl · min(Δx, Δy) / c_e, c_e = sqrt(c² + 2q/ρ) (the viscous limit); the remap's
+//! advective limit per sweep, dt_u = cfl_advection · V / max_f |A_f ū_f|; and compression,
+//! dt_div = DT_DIV_SAFE/|tr D|; then the growth, dt_max and t_stop limits.
 //! The growth limit applies to the last full dt: a step cut to land on t_stop is not one.
 
 use super::view::DtReduce;
@@ -9,7 +11,7 @@ use super::CpuControl;
 use crate::layout::{
     Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST,
 };
-use crate::model::kinematics::divergence;
+use crate::model::kinematics::{advection_rates, divergence};
 use crate::real::Real;
 use rayon::prelude::*;
 
@@ -34,36 +36,32 @@ pub fn dt_cell<R: Real>(
         rho_c += f.vf[k] * f.rho[k];
         ok &= f.e[k].is_finite() && f.rho[k].is_finite();
     }
-    let n00 = c;
-    let n10 = c + 1;
-    let n01 = c + l.w;
-    let n11 = n01 + 1;
-    let umx = ux[n00]
-        .abs()
-        .max(ux[n10].abs())
-        .max(ux[n01].abs().max(ux[n11].abs()));
-    let umy = uy[n00]
-        .abs()
-        .max(uy[n10].abs())
-        .max(uy[n01].abs().max(uy[n11].abs()));
-    ok &= rho_c.is_finite()
-        && f.cs[c].is_finite()
-        && f.q[c].is_finite()
-        && umx.is_finite()
-        && umy.is_finite();
+    // Every node velocity finite: a sum of the 8 components is (max would pass a NaN by).
+    let n = [c, c + 1, c + l.w, c + l.w + 1];
+    let usum =
+        (ux[n[0]] + ux[n[1]] + ux[n[2]] + ux[n[3]]) + (uy[n[0]] + uy[n[1]] + uy[n[2]] + uy[n[3]]);
+    ok &= rho_c.is_finite() && f.cs[c].is_finite() && f.q[c].is_finite() && usum.is_finite();
     if !ok {
         return None;
     }
     let mut dt = R::of(DT_NONE as f64);
     if rho_c > R::ZERO {
+        // Lagrangian phase: sound speed with the viscous term, on the smallest spacing.
         let ce = (f.cs[c] * f.cs[c] + R::of(2.0) * f.q[c] / rho_c).sqrt();
-        let cfl = R::of(prm.cfl as f64);
-        if ce + umx > R::ZERO {
-            dt = dt.min(cfl * R::of(l.dx as f64) / (ce + umx));
+        let h = if l.dim > 1 { l.dx.min(l.dy) } else { l.dx };
+        if ce > R::ZERO {
+            dt = dt.min(R::of(prm.cfl as f64) * R::of(h as f64) / ce);
         }
-        if l.dim > 1 && ce + umy > R::ZERO {
-            dt = dt.min(cfl * R::of(l.dy as f64) / (ce + umy));
+        // Remap: the Courant number of each sweep on its own.
+        let rate = advection_rates(l, ux, uy, i, j);
+        let cfl_adv = R::of(prm.cfl_advection as f64);
+        if rate[0] > R::ZERO {
+            dt = dt.min(cfl_adv / rate[0]);
         }
+        if l.dim > 1 && rate[1] > R::ZERO {
+            dt = dt.min(cfl_adv / rate[1]);
+        }
+        // Compression: the volume may not shrink by more than a fraction in a step.
         let div = divergence(l, ux, uy, i, j);
         if div < R::ZERO {
             dt = dt.min(R::of(DT_DIV_SAFE as f64) / (-div));

@@ -11,6 +11,8 @@ pub struct TimeRaw {
     pub t_end: f64,
     #[serde(default = "default_cfl")]
     pub cfl: f64,
+    #[serde(default = "default_cfl_advection")]
+    pub cfl_advection: f64,
     pub dt_initial: Option<f64>,
     pub dt_max: Option<f64>,
     #[serde(default = "default_growth")]
@@ -42,6 +44,12 @@ fn default_cfl() -> f64 {
     0.5
 }
 
+/// The mini-app's advective safety factor (dtu_safe = dtv_safe = 0.5): a remap sweep moves
+/// at most half a cell's volume through a face.
+fn default_cfl_advection() -> f64 {
+    0.5
+}
+
 fn default_growth() -> f64 {
     1.1
 }
@@ -58,6 +66,7 @@ fn default_max_steps() -> i64 {
 pub struct TimeSpec {
     pub t_end_s: f64,
     pub cfl: f64,
+    pub cfl_advection: f64,
     pub dt_initial_s: Option<f64>,
     pub dt_max_s: f64,
     pub growth: f64,
@@ -73,6 +82,15 @@ pub(super) fn check(t: &TimeRaw, src: &Source) -> Result<TimeSpec, DeckError> {
     let t_end_s = positive(src, "time.t_end", t.t_end)?;
     if !(t.cfl > 0.0 && t.cfl < 1.0) {
         return Err(src.error("time.cfl", format!("expected 0 < cfl < 1, got {}", t.cfl)));
+    }
+    if !(t.cfl_advection > 0.0 && t.cfl_advection <= 1.0) {
+        return Err(src.error(
+            "time.cfl_advection",
+            format!(
+                "expected 0 < cfl_advection ≤ 1 (a sweep's Courant number), got {}",
+                t.cfl_advection
+            ),
+        ));
     }
     if !(t.growth >= 1.0 && t.growth.is_finite()) {
         return Err(src.error(
@@ -113,6 +131,7 @@ pub(super) fn check(t: &TimeRaw, src: &Source) -> Result<TimeSpec, DeckError> {
     let time = TimeSpec {
         t_end_s,
         cfl: t.cfl,
+        cfl_advection: t.cfl_advection,
         dt_initial_s,
         dt_max_s,
         growth: t.growth,

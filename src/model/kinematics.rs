@@ -29,6 +29,38 @@ pub fn divergence<R: Real, F: Field<R> + ?Sized>(
     (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / R::of(l.volume(i) as f64)
 }
 
+/// Advective Courant rates of cell (i, j), one per sweep direction: the largest face
+/// volume-flux rate |A_f ū_f| of the cell's two faces across that direction over the cell
+/// volume (1/s), ū_f the face average of the node velocities as in `divergence`. dt times
+/// a rate is the Courant number F/V that `flux_calc` will hand that sweep if the velocity
+/// holds (method notes §5: the advective bound of the time step).
+#[inline(always)]
+pub fn advection_rates<R: Real, F: Field<R> + ?Sized>(
+    l: &Layout,
+    ux: &F,
+    uy: &F,
+    i: usize,
+    j: usize,
+) -> [R; 2] {
+    let n00 = l.idx(i, j);
+    let n10 = n00 + 1;
+    let n01 = n00 + l.w;
+    let n11 = n01 + 1;
+    let half = R::of(0.5);
+    let ax_lo = R::of(l.area_x(i) as f64);
+    let ax_hi = R::of(l.area_x(i + 1) as f64);
+    let ay = R::of(l.area_y(i) as f64);
+    let u_lo = half * (ux[n00] + ux[n01]);
+    let u_hi = half * (ux[n10] + ux[n11]);
+    let v_lo = half * (uy[n00] + uy[n10]);
+    let v_hi = half * (uy[n01] + uy[n11]);
+    let vol = R::of(l.volume(i) as f64).abs();
+    [
+        (ax_lo * u_lo).abs().max((ax_hi * u_hi).abs()) / vol,
+        ay.abs() * v_lo.abs().max(v_hi.abs()) / vol,
+    ]
+}
+
 /// Velocity gradient of cell (i, j) at the cell centre from its 4 corner velocities of
 /// (ux, uy) (method notes §1.4 / 3.3): [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y, D_θθ] with
 /// D_θθ = ū_r / r_c in axisymmetry (0 in plane strain).
