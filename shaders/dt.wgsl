@@ -64,9 +64,10 @@ fn dt_reduce(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
             var h = DX;
             if (DIM > 1u) { h = min(DX, DY); }
             if (ce > 0.0) { best = min(best, params.cfl * h / ce); }
-            let rate = advection_rates(i, u00, u10, u01, u11);
-            if (rate.x > 0.0) { best = min(best, params.cfl_advection / rate.x); }
-            if (DIM > 1u && rate.y > 0.0) { best = min(best, params.cfl_advection / rate.y); }
+            let flux = advection_fluxes(i, u00, u10, u01, u11);
+            let adv = params.cfl_advection * abs(volume(i));
+            if (flux.x > 0.0) { best = min(best, adv / flux.x); }
+            if (DIM > 1u && flux.y > 0.0) { best = min(best, adv / flux.y); }
             let div = divergence(i, u00, u10, u01, u11);
             if (div < 0.0) { best = min(best, DT_DIV_SAFE / (-div)); }
         }

@@ -762,6 +762,11 @@ pub fn run_resumed(
         "wall_s": wall,
         "output_s": st.output_s,
         "cell_steps_per_s": if wall > 0.0 { (cells * ctrl.step) as f64 / wall } else { 0.0 },
+        // Quiet-tile skipping: the share of 16 × 16 tiles computed, over all steps (null:
+        // every tile, every step).
+        "live_tile_share": backend.live_tile_share(),
+        // Stepping time per pass (CPU path; empty where the backend does not time passes).
+        "pass_seconds": backend.pass_seconds().into_iter().map(|(k, v)| (k.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
         "stop_reason": stop_reason,
         "verdict": verdict,
         "closed_domain": closed,

@@ -61,6 +61,15 @@ pub trait Backend {
     fn fields(&mut self) -> HostFields;
     /// "f32" or "f64": the precision of the state.
     fn precision(&self) -> &'static str;
+    /// Share of the tiles the passes computed over the run so far (`cpu::tiles`); None
+    /// where every cell is computed every step.
+    fn live_tile_share(&self) -> Option<f64> {
+        None
+    }
+    /// Seconds spent in each pass over the run so far, where the backend times them.
+    fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
     /// Every array of the run's state by name, as raw bytes (a checkpoint).
     fn state_arrays(&mut self) -> crate::checkpoint::Arrays;
     /// Load the arrays of `state_arrays` (same layout, same backend and precision).
@@ -105,6 +114,8 @@ pub struct CpuBackend<R: Real> {
     pending_dt: Option<(R, u32, bool)>,
     /// Seconds spent per pass name (`ballista bench` prints them).
     pub pass_seconds: std::collections::BTreeMap<&'static str, f64>,
+    /// Which tiles the passes compute this step (`cpu::tiles`).
+    pub tiles: cpu::tiles::Tiles,
 }
 
 impl<R: Real> CpuBackend<R> {
@@ -152,7 +163,13 @@ impl<R: Real> CpuBackend<R> {
         for p in schedule.steps.iter().flatten().chain(&init) {
             rows.entry(*p).or_insert_with(|| passes::row(*p, &l));
         }
+        let tiles = cpu::tiles::Tiles::new(
+            &l,
+            &scene.params,
+            scene.has_void && scene.deck.hydro.skip_quiet_tiles,
+        );
         let mut b = CpuBackend {
+            tiles,
             layout: l,
             params: scene.params,
             mats: scene.mats.clone(),
@@ -176,6 +193,7 @@ impl<R: Real> CpuBackend<R> {
     pub fn exec(&mut self, pass: Pass) {
         use cpu::view as v;
         let (l, prm, mats) = (&self.layout, &self.params, &self.mats[..]);
+        let tl = &self.tiles;
         let row = &self.rows[&pass];
         let (mut slots, ctrl) = self.f.split();
         if ctrl.running == 0 && !matches!(pass, Pass::HaloState(_) | Pass::HaloNodes(_)) {
@@ -185,8 +203,8 @@ impl<R: Real> CpuBackend<R> {
         let (dt, t) = (ctrl.dt, ctrl.t.f64() as f32);
         let vf_min = R::of(prm.vf_min as f64);
         match pass {
-            Pass::Eos => cpu::eos::eos(l, prm, mats, v::Eos::take(row, s)),
-            Pass::Viscosity => cpu::viscosity::viscosity(l, prm, v::Viscosity::take(row, s)),
+            Pass::Eos => cpu::eos::eos(l, tl, prm, mats, v::Eos::take(row, s)),
+            Pass::Viscosity => cpu::viscosity::viscosity(l, tl, prm, v::Viscosity::take(row, s)),
             Pass::DtReduce => {
                 let r = cpu::dt::dt_reduce(l, prm, v::DtReduce::take(row, s));
                 self.pending_dt = Some(r);
@@ -200,47 +218,51 @@ impl<R: Real> CpuBackend<R> {
             }
             Pass::PdvPredict => {
                 let fv = v::PdvPredict::take(row, s);
-                cpu::pdv::pdv_predict(l, prm, mats, dt, self.has_void, fv)
+                cpu::pdv::pdv_predict(l, tl, prm, mats, dt, self.has_void, fv)
             }
             Pass::Accelerate => {
-                cpu::accelerate::accelerate(l, prm, dt, t, v::Accelerate::take(row, s))
+                cpu::accelerate::accelerate(l, tl, prm, dt, t, v::Accelerate::take(row, s))
             }
             Pass::HaloNodes(_) => cpu::halo::halo_nodes(l, prm, t, v::HaloNodes::take(row, s)),
-            Pass::FluxCalc => cpu::flux_calc::flux_calc(l, dt, v::FluxCalc::take(row, s)),
+            Pass::FluxCalc => cpu::flux_calc::flux_calc(l, tl, dt, v::FluxCalc::take(row, s)),
             Pass::PdvCorrect => {
                 let fv = v::PdvCorrect::take(row, s);
-                if let Some(b) = cpu::pdv::pdv_correct(l, prm, mats, self.has_void, fv) {
+                if let Some(b) = cpu::pdv::pdv_correct(l, tl, prm, mats, self.has_void, fv) {
                     ctrl.vol_err = ctrl.vol_err.min(b);
                 }
             }
             Pass::StressPredict => {
                 let fv = v::StressPredict::take(row, s);
-                cpu::plasticity::stress_predict(l, prm, mats, dt, fv)
+                cpu::plasticity::stress_predict(l, tl, prm, mats, dt, fv)
             }
             Pass::Plasticity => {
-                cpu::plasticity::plasticity(l, prm, mats, dt, v::Plasticity::take(row, s))
+                cpu::plasticity::plasticity(l, tl, prm, mats, dt, v::Plasticity::take(row, s))
             }
-            Pass::Damage => cpu::damage::damage(l, prm, mats, dt, v::Damage::take(row, s)),
+            Pass::Damage => cpu::damage::damage(l, tl, prm, mats, dt, v::Damage::take(row, s)),
             Pass::HaloState(_) => cpu::halo::halo_state(l, prm, v::HaloState::take(row, s)),
             Pass::AdvectCell { dir, first, .. } => {
                 let fv = v::AdvectCell::take(row, s);
-                cpu::advect_cell::advect_cell(l, vf_min, dir, first, self.has_void, fv)
+                cpu::advect_cell::advect_cell(l, tl, vf_min, dir, first, self.has_void, fv)
             }
             Pass::HaloSweep { dir } => {
                 cpu::halo::halo_sweep(l, prm, dir, v::HaloSweep::take(row, s))
             }
             Pass::AdvectMomMass { dir } => {
-                cpu::advect_mom::advect_mom_mass(l, dir, v::AdvectMomMass::take(row, s))
+                cpu::advect_mom::advect_mom_mass(l, tl, dir, v::AdvectMomMass::take(row, s))
             }
             Pass::AdvectMom { dir, first, .. } => {
                 let fv = v::AdvectMom::take(row, s);
-                cpu::advect_mom::advect_mom(l, prm, t, dir, first, self.ke_fix, fv)
+                cpu::advect_mom::advect_mom(l, tl, prm, t, dir, first, self.ke_fix, fv)
             }
             Pass::CopyState => cpu::copy_state::copy_state(v::CopyState::take(row, s)),
-            Pass::KeFix => cpu::ke_fix::ke_fix(l, prm, v::KeFix::take(row, s)),
-            Pass::SliverTarget => cpu::sliver::sliver_target(l, prm, v::SliverTarget::take(row, s)),
-            Pass::SliverGather => cpu::sliver::sliver_gather(l, prm, v::SliverGather::take(row, s)),
-            Pass::SliverClear => cpu::sliver::sliver_clear(l, v::SliverClear::take(row, s)),
+            Pass::KeFix => cpu::ke_fix::ke_fix(l, tl, prm, v::KeFix::take(row, s)),
+            Pass::SliverTarget => {
+                cpu::sliver::sliver_target(l, tl, prm, v::SliverTarget::take(row, s))
+            }
+            Pass::SliverGather => {
+                cpu::sliver::sliver_gather(l, tl, prm, v::SliverGather::take(row, s))
+            }
+            Pass::SliverClear => cpu::sliver::sliver_clear(l, tl, v::SliverClear::take(row, s)),
             Pass::Advance => cpu::dt::advance(ctrl),
         }
     }
@@ -249,6 +271,9 @@ impl<R: Real> CpuBackend<R> {
 impl<R: Real> CpuBackend<R> {
     fn step(&mut self) {
         let parity = (self.f.ctrl.step % 2) as usize;
+        let t0 = std::time::Instant::now();
+        self.tiles.update(&self.layout, &self.f, self.f.ctrl.step);
+        *self.pass_seconds.entry("tile_occupancy").or_default() += t0.elapsed().as_secs_f64();
         let passes = self.schedule.steps[parity].clone();
         for p in passes {
             let t0 = std::time::Instant::now();
@@ -325,6 +350,12 @@ impl<R: Real> Backend for CpuBackend<R> {
             uy: cv(&self.f.uy[0]),
             sv: cv(&self.f.sv[0]),
         }
+    }
+    fn live_tile_share(&self) -> Option<f64> {
+        self.tiles.enabled.then(|| self.tiles.live_share())
+    }
+    fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
+        self.pass_seconds.iter().map(|(k, v)| (*k, *v)).collect()
     }
     fn precision(&self) -> &'static str {
         if std::mem::size_of::<R>() == 4 {

@@ -80,6 +80,10 @@ const PROCESS_KEYS: &[&str] = &[
     "restarted_from",
     "adapter",
     "memory",
+    // Quiet-tile skipping and pass timers: how this process got there (a restart starts
+    // with every tile live), not where it got.
+    "live_tile_share",
+    "pass_seconds",
 ];
 
 fn assert_same_run(a: &RunReport, b: &RunReport, what: &str) {

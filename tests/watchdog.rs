@@ -1,7 +1,9 @@
 //! The time-step watchdog in a run: the bronze piston starting at 2000 m/s after 2 µs drops
-//! dt from 1.48e-8 to 9.2e-9 s (0.63 of its running median) when the shock forms. With the
-//! watch fraction set above that ratio the run reports the controlling cell once and goes
-//! on; with the stop fraction above it too, it stops with a field dump naming the cell.
+//! dt from 1.48e-8 to 1.37e-8 s (0.93 of its running median) when the shock forms in the
+//! cells ahead of it (cell (4, 0) controls: its q; the piston's own speed bounds only the
+//! advective limit, 2.5e-8 s). With the watch fraction set above that ratio the run reports
+//! the controlling cell once and goes on; with the stop fraction above it too, it stops with
+//! a field dump naming the cell.
 //! (The defaults, 0.1 and 1e-3, leave this physical drop alone.)
 
 mod common;
@@ -25,7 +27,7 @@ fn a_drop_is_reported_once_with_its_cell() {
     println!("{w:?}");
     assert_eq!(w.len(), 1);
     let line = w[0].as_str().unwrap();
-    assert!(line.contains("time step dropped") && line.contains("in cell (0, 0)"));
+    assert!(line.contains("time step dropped") && line.contains("in cell (4, 0)"));
     assert!(line.contains("c = 3.386") && line.contains("q = "));
     assert_eq!(r.summary["stop_reason"], "t_end");
     // The defaults: no report.
@@ -57,7 +59,7 @@ fn a_collapse_stops_the_run_with_a_dump() {
         Ok(_) => panic!("the run went on past the stop fraction"),
     };
     println!("{e}");
-    assert!(e.contains("time step collapsed") && e.contains("in cell (0, 0)"));
+    assert!(e.contains("time step collapsed") && e.contains("in cell (4, 0)"));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     let dump = summary["dump"].as_str().unwrap();

@@ -12,8 +12,8 @@ fn divergence(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: vec2<
     return (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / volume(i);
 }
 
-// Largest face volume-flux rate |A ū| over V per sweep direction (kinematics.rs::advection_rates).
-fn advection_rates(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: vec2<f32>) -> vec2<f32> {
+// Largest face volume flux |A ū| per sweep direction (kinematics.rs::advection_fluxes).
+fn advection_fluxes(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: vec2<f32>) -> vec2<f32> {
     let ax_lo = area_x(i);
     let ax_hi = area_x(i + 1u);
     let ay = area_y(i);
@@ -21,8 +21,7 @@ fn advection_rates(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: 
     let u_hi = 0.5 * (u10.x + u11.x);
     let v_lo = 0.5 * (u00.y + u10.y);
     let v_hi = 0.5 * (u01.y + u11.y);
-    let vol = abs(volume(i));
-    return vec2<f32>(max(abs(ax_lo * u_lo), abs(ax_hi * u_hi)) / vol, abs(ay) * max(abs(v_lo), abs(v_hi)) / vol);
+    return vec2<f32>(max(abs(ax_lo * u_lo), abs(ax_hi * u_hi)), abs(ay) * max(abs(v_lo), abs(v_hi)));
 }
 
 // [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y] and D_θθ from 4 corner velocities (kinematics.rs::velocity_gradient).

@@ -4,6 +4,7 @@
 //! Nodal mass m_n = ¼ Σ M_c over the 4 cells around the node (ghosts by the boundary rule).
 
 use super::par_rows;
+use super::tiles::Tiles;
 use super::view::Accelerate;
 use crate::layout::{Layout, Params, GHOST};
 use crate::model::boundary::apply_node_bc;
@@ -72,7 +73,14 @@ pub fn boundary_work<R: Real>(m_int: R, f_int: (R, R), u0: (R, R), u1: (R, R), d
         + half * (u0.1 + u1.1) * (m_int * (u1.1 - u0.1) - dt * f_int.1)
 }
 
-pub fn accelerate<R: Real>(l: &Layout, prm: &Params, dt: R, t: f32, fv: Accelerate<R>) {
+pub fn accelerate<R: Real>(
+    l: &Layout,
+    tiles: &Tiles,
+    prm: &Params,
+    dt: R,
+    t: f32,
+    fv: Accelerate<R>,
+) {
     let ff = &fv;
     let (ux1, uy1) = (ff.ux1.writer(), ff.uy1.writer());
     let bn = ff.bnode.writer();
@@ -87,7 +95,13 @@ pub fn accelerate<R: Real>(l: &Layout, prm: &Params, dt: R, t: f32, fv: Accelera
     };
     let m_min = R::of(prm.node_mass_min as f64);
     par_rows(GHOST, GHOST + l.ny + 1, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in GHOST..GHOST + l.nx + 1 {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let n = l.idx(i, j);
             // The 4 cells, with the node's offsets a (x) and b (y) as seen from each cell.
             let l00 = cell_load(l, ff, i - 1, j - 1); // a = +1, b = +1

@@ -8,6 +8,7 @@
 //! by mass. Volumes, masses and energies are updated conservatively; the total face mass
 //! flux and the post-sweep cell mass are stored for the momentum sweep.
 
+use super::tiles::Tiles;
 use super::view::AdvectCell;
 use super::{par_row_chunks, Out};
 use crate::deck::MAX_MATERIALS;
@@ -253,6 +254,7 @@ fn face_mass<R: Real>(l: &Layout, o: &FaceFlux<R>) -> R {
 /// computes each once per row chunk and keeps it in a local buffer (same arithmetic).
 pub fn advect_cell<R: Real>(
     l: &Layout,
+    tiles: &Tiles,
     vf_min: R,
     dir: usize,
     first: bool,
@@ -268,12 +270,22 @@ pub fn advect_cell<R: Real>(
         par_row_chunks(GHOST, GHOST + l.ny, |rows| {
             let mut faces = vec![zero; l.nx + 1];
             for j in rows {
+                if !tiles.row_live(j) {
+                    continue;
+                }
                 for (k, face) in faces.iter_mut().enumerate() {
                     let i = GHOST + k;
+                    // A face is needed by a live cell on either side.
+                    if !tiles.live(i, j) && !tiles.live(i - 1, j) {
+                        continue;
+                    }
                     face_flux(l, ff, vf_min, 0, first, has_void, i, j, face);
                     mf.set(l.idx(i, j), face_mass(l, face));
                 }
                 for k in 0..l.nx {
+                    if !tiles.live(GHOST + k, j) {
+                        continue;
+                    }
                     update_cell(
                         l,
                         ff,
@@ -296,6 +308,9 @@ pub fn advect_cell<R: Real>(
             let mut hi = vec![zero; l.nx];
             let j0 = rows.start;
             for (k, face) in lo.iter_mut().enumerate() {
+                if !tiles.live(GHOST + k, j0) && !tiles.live(GHOST + k, j0 - 1) {
+                    continue;
+                }
                 face_flux(l, ff, vf_min, 1, first, has_void, GHOST + k, j0, face);
                 // The chunk above this one computed the same face row as its top: only the
                 // first chunk stores it, so every face row is written once.
@@ -305,10 +320,16 @@ pub fn advect_cell<R: Real>(
             }
             for j in rows {
                 for (k, face) in hi.iter_mut().enumerate() {
+                    if !tiles.live(GHOST + k, j) && !tiles.live(GHOST + k, j + 1) {
+                        continue;
+                    }
                     face_flux(l, ff, vf_min, 1, first, has_void, GHOST + k, j + 1, face);
                     mf.set(l.idx(GHOST + k, j + 1), face_mass(l, face));
                 }
                 for k in 0..l.nx {
+                    if !tiles.live(GHOST + k, j) {
+                        continue;
+                    }
                     update_cell(
                         l,
                         ff,

@@ -6,6 +6,7 @@
 //! - `advect_mom`: limited donor velocity on each dual face, momentum update, boundary
 //!   conditions, KE defect.
 
+use super::tiles::Tiles;
 use super::view::{AdvectMom, AdvectMomMass};
 use super::{par_row_chunks, par_rows, Buf};
 use crate::layout::{Layout, Params, GHOST};
@@ -26,7 +27,7 @@ pub fn node_flux<R: Real>(l: &Layout, mflux: &Buf<R>, dir: usize, i: usize, j: u
     }
 }
 
-pub fn advect_mom_mass<R: Real>(l: &Layout, dir: usize, fv: AdvectMomMass<R>) {
+pub fn advect_mom_mass<R: Real>(l: &Layout, tiles: &Tiles, dir: usize, fv: AdvectMomMass<R>) {
     let ff = &fv;
     let (pre, post) = (ff.nm_pre.writer(), ff.nm_post.writer());
     let (i0, i1, j0, j1) = if dir == 0 {
@@ -37,7 +38,13 @@ pub fn advect_mom_mass<R: Real>(l: &Layout, dir: usize, fv: AdvectMomMass<R>) {
     let s = if dir == 0 { 1 } else { l.w };
     let q = R::of(0.25);
     par_rows(j0, j1, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in i0..i1 {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let n = l.idx(i, j);
             let mp = ff.mpost;
             let m_post = q * (mp[n - l.w - 1] + mp[n - l.w] + mp[n - 1] + mp[n]);
@@ -265,6 +272,7 @@ fn dual_face<R: Real>(
 #[allow(clippy::too_many_arguments)]
 pub fn advect_mom<R: Real>(
     l: &Layout,
+    tiles: &Tiles,
     prm: &Params,
     t: f32,
     dir: usize,
@@ -335,26 +343,45 @@ pub fn advect_mom<R: Real>(
             // Dual faces GHOST−1 … GHOST+nx: face k sits between nodes k and k+1.
             let mut faces = vec![DualFace::default(); nodes_x + 1];
             for j in rows {
+                if !tiles.row_live(j) {
+                    continue;
+                }
                 for (k, face) in faces.iter_mut().enumerate() {
-                    *face = dual_face(l, ff, ux, uy, 0, GHOST - 1 + k, j);
+                    // A dual face is needed by a live node on either side.
+                    if tiles.live(GHOST - 1 + k, j) || tiles.live(GHOST + k, j) {
+                        *face = dual_face(l, ff, ux, uy, 0, GHOST - 1 + k, j);
+                    }
                 }
                 for k in 0..nodes_x {
-                    node(GHOST + k, j, &faces[k], &faces[k + 1]);
+                    if tiles.live(GHOST + k, j) {
+                        node(GHOST + k, j, &faces[k], &faces[k + 1]);
+                    }
                 }
             }
         });
     } else {
         par_row_chunks(GHOST, GHOST + l.ny + 1, |rows| {
+            let j0 = rows.start;
             let mut lo: Vec<DualFace<R>> = (0..nodes_x)
-                .map(|k| dual_face(l, ff, ux, uy, 1, GHOST + k, rows.start - 1))
+                .map(|k| {
+                    if tiles.live(GHOST + k, j0 - 1) || tiles.live(GHOST + k, j0) {
+                        dual_face(l, ff, ux, uy, 1, GHOST + k, j0 - 1)
+                    } else {
+                        DualFace::default()
+                    }
+                })
                 .collect();
             let mut hi = lo.clone();
             for j in rows {
                 for (k, face) in hi.iter_mut().enumerate() {
-                    *face = dual_face(l, ff, ux, uy, 1, GHOST + k, j);
+                    if tiles.live(GHOST + k, j) || tiles.live(GHOST + k, j + 1) {
+                        *face = dual_face(l, ff, ux, uy, 1, GHOST + k, j);
+                    }
                 }
                 for k in 0..nodes_x {
-                    node(GHOST + k, j, &lo[k], &hi[k]);
+                    if tiles.live(GHOST + k, j) {
+                        node(GHOST + k, j, &lo[k], &hi[k]);
+                    }
                 }
                 std::mem::swap(&mut lo, &mut hi);
             }

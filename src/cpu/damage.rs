@@ -4,6 +4,7 @@
 //! from then on, and no tension (the eos pass clamps p ≥ 0).
 
 use super::par_rows;
+use super::tiles::Tiles;
 use super::view::Damage;
 use crate::layout::{Layout, Params, GHOST, S_DMG, S_XX, S_XY, S_YY};
 use crate::materials::strength::{
@@ -34,12 +35,25 @@ pub fn damage_increment<R: Real>(
     (dmg + dep / ef).min(R::ONE)
 }
 
-pub fn damage<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], dt: R, v: Damage<R>) {
+pub fn damage<R: Real>(
+    l: &Layout,
+    tiles: &Tiles,
+    prm: &Params,
+    mats: &[MaterialParams],
+    dt: R,
+    v: Damage<R>,
+) {
     let sv = v.sv.writer();
     let ff = &v;
     let vf_min = R::of(prm.vf_min as f64);
     par_rows(GHOST, GHOST + l.ny, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in GHOST..GHOST + l.nx {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let c = l.idx(i, j);
             for (m, mat) in mats.iter().enumerate() {
                 let k = m * l.n + c;

@@ -11,7 +11,7 @@ use super::CpuControl;
 use crate::layout::{
     Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST,
 };
-use crate::model::kinematics::{advection_rates, divergence};
+use crate::model::kinematics::{advection_fluxes, divergence};
 use crate::real::Real;
 use rayon::prelude::*;
 
@@ -53,13 +53,13 @@ pub fn dt_cell<R: Real>(
             dt = dt.min(R::of(prm.cfl as f64) * R::of(h as f64) / ce);
         }
         // Remap: the Courant number of each sweep on its own.
-        let rate = advection_rates(l, ux, uy, i, j);
-        let cfl_adv = R::of(prm.cfl_advection as f64);
-        if rate[0] > R::ZERO {
-            dt = dt.min(cfl_adv / rate[0]);
+        let flux = advection_fluxes(l, ux, uy, i, j);
+        let adv = R::of(prm.cfl_advection as f64) * R::of(l.volume(i) as f64).abs();
+        if flux[0] > R::ZERO {
+            dt = dt.min(adv / flux[0]);
         }
-        if l.dim > 1 && rate[1] > R::ZERO {
-            dt = dt.min(cfl_adv / rate[1]);
+        if l.dim > 1 && flux[1] > R::ZERO {
+            dt = dt.min(adv / flux[1]);
         }
         // Compression: the volume may not shrink by more than a fraction in a step.
         let div = divergence(l, ux, uy, i, j);

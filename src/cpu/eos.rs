@@ -3,6 +3,7 @@
 //! is not stored: the forces use the half-step one, outputs evaluate it from the state.)
 
 use super::par_rows;
+use super::tiles::Tiles;
 use super::view::Eos;
 use crate::layout::S_DMG;
 use crate::layout::{Layout, Params};
@@ -11,12 +12,18 @@ use crate::materials::strength::{shear_modulus, temperature, STRENGTH_NONE};
 use crate::materials::MaterialParams;
 use crate::real::Real;
 
-pub fn eos<R: Real>(l: &Layout, prm: &Params, mats: &[MaterialParams], v: Eos<R>) {
+pub fn eos<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, mats: &[MaterialParams], v: Eos<R>) {
     let (vf, rho, e, sv) = (v.vf, v.rho, v.e, v.sv);
     let (pm, cs) = (v.pm.writer(), v.cs.writer());
     let vf_min = R::of(prm.vf_min as f64);
     par_rows(0, l.h - 1, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in 0..l.w - 1 {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let c = l.idx(i, j);
             let mut c2_max = R::ZERO;
             for (m, mat) in mats.iter().enumerate() {

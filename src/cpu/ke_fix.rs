@@ -4,17 +4,24 @@
 //! shares of a node sum to its defect and a void cell receives nothing.
 
 use super::par_rows;
+use super::tiles::Tiles;
 use super::view::KeFix;
 use crate::layout::{Layout, Params, GHOST};
 use crate::real::Real;
 
-pub fn ke_fix<R: Real>(l: &Layout, prm: &Params, v: KeFix<R>) {
+pub fn ke_fix<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, v: KeFix<R>) {
     let e_o = v.e.writer();
     let ff = &v;
     let m_min = R::of(prm.node_mass_min as f64);
     let quarter = R::of(0.25);
     par_rows(GHOST, GHOST + l.ny, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in GHOST..GHOST + l.nx {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let c = l.idx(i, j);
             if ff.mpost[c] <= R::ZERO {
                 continue;

@@ -16,6 +16,7 @@ pub mod pdv;
 pub mod plasticity;
 pub mod reduce;
 pub mod sliver;
+pub mod tiles;
 pub mod view;
 pub mod viscosity;
 

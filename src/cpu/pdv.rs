@@ -6,6 +6,7 @@
 //!   p^{n+1/2} + q the forces used, so the Lagrangian step conserves total energy to
 //!   round-off (method notes §1.5–1.6). Interior cells.
 
+use super::tiles::Tiles;
 use super::view::{PdvCorrect, PdvPredict};
 use super::{par_rows, Buf};
 use crate::deck::MAX_MATERIALS;
@@ -103,6 +104,7 @@ pub fn open_ghost_pressure<R: Real>(
 
 pub fn pdv_predict<R: Real>(
     l: &Layout,
+    tiles: &Tiles,
     prm: &Params,
     mats: &[MaterialParams],
     dt: R,
@@ -116,6 +118,9 @@ pub fn pdv_predict<R: Real>(
     let gas = gas_mask(mats);
     let len = R::of(l.q_length() as f64);
     par_rows(0, l.h - 1, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         let (mut vf, mut pm, mut km, mut r) = (
             [R::ZERO; MAX_MATERIALS],
             [R::ZERO; MAX_MATERIALS],
@@ -123,6 +128,9 @@ pub fn pdv_predict<R: Real>(
             [R::ZERO; MAX_MATERIALS],
         );
         for i0 in 0..l.w - 1 {
+            if !tiles.live(i0, j) {
+                continue;
+            }
             // Ghost cells take the half-step state of their mirror/copy source.
             let dst = l.idx(i0, j);
             let (i, sj, _) = compute_source(l, prm, i0, j);
@@ -173,6 +181,7 @@ pub fn pdv_predict<R: Real>(
 /// Returns the first cell whose volume would turn non-positive (the step is too large).
 pub fn pdv_correct<R: Real>(
     l: &Layout,
+    tiles: &Tiles,
     prm: &Params,
     mats: &[MaterialParams],
     has_void: bool,
@@ -184,6 +193,9 @@ pub fn pdv_correct<R: Real>(
     let gas = gas_mask(mats);
     let bad = std::sync::atomic::AtomicU32::new(u32::MAX);
     par_rows(GHOST, GHOST + l.ny, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         let (mut vf, mut pm, mut km, mut r) = (
             [R::ZERO; MAX_MATERIALS],
             [R::ZERO; MAX_MATERIALS],
@@ -191,6 +203,9 @@ pub fn pdv_correct<R: Real>(
             [R::ZERO; MAX_MATERIALS],
         );
         for i in GHOST..GHOST + l.nx {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let c = l.idx(i, j);
             let mut dvol = ff.vflux_x[c + 1] - ff.vflux_x[c];
             if l.dim > 1 {

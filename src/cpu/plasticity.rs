@@ -9,6 +9,7 @@
 //! to e (the half-step stress the forces used, so the step conserves total energy; a cell
 //! holding void shares the cell's work by mass, as pdv_correct does), then updates s.
 
+use super::tiles::Tiles;
 use super::view::{Plasticity, StressPredict};
 use super::{par_rows, Buf};
 use crate::deck::MAX_MATERIALS;
@@ -136,6 +137,7 @@ fn deformation_at<R: Real>(l: &Layout, ux: &Buf<R>, uy: &Buf<R>, c: usize, i: us
 /// single mirror).
 pub fn stress_predict<R: Real>(
     l: &Layout,
+    tiles: &Tiles,
     prm: &Params,
     mats: &[MaterialParams],
     dt: R,
@@ -145,7 +147,13 @@ pub fn stress_predict<R: Real>(
     let state = (ff.vf, ff.rho, ff.e, ff.pm, ff.sv);
     let sh = ff.sh.writer();
     par_rows(0, l.h - 1, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i0 in 0..l.w - 1 {
+            if !tiles.live(i0, j) {
+                continue;
+            }
             let dst = l.idx(i0, j);
             let (i, sj, flip) = crate::model::boundary::compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
@@ -167,6 +175,7 @@ pub fn stress_predict<R: Real>(
 
 pub fn plasticity<R: Real>(
     l: &Layout,
+    tiles: &Tiles,
     prm: &Params,
     mats: &[MaterialParams],
     dt: R,
@@ -178,7 +187,13 @@ pub fn plasticity<R: Real>(
     let e_o = ff.e.writer();
     let vf_min = R::of(prm.vf_min as f64);
     par_rows(GHOST, GHOST + l.ny, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in GHOST..GHOST + l.nx {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let c = l.idx(i, j);
             let cx = corners_mid(l, ff.ux, ff.ux1, c);
             let cy = corners_mid(l, ff.uy, ff.uy1, c);

@@ -30,6 +30,7 @@
 //! The whole-cell codes live in `mflux`, free between the momentum remap and the next sweep.
 
 use super::reduce::cell_sums;
+use super::tiles::Tiles;
 use super::view::{SliverClear, SliverGather, SliverTarget};
 use super::{par_rows, Buf, Fields};
 use crate::deck::MAX_MATERIALS;
@@ -81,14 +82,20 @@ pub fn corner_u2<R: Real>(l: &Layout, ux: &Buf<R>, uy: &Buf<R>, c: usize) -> R {
     s
 }
 
-pub fn sliver_target<R: Real>(l: &Layout, prm: &Params, fv: SliverTarget<R>) {
+pub fn sliver_target<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, fv: SliverTarget<R>) {
     let ff = &fv;
     let out = ff.mflux.writer();
     let out_m = ff.ph.writer();
     let f_min = R::of(prm.vf_min as f64);
     let (vf, rho) = (ff.vf, ff.rho);
     par_rows(GHOST, GHOST + l.ny, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in GHOST..GHOST + l.nx {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let c = l.idx(i, j);
             let mut code = SLIVER_KEEP;
             let class = cell_class(l, vf, c, f_min);
@@ -169,7 +176,7 @@ pub fn has_work<R: Real>(
     false
 }
 
-pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, fv: SliverGather<R>) {
+pub fn sliver_gather<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, fv: SliverGather<R>) {
     let ff = &fv;
     let (vf_o, rho_o, e_o) = (ff.vf.writer(), ff.rho.writer(), ff.e.writer());
     let sv_o = ff.sv.writer();
@@ -178,7 +185,13 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, fv: SliverGather<R>) {
     let (code, code_m) = (ff.mflux, ff.ph);
     let eighth = R::of(0.125);
     par_rows(GHOST, GHOST + l.ny, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in GHOST..GHOST + l.nx {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let c = l.idx(i, j);
             if cell_class(l, vf, c, f_min) != CLASS_HELD
                 || !has_work(l, vf, code, code_m, i, j, f_min)
@@ -313,7 +326,7 @@ pub fn sliver_gather<R: Real>(l: &Layout, prm: &Params, fv: SliverGather<R>) {
     });
 }
 
-pub fn sliver_clear<R: Real>(l: &Layout, fv: SliverClear<R>) {
+pub fn sliver_clear<R: Real>(l: &Layout, tiles: &Tiles, fv: SliverClear<R>) {
     let ff = &fv;
     let (vf_o, rho_o, e_o) = (ff.vf.writer(), ff.rho.writer(), ff.e.writer());
     let sv_o = ff.sv.writer();
@@ -332,7 +345,13 @@ pub fn sliver_clear<R: Real>(l: &Layout, fv: SliverClear<R>) {
         }
     };
     par_rows(GHOST, GHOST + l.ny, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i in GHOST..GHOST + l.nx {
+            if !tiles.live(i, j) {
+                continue;
+            }
             let c = l.idx(i, j);
             let code = ff.mflux[c];
             if code == R::of(SLIVER_KEEP as f64) {

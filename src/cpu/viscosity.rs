@@ -4,13 +4,14 @@
 //! Every cell including ghosts (their q loads boundary nodes).
 
 use super::par_rows;
+use super::tiles::Tiles;
 use super::view::Viscosity;
 use crate::layout::{Layout, Params};
 use crate::model::boundary::{compute_source, open_ghost};
 use crate::model::kinematics::divergence;
 use crate::real::Real;
 
-pub fn viscosity<R: Real>(l: &Layout, prm: &Params, v: Viscosity<R>) {
+pub fn viscosity<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, v: Viscosity<R>) {
     let (vf, rho, cs) = (v.vf, v.rho, v.cs);
     let (ux, uy) = (v.ux, v.uy);
     let q = v.q.writer();
@@ -18,7 +19,13 @@ pub fn viscosity<R: Real>(l: &Layout, prm: &Params, v: Viscosity<R>) {
     let cl = R::of(prm.q_lin as f64);
     let len = R::of(l.q_length() as f64);
     par_rows(0, l.h - 1, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
         for i0 in 0..l.w - 1 {
+            if !tiles.live(i0, j) {
+                continue;
+            }
             // Ghost cells take their mirror/copy source's value (cylindrical walls are no
             // mirror planes, so a ghost must not use its own geometry).
             let dst = l.idx(i0, j);

@@ -17,6 +17,9 @@ pub struct HydroRaw {
     pub volume_fraction_min: f64,
     /// "youngs" (default) or "donor".
     pub interface: Option<String>,
+    /// Skip tiles of untouched void (CPU path; bitwise the same result).
+    #[serde(default = "default_true")]
+    pub skip_quiet_tiles: bool,
 }
 
 impl Default for HydroRaw {
@@ -27,6 +30,7 @@ impl Default for HydroRaw {
             kinetic_energy_fix: true,
             volume_fraction_min: default_fmin(),
             interface: None,
+            skip_quiet_tiles: true,
         }
     }
 }
@@ -57,6 +61,8 @@ pub struct HydroSpec {
     pub volume_fraction_min: f64,
     /// Youngs' PLIC in the remap (true) or donor-cell volume fractions.
     pub plic: bool,
+    /// Quiet-tile skipping on the CPU path (`cpu::tiles`).
+    pub skip_quiet_tiles: bool,
 }
 
 /// Check `[hydro]`.
@@ -89,6 +95,7 @@ pub(super) fn check(h: &HydroRaw, src: &Source) -> Result<HydroSpec, DeckError> 
         kinetic_energy_fix: h.kinetic_energy_fix,
         volume_fraction_min: h.volume_fraction_min,
         plic,
+        skip_quiet_tiles: h.skip_quiet_tiles,
     };
     Ok(hydro)
 }

@@ -29,13 +29,14 @@ pub fn divergence<R: Real, F: Field<R> + ?Sized>(
     (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / R::of(l.volume(i) as f64)
 }
 
-/// Advective Courant rates of cell (i, j), one per sweep direction: the largest face
-/// volume-flux rate |A_f ū_f| of the cell's two faces across that direction over the cell
-/// volume (1/s), ū_f the face average of the node velocities as in `divergence`. dt times
-/// a rate is the Courant number F/V that `flux_calc` will hand that sweep if the velocity
-/// holds (method notes §5: the advective bound of the time step).
+/// Advective face fluxes of cell (i, j), one per sweep direction: the largest face
+/// volume-flux rate |A_f ū_f| [m³/s, or m²/s in 1D] of the cell's two faces across that
+/// direction, ū_f the face average of the node velocities as in `divergence`. dt times a
+/// flux over the cell volume is the Courant number F/V that `flux_calc` will hand that sweep
+/// if the velocity holds (method notes §5: the advective bound of the time step, taken as
+/// cfl_advection · V / flux, one division like the sound bound).
 #[inline(always)]
-pub fn advection_rates<R: Real, F: Field<R> + ?Sized>(
+pub fn advection_fluxes<R: Real, F: Field<R> + ?Sized>(
     l: &Layout,
     ux: &F,
     uy: &F,
@@ -54,10 +55,9 @@ pub fn advection_rates<R: Real, F: Field<R> + ?Sized>(
     let u_hi = half * (ux[n10] + ux[n11]);
     let v_lo = half * (uy[n00] + uy[n10]);
     let v_hi = half * (uy[n01] + uy[n11]);
-    let vol = R::of(l.volume(i) as f64).abs();
     [
-        (ax_lo * u_lo).abs().max((ax_hi * u_hi).abs()) / vol,
-        ay.abs() * v_lo.abs().max(v_hi.abs()) / vol,
+        (ax_lo * u_lo).abs().max((ax_hi * u_hi).abs()),
+        ay.abs() * v_lo.abs().max(v_hi.abs()),
     ]
 }
 

@@ -1,0 +1,183 @@
+//! Quiet-tile skipping on the CPU path (docs/performance.md, "Quiet tiles").
+//!
+//! The interior is cut into `TILE` × `TILE` tiles. A tile is *occupied* at the start of a
+//! step when any state word of its cells or nodes (every material's fraction, density,
+//! energy and strength state in copy 0, and the node velocity uⁿ) has a bit set: void that
+//! no material ever reached holds +0 there. A pass skips the cells and nodes of a tile that
+//! is not *live*; a tile is live when it or one of its 8 neighbours was occupied at the
+//! start of this step or of the last one, or when it lies on a side that feeds the grid
+//! (a velocity or non-reflecting boundary).
+//!
+//! Why skipping leaves every result bitwise as it would be without it: within one step a
+//! cell's outputs depend only on the start-of-step state within the step's reach, which is
+//! below one tile: each pass reads at most 2 cells or nodes away, and chained pass by pass
+//! (viscosity, pdv, accelerate, flux_calc, the two sweeps of cells and momentum, ke_fix,
+//! slivers) that is about 12 cells along an axis. A skipped tile and
+//! its neighbours held +0 state at the start of this step and of the last one, so its
+//! outputs of this step are each pass's value for all-zero inputs, which does not depend on
+//! dt or t (every such term is multiplied by a zero mass, volume or velocity). The last
+//! step computed the tile (live then through the hysteresis) from the same all-zero inputs
+//! and stored exactly those values, in both ping-pong copies; nothing else writes a quiet
+//! tile. `tests/tiles.rs` checks the invariant on every deck with void, bitwise.
+
+use crate::layout::{Layout, Params, BC_OPEN, BC_VELOCITY, GHOST};
+use crate::real::Real;
+use rayon::prelude::*;
+
+use super::{Buf, Fields};
+
+fn bytes<R: Real>(b: &Buf<R>) -> &[u8] {
+    let values: &[R] = b;
+    bytemuck::cast_slice(values)
+}
+
+/// Tile edge in cells: the reach of one step (about 12 cells, see above) stays inside one
+/// tile, so one tile of dilation covers it; a tile row of 16 f32 is one 64-byte line.
+pub const TILE: usize = 16;
+
+pub struct Tiles {
+    pub enabled: bool,
+    nx: usize,
+    ny: usize,
+    tx: usize,
+    ty: usize,
+    /// Occupancy at the start of the last two steps, by step parity.
+    occ: [Vec<bool>; 2],
+    live: Vec<bool>,
+    /// Any live tile in this tile row.
+    row_live: Vec<bool>,
+    /// Tiles on a side that feeds the grid: always live.
+    forced: Vec<bool>,
+    /// Live tiles summed over the steps, and tiles × steps (the occupied share of the run).
+    pub live_tile_steps: u64,
+    pub tile_steps: u64,
+}
+
+impl Tiles {
+    pub fn new(l: &Layout, prm: &Params, enabled: bool) -> Tiles {
+        let tx = l.nx.div_ceil(TILE);
+        let ty = l.ny.div_ceil(TILE);
+        let feeds = |k: usize| k < 2 * l.dim && matches!(prm.bc_kind[k], BC_VELOCITY | BC_OPEN);
+        let mut forced = vec![false; tx * ty];
+        for b in 0..ty {
+            for a in 0..tx {
+                forced[a + tx * b] = (a == 0 && feeds(0))
+                    || (a == tx - 1 && feeds(1))
+                    || (b == 0 && feeds(2))
+                    || (b == ty - 1 && feeds(3));
+            }
+        }
+        Tiles {
+            enabled,
+            nx: l.nx,
+            ny: l.ny,
+            tx,
+            ty,
+            // Nothing is known before the first step: every tile counts as occupied.
+            occ: [vec![true; tx * ty], vec![true; tx * ty]],
+            live: vec![true; tx * ty],
+            row_live: vec![true; ty],
+            forced,
+            live_tile_steps: 0,
+            tile_steps: 0,
+        }
+    }
+
+    /// The tile of cell or node (i, j); ghosts and the last node row and column belong to
+    /// the nearest interior tile.
+    #[inline(always)]
+    fn tile(&self, i: usize, j: usize) -> usize {
+        let a = i.saturating_sub(GHOST).min(self.nx - 1) / TILE;
+        let b = j.saturating_sub(GHOST).min(self.ny - 1) / TILE;
+        a + self.tx * b
+    }
+
+    /// Whether the passes compute cell or node (i, j) this step.
+    #[inline(always)]
+    pub fn live(&self, i: usize, j: usize) -> bool {
+        !self.enabled || self.live[self.tile(i, j)]
+    }
+
+    /// Whether any cell or node of row j is computed this step.
+    #[inline(always)]
+    pub fn row_live(&self, j: usize) -> bool {
+        !self.enabled || self.row_live[j.saturating_sub(GHOST).min(self.ny - 1) / TILE]
+    }
+
+    /// Share of the tiles live, over the run so far.
+    pub fn live_share(&self) -> f64 {
+        if self.tile_steps == 0 {
+            1.0
+        } else {
+            self.live_tile_steps as f64 / self.tile_steps as f64
+        }
+    }
+
+    /// Occupancy of this step's start state and the live set from it (before the passes).
+    pub fn update<R: Real>(&mut self, l: &Layout, f: &Fields<R>, step: u32) {
+        if !self.enabled {
+            return;
+        }
+        let cur = (step % 2) as usize;
+        let (tx, nx, ny) = (self.tx, self.nx, self.ny);
+        // The state of copy 0 as bytes, with its planes per array: any set byte in a
+        // tile's row segment marks it (only +0 is all-zero bytes; -0 and NaN count).
+        let cell_arrays = [
+            (bytes(&f.vf[0]), l.nmat),
+            (bytes(&f.rho[0]), l.nmat),
+            (bytes(&f.e[0]), l.nmat),
+            (bytes(&f.sv[0]), f.sv[0].len() / l.n),
+        ];
+        let node_arrays = [(bytes(&f.ux[0]), 1), (bytes(&f.uy[0]), 1)];
+        let wr = std::mem::size_of::<R>();
+        let occupied = |t: usize| {
+            let (a, b) = (t % tx, t / tx);
+            let i0 = GHOST + a * TILE;
+            let j0 = GHOST + b * TILE;
+            // Cells of the tile, and its nodes (the last tile takes the last node column/row).
+            let i1 = (i0 + TILE).min(GHOST + nx);
+            let j1 = (j0 + TILE).min(GHOST + ny);
+            let ni1 = if i1 == GHOST + nx { i1 + 1 } else { i1 };
+            let nj1 = if j1 == GHOST + ny && l.dim > 1 {
+                j1 + 1
+            } else {
+                j1
+            };
+            let any = |arrays: &[(&[u8], usize)], ie: usize, je: usize| {
+                arrays.iter().any(|&(arr, planes)| {
+                    (0..planes).any(|p| {
+                        (j0..je).any(|j| {
+                            let c = p * l.n + l.idx(i0, j);
+                            let seg = &arr[c * wr..(c + ie - i0) * wr];
+                            seg.iter().fold(0u8, |acc, &x| acc | x) != 0
+                        })
+                    })
+                })
+            };
+            any(&node_arrays, ni1, nj1) || any(&cell_arrays, i1, j1)
+        };
+        let now: Vec<bool> = (0..tx * self.ty).into_par_iter().map(occupied).collect();
+        self.occ[cur] = now;
+        let ty = self.ty;
+        let (occ, forced) = (&self.occ, &self.forced);
+        let any_near = |t: usize| {
+            let (a, b) = ((t % tx) as isize, (t / tx) as isize);
+            forced[t]
+                || (-1..=1).any(|db| {
+                    (-1..=1).any(|da| {
+                        let (x, y) = (a + da, b + db);
+                        x >= 0 && y >= 0 && (x as usize) < tx && (y as usize) < ty && {
+                            let n = x as usize + tx * y as usize;
+                            occ[0][n] || occ[1][n]
+                        }
+                    })
+                })
+        };
+        self.live = (0..tx * ty).map(any_near).collect();
+        for b in 0..ty {
+            self.row_live[b] = self.live[b * tx..(b + 1) * tx].iter().any(|&x| x);
+        }
+        self.live_tile_steps += self.live.iter().filter(|&&x| x).count() as u64;
+        self.tile_steps += (tx * ty) as u64;
+    }
+}
