@@ -164,13 +164,19 @@ fn bullet_four_materials_cpu_matches_gpu() {
     check_results("bullet", &s, 30, ballista::check::RATIO_LIMIT);
 }
 
-/// The bench scene (2D planar ideal gas) at a reduced size.
+/// The bench scene (2D planar ideal gas) at a reduced size, 100 steps (t = 7.7, fifteen
+/// times the benchmark's end time). Its dt is set by q at the shock front (docs/method.md,
+/// "Time step"), which jumps by ±10 % from step to step as the front crosses cells, so
+/// round-off grows into the flow: the CPU's own f32-vs-f64 density difference is 2e-4 at
+/// 50 steps. Measured ratios (GPU against that, llvmpipe GL / lavapipe): 2.7 / 0.5 at 50,
+/// 4.1 / 2.2 at 100, 3.7 / 1.5 at 150, 23 / 5.4 at 200 (where the f64 reference dips),
+/// 1.9 / 0.3 at 250 steps.
 #[test]
 fn bench_scene_cpu_matches_gpu() {
     let text = ballista::bench::bench_deck(64, 300);
     let (d, src) = ballista::deck::parse("bench", text, None).unwrap();
     let s = ballista::scene::Scene::build(d, &src).unwrap();
-    for r in ballista::check::check_scene(&s, STEPS).unwrap() {
+    for r in ballista::check::check_scene(&s, 100).unwrap() {
         println!("bench 64² on {}: worst {:.3e}", r.adapter, r.worst());
         let fails = r.failures();
         assert!(fails.is_empty(), "bench on {}: {fails:?}", r.adapter);

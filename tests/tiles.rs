@@ -2,15 +2,23 @@
 //! ends bitwise where the same run without skipping ends — every array of the solver,
 //! scratch included — on decks with void of every kind the code has (axisymmetric and
 //! planar, one to five materials, strength and damage, walls, an axis, clamped and
-//! transmitting sides), and it does skip.
+//! transmitting sides, a grid of no whole number of tiles with a velocity side switching on
+//! during the run), and it does skip.
 
 mod common;
 use ballista::solver::{Backend, CpuBackend};
 use common::*;
 
-fn run(name: &str, steps: u64, skip: bool) -> (ballista::checkpoint::Arrays, f64, f64) {
+fn run(
+    name: &str,
+    steps: u64,
+    skip: bool,
+    sets: &[&str],
+) -> (ballista::checkpoint::Arrays, f64, f64) {
     let set = format!("hydro.skip_quiet_tiles={skip}");
-    let s = scene(name, &[set.as_str()]);
+    let mut all = vec![set.as_str()];
+    all.extend_from_slice(sets);
+    let s = scene(name, &all);
     let mut b = CpuBackend::<f32>::new(&s);
     let t0 = std::time::Instant::now();
     b.advance_to(s.deck.time.t_end_s, steps);
@@ -21,15 +29,30 @@ fn run(name: &str, steps: u64, skip: bool) -> (ballista::checkpoint::Arrays, f64
 #[test]
 fn skipping_quiet_tiles_changes_no_bit() {
     // (deck, steps, most live share: 1.5× the measured 54, 57, 82, 97 and – %, capped below 1)
-    for (deck, steps, most_live) in [
+    for (k, (deck, steps, most_live)) in [
         ("ballistic/ss109_on_5.0mm.toml", 400, 0.8),
         ("ballistic/ss109_sheet_1.0mm_gap16_5.0mm.toml", 300, 0.85),
         ("ballistic/copper_rod_steel_axi.toml", 300, 0.99),
         ("void_block.toml", 400, 0.99),
         ("translate_disc.toml", 106, 0.99),
-    ] {
-        let (a, share, wall_skip) = run(deck, steps, true);
-        let (b, share_off, wall) = run(deck, steps, false);
+        ("void_block.toml", 400, 0.99),
+    ]
+    .iter()
+    .enumerate()
+    {
+        // The second void_block: a grid of no whole number of tiles, and a velocity side
+        // that switches on during the run (its tiles and their neighbours stay live).
+        let sets: &[&str] = if k == 5 {
+            &[
+                "grid.cells=[81, 41]",
+                "boundary.x_high={ velocity = -50.0, t_start = 1.0e-5 }",
+            ]
+        } else {
+            &[]
+        };
+        let (deck, steps, most_live) = (*deck, *steps, *most_live);
+        let (a, share, wall_skip) = run(deck, steps, true, sets);
+        let (b, share_off, wall) = run(deck, steps, false, sets);
         println!(
             "{deck}: {steps} steps, {:.0} % of the tiles live, {wall_skip:.2} s with skipping, {wall:.2} s without",
             100.0 * share

@@ -5,20 +5,24 @@
 //! energy and strength state in copy 0, and the node velocity uⁿ) has a bit set: void that
 //! no material ever reached holds +0 there. A pass skips the cells and nodes of a tile that
 //! is not *live*; a tile is live when it or one of its 8 neighbours was occupied at the
-//! start of this step or of the last one, or when it lies on a side that feeds the grid
-//! (a velocity or non-reflecting boundary).
+//! start of this step or of the last one, or when it or a neighbour lies on a side that
+//! feeds the grid (a velocity or non-reflecting boundary).
 //!
 //! Why skipping leaves every result bitwise as it would be without it: within one step a
 //! cell's outputs depend only on the start-of-step state within the step's reach, which is
 //! below one tile: each pass reads at most 2 cells or nodes away, and chained pass by pass
-//! (viscosity, pdv, accelerate, flux_calc, the two sweeps of cells and momentum, ke_fix,
-//! slivers) that is about 12 cells along an axis. A skipped tile and
+//! (the Lagrangian step ~1.5, the first sweep with its 3×3 PLIC normals ~3.5, the momentum
+//! sweep ~6, ke_fix, the sliver target and gather ~8) it stays under 12 cells along an axis.
+//! A skipped tile and
 //! its neighbours held +0 state at the start of this step and of the last one, so its
 //! outputs of this step are each pass's value for all-zero inputs, which does not depend on
 //! dt or t (every such term is multiplied by a zero mass, volume or velocity). The last
 //! step computed the tile (live then through the hysteresis) from the same all-zero inputs
 //! and stored exactly those values, in both ping-pong copies; nothing else writes a quiet
-//! tile. `tests/tiles.rs` checks the invariant on every deck with void, bitwise.
+//! tile. The "nothing here" codes must be +0 as well: a quiet cell's `mflux` holds the
+//! last step's sliver code when a live node beside it reads it as a mass flux, so
+//! `SLIVER_KEEP` is 0 (asserted below), the mass flux of a void face.
+//! `tests/tiles.rs` checks the invariant on decks with void, bitwise.
 
 use crate::layout::{Layout, Params, BC_OPEN, BC_VELOCITY, GHOST};
 use crate::real::Real;
@@ -31,7 +35,9 @@ fn bytes<R: Real>(b: &Buf<R>) -> &[u8] {
     bytemuck::cast_slice(values)
 }
 
-/// Tile edge in cells: the reach of one step (about 12 cells, see above) stays inside one
+const _: () = assert!(crate::layout::SLIVER_KEEP == 0);
+
+/// Tile edge in cells: the reach of one step (under 12 cells, see above) stays inside one
 /// tile, so one tile of dilation covers it; a tile row of 16 f32 is one 64-byte line.
 pub const TILE: usize = 16;
 
@@ -138,11 +144,7 @@ impl Tiles {
             let i1 = (i0 + TILE).min(GHOST + nx);
             let j1 = (j0 + TILE).min(GHOST + ny);
             let ni1 = if i1 == GHOST + nx { i1 + 1 } else { i1 };
-            let nj1 = if j1 == GHOST + ny && l.dim > 1 {
-                j1 + 1
-            } else {
-                j1
-            };
+            let nj1 = if j1 == GHOST + ny { j1 + 1 } else { j1 };
             let any = |arrays: &[(&[u8], usize)], ie: usize, je: usize| {
                 arrays.iter().any(|&(arr, planes)| {
                     (0..planes).any(|p| {
@@ -162,16 +164,16 @@ impl Tiles {
         let (occ, forced) = (&self.occ, &self.forced);
         let any_near = |t: usize| {
             let (a, b) = ((t % tx) as isize, (t / tx) as isize);
-            forced[t]
-                || (-1..=1).any(|db| {
-                    (-1..=1).any(|da| {
-                        let (x, y) = (a + da, b + db);
-                        x >= 0 && y >= 0 && (x as usize) < tx && (y as usize) < ty && {
-                            let n = x as usize + tx * y as usize;
-                            occ[0][n] || occ[1][n]
-                        }
-                    })
+            // A feeding side's tile counts as occupied, so its neighbours are live too.
+            (-1..=1).any(|db| {
+                (-1..=1).any(|da| {
+                    let (x, y) = (a + da, b + db);
+                    x >= 0 && y >= 0 && (x as usize) < tx && (y as usize) < ty && {
+                        let n = x as usize + tx * y as usize;
+                        occ[0][n] || occ[1][n] || forced[n]
+                    }
                 })
+            })
         };
         self.live = (0..tx * ty).map(any_near).collect();
         for b in 0..ty {
