@@ -1,15 +1,17 @@
 // Cell kinematics from node velocities: twin of src/model/kinematics.rs.
 
+// Face-average normal velocities [u_lo, u_hi, v_lo, v_hi] (kinematics.rs::face_velocities).
+fn face_velocities(u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: vec2<f32>) -> vec4<f32> {
+    return vec4<f32>(0.5 * (u00.x + u01.x), 0.5 * (u10.x + u11.x), 0.5 * (u00.y + u10.y), 0.5 * (u01.y + u11.y));
+}
+
 // Cell ΔV/(V dt) from its 4 corner velocities in flux form (kinematics.rs::divergence).
 fn divergence(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11: vec2<f32>) -> f32 {
     let ax_lo = area_x(i);
     let ax_hi = area_x(i + 1u);
     let ay = area_y(i);
-    let u_lo = 0.5 * (u00.x + u01.x);
-    let u_hi = 0.5 * (u10.x + u11.x);
-    let v_lo = 0.5 * (u00.y + u10.y);
-    let v_hi = 0.5 * (u01.y + u11.y);
-    return (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / volume(i);
+    let f = face_velocities(u00, u10, u01, u11);
+    return (ax_hi * f.y - ax_lo * f.x + ay * (f.w - f.z)) / volume(i);
 }
 
 // Largest face volume flux |A ū| per sweep direction (kinematics.rs::advection_fluxes).
@@ -17,11 +19,8 @@ fn advection_fluxes(i: u32, u00: vec2<f32>, u10: vec2<f32>, u01: vec2<f32>, u11:
     let ax_lo = area_x(i);
     let ax_hi = area_x(i + 1u);
     let ay = area_y(i);
-    let u_lo = 0.5 * (u00.x + u01.x);
-    let u_hi = 0.5 * (u10.x + u11.x);
-    let v_lo = 0.5 * (u00.y + u10.y);
-    let v_hi = 0.5 * (u01.y + u11.y);
-    return vec2<f32>(max(abs(ax_lo * u_lo), abs(ax_hi * u_hi)), abs(ay) * max(abs(v_lo), abs(v_hi)));
+    let f = face_velocities(u00, u10, u01, u11);
+    return vec2<f32>(max(abs(ax_lo * f.x), abs(ax_hi * f.y)), abs(ay) * max(abs(f.z), abs(f.w)));
 }
 
 // [∂u/∂x, ∂u/∂y, ∂v/∂x, ∂v/∂y] and D_θθ from 4 corner velocities (kinematics.rs::velocity_gradient).

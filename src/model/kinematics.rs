@@ -4,6 +4,29 @@ use super::Field;
 use crate::layout::Layout;
 use crate::real::Real;
 
+/// Face-average normal velocities of cell (i, j) from its 4 corner nodes: [u_lo, u_hi, v_lo,
+/// v_hi] on the low and high x faces and the low and high y faces.
+#[inline(always)]
+fn face_velocities<R: Real, F: Field<R> + ?Sized>(
+    l: &Layout,
+    ux: &F,
+    uy: &F,
+    i: usize,
+    j: usize,
+) -> [R; 4] {
+    let n00 = l.idx(i, j);
+    let n10 = n00 + 1;
+    let n01 = n00 + l.w;
+    let n11 = n01 + 1;
+    let half = R::of(0.5);
+    [
+        half * (ux[n00] + ux[n01]),
+        half * (ux[n10] + ux[n11]),
+        half * (uy[n00] + uy[n10]),
+        half * (uy[n01] + uy[n11]),
+    ]
+}
+
 /// Cell volume change rate ΔV/(V dt) = Σ_faces ±A ū / V from node velocities: the flux form
 /// that equals tr D exactly (method notes §1.6 (iii), 3.3), so q, ΔV and the work agree.
 #[inline(always)]
@@ -14,18 +37,10 @@ pub fn divergence<R: Real, F: Field<R> + ?Sized>(
     i: usize,
     j: usize,
 ) -> R {
-    let n00 = l.idx(i, j);
-    let n10 = n00 + 1;
-    let n01 = n00 + l.w;
-    let n11 = n01 + 1;
-    let half = R::of(0.5);
     let ax_lo = R::of(l.area_x(i) as f64);
     let ax_hi = R::of(l.area_x(i + 1) as f64);
     let ay = R::of(l.area_y(i) as f64);
-    let u_lo = half * (ux[n00] + ux[n01]);
-    let u_hi = half * (ux[n10] + ux[n11]);
-    let v_lo = half * (uy[n00] + uy[n10]);
-    let v_hi = half * (uy[n01] + uy[n11]);
+    let [u_lo, u_hi, v_lo, v_hi] = face_velocities(l, ux, uy, i, j);
     (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / R::of(l.volume(i) as f64)
 }
 
@@ -43,18 +58,10 @@ pub fn advection_fluxes<R: Real, F: Field<R> + ?Sized>(
     i: usize,
     j: usize,
 ) -> [R; 2] {
-    let n00 = l.idx(i, j);
-    let n10 = n00 + 1;
-    let n01 = n00 + l.w;
-    let n11 = n01 + 1;
-    let half = R::of(0.5);
     let ax_lo = R::of(l.area_x(i) as f64);
     let ax_hi = R::of(l.area_x(i + 1) as f64);
     let ay = R::of(l.area_y(i) as f64);
-    let u_lo = half * (ux[n00] + ux[n01]);
-    let u_hi = half * (ux[n10] + ux[n11]);
-    let v_lo = half * (uy[n00] + uy[n10]);
-    let v_hi = half * (uy[n01] + uy[n11]);
+    let [u_lo, u_hi, v_lo, v_hi] = face_velocities(l, ux, uy, i, j);
     [
         (ax_lo * u_lo).abs().max((ax_hi * u_hi).abs()),
         ay.abs() * v_lo.abs().max(v_hi.abs()),
