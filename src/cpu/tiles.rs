@@ -158,10 +158,13 @@ impl Tiles {
             };
             any(&node_arrays, ni1, nj1) || any(&cell_arrays, i1, j1)
         };
-        let now: Vec<bool> = (0..tx * self.ty).into_par_iter().map(occupied).collect();
-        self.occ[cur] = now;
+        // In place: no allocation in the step loop.
+        self.occ[cur]
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(t, o)| *o = occupied(t));
         let ty = self.ty;
-        let (occ, forced) = (&self.occ, &self.forced);
+        let (occ, forced, live) = (&self.occ, &self.forced, &mut self.live);
         let any_near = |t: usize| {
             let (a, b) = ((t % tx) as isize, (t / tx) as isize);
             // A feeding side's tile counts as occupied, so its neighbours are live too.
@@ -175,7 +178,9 @@ impl Tiles {
                 })
             })
         };
-        self.live = (0..tx * ty).map(any_near).collect();
+        for (t, x) in live.iter_mut().enumerate() {
+            *x = any_near(t);
+        }
         for b in 0..ty {
             self.row_live[b] = self.live[b * tx..(b + 1) * tx].iter().any(|&x| x);
         }
