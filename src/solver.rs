@@ -271,9 +271,11 @@ impl<R: Real> CpuBackend<R> {
 impl<R: Real> CpuBackend<R> {
     fn step(&mut self) {
         let parity = (self.f.ctrl.step % 2) as usize;
-        let t0 = std::time::Instant::now();
-        self.tiles.update(&self.layout, &self.f, self.f.ctrl.step);
-        *self.pass_seconds.entry("tile_occupancy").or_default() += t0.elapsed().as_secs_f64();
+        if self.tiles.enabled {
+            let t0 = std::time::Instant::now();
+            self.tiles.update(&self.layout, &self.f, self.f.ctrl.step);
+            *self.pass_seconds.entry("tile_occupancy").or_default() += t0.elapsed().as_secs_f64();
+        }
         let passes = self.schedule.steps[parity].clone();
         for p in passes {
             let t0 = std::time::Instant::now();

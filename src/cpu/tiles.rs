@@ -52,7 +52,7 @@ pub struct Tiles {
     live: Vec<bool>,
     /// Any live tile in this tile row.
     row_live: Vec<bool>,
-    /// Tiles on a side that feeds the grid: always live.
+    /// Tiles on a side that feeds the grid: counted as occupied every step.
     forced: Vec<bool>,
     /// Live tiles summed over the steps, and tiles × steps (the occupied share of the run).
     pub live_tile_steps: u64,
@@ -94,8 +94,13 @@ impl Tiles {
     #[inline(always)]
     fn tile(&self, i: usize, j: usize) -> usize {
         let a = i.saturating_sub(GHOST).min(self.nx - 1) / TILE;
-        let b = j.saturating_sub(GHOST).min(self.ny - 1) / TILE;
-        a + self.tx * b
+        a + self.tx * self.tile_row(j)
+    }
+
+    /// The tile row of cell or node row j (ghost rows and the last node row clamped).
+    #[inline(always)]
+    fn tile_row(&self, j: usize) -> usize {
+        j.saturating_sub(GHOST).min(self.ny - 1) / TILE
     }
 
     /// Whether the passes compute cell or node (i, j) this step.
@@ -107,7 +112,7 @@ impl Tiles {
     /// Whether any cell or node of row j is computed this step.
     #[inline(always)]
     pub fn row_live(&self, j: usize) -> bool {
-        !self.enabled || self.row_live[j.saturating_sub(GHOST).min(self.ny - 1) / TILE]
+        !self.enabled || self.row_live[self.tile_row(j)]
     }
 
     /// Share of the tiles live, over the run so far.
