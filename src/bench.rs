@@ -150,6 +150,42 @@ pub fn bytes_per_cell_step(scene: &Scene) -> f64 {
     (words_per_cell_step(scene) * 4) as f64
 }
 
+/// Steps of the timestamped GPU run that gives the time by pass.
+const TIMED_STEPS: u64 = 20;
+
+/// "pass share%, …", largest first.
+fn pass_shares(seconds: &[(&'static str, f64)]) -> String {
+    let total: f64 = seconds.iter().map(|p| p.1).sum();
+    let mut passes = seconds.to_vec();
+    passes.sort_by(|a, b| b.1.total_cmp(&a.1));
+    passes
+        .iter()
+        .map(|(k, v)| format!("{k} {:.0}%", 100.0 * v / total))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Host copy bandwidth [bytes/s] (read + write) of a 256 MiB f32 array copied on the
+/// rayon pool the CPU backend steps on, best of three: the ceiling a pass that moves its
+/// arrays once could reach.
+pub fn cpu_copy_bandwidth() -> f64 {
+    use rayon::prelude::*;
+    const WORDS: usize = 64 << 20;
+    const CHUNK: usize = 1 << 16;
+    let src = vec![1.0f32; WORDS];
+    let mut dst = vec![0.0f32; WORDS];
+    let mut best = f64::INFINITY;
+    for _ in 0..4 {
+        let t = std::time::Instant::now();
+        dst.par_chunks_mut(CHUNK)
+            .zip(src.par_chunks(CHUNK))
+            .for_each(|(d, s)| d.copy_from_slice(s));
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    std::hint::black_box(&dst);
+    2.0 * (WORDS * 4) as f64 / best
+}
+
 fn measure(b: &mut dyn Backend, scene: &Scene, steps: u64) -> (f64, u64) {
     // One step to warm up (pipelines, caches), then the timed steps.
     b.advance_to(scene.deck.time.t_end_s, 1);
@@ -198,25 +234,30 @@ fn time_to_solution(size: usize, which: &[BackendChoice]) -> Result<(), String> 
             String::new()
         }
     );
+    // Through the run driver, as `ballista run` steps it (host syncs, sampling, the failure
+    // checks), without outputs: the wall time is the driver's stepping time.
     let report = |kind: &str, b: &mut dyn Backend| {
         let s0 = b.sums();
-        let start = std::time::Instant::now();
-        let c = b.advance_to(BM_SHORT_END_TIME, u64::MAX);
-        let wall = start.elapsed().as_secs_f64();
-        let s1 = b.sums();
-        let ke = s1[2];
-        let drift = (s1[1] + s1[2]) / (s0[1] + s0[2]) - 1.0;
-        let ke_err = if size == 960 {
-            format!(" ({:+.2} %)", 100.0 * (ke / BM_SHORT_REFERENCE_KE - 1.0))
-        } else {
-            String::new()
-        };
-        println!(
-            "  {kind:5} {:40} {wall:>8.3} s  {} steps to t = {:.5}, kinetic energy {ke:.4}{ke_err}, total energy {drift:+.1e}",
-            b.adapter(),
-            c.step,
-            c.t
-        );
+        match crate::run::run(&scene, b, &crate::run::RunOptions::default()) {
+            Ok(r) => {
+                let s1 = b.sums();
+                let ke = s1[2];
+                let drift = (s1[1] + s1[2]) / (s0[1] + s0[2]) - 1.0;
+                let ke_err = if size == 960 {
+                    format!(" ({:+.2} %)", 100.0 * (ke / BM_SHORT_REFERENCE_KE - 1.0))
+                } else {
+                    String::new()
+                };
+                println!(
+                    "  {kind:5} {:48} {:>8.3} s  {} steps to t = {:.5}, kinetic energy {ke:.4}{ke_err}, total energy {drift:+.1e}",
+                    b.adapter(),
+                    r.wall_s,
+                    r.steps,
+                    r.t_s
+                );
+            }
+            Err(e) => println!("  {kind:5} {:48} failed: {e}", b.adapter()),
+        }
     };
     let all = which.is_empty();
     if all || which.contains(&BackendChoice::Cpu) || which.contains(&BackendChoice::Auto) {
@@ -261,21 +302,17 @@ fn bench_case(
         let mut b = CpuBackend::<f32>::new(&scene);
         let (wall, n) = measure(&mut b, &scene, steps);
         let rate = cells * n as f64 / wall;
+        let copy = cpu_copy_bandwidth();
         println!(
-            "  cpu   {:40} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective",
+            "  cpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %)",
             b.adapter(),
             wall,
             rate,
-            rate * bpc / 1e9
+            rate * bpc / 1e9,
+            copy / 1e9,
+            100.0 * rate * bpc / copy
         );
-        let total: f64 = b.pass_seconds.values().sum();
-        let mut passes: Vec<_> = b.pass_seconds.iter().collect();
-        passes.sort_by(|a, b| b.1.partial_cmp(a.1).unwrap());
-        let line: Vec<String> = passes
-            .iter()
-            .map(|(k, v)| format!("{k} {:.0}%", 100.0 * *v / total))
-            .collect();
-        println!("        time by pass: {}", line.join(", "));
+        println!("        time by pass: {}", pass_shares(&b.pass_seconds()));
     }
     if all || which.contains(&BackendChoice::Gpu) {
         for name in crate::gpu::adapters() {
@@ -285,7 +322,7 @@ fn bench_case(
                     let (wall, n) = measure(&mut b, &scene, steps);
                     let rate = cells * n as f64 / wall;
                     println!(
-                        "  gpu   {:40} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %)",
+                        "  gpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %)",
                         b.adapter(),
                         wall,
                         rate,
@@ -293,6 +330,17 @@ fn bench_case(
                         copy / 1e9,
                         if copy > 0.0 { 100.0 * rate * bpc / copy } else { 0.0 }
                     );
+                    // Timestamps around every dispatch cost a pass boundary each: a separate
+                    // short run, so that the rate above is the untimed schedule's.
+                    match crate::gpu::GpuBackend::new(&scene, Some(&name))
+                        .and_then(|mut t| t.time_passes().map(|_| t))
+                    {
+                        Ok(mut t) => {
+                            measure(&mut t, &scene, steps.min(TIMED_STEPS));
+                            println!("        time by pass: {}", pass_shares(&t.pass_seconds()));
+                        }
+                        Err(e) => println!("        time by pass: not measured ({e})"),
+                    }
                 }
                 Err(e) => println!("  gpu   {name}: {e}"),
             }

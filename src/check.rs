@@ -372,6 +372,10 @@ pub fn check_scene(scene: &Scene, steps: u64) -> Result<Vec<CheckResult>, String
     for name in adapters {
         let mut gpu = crate::gpu::GpuBackend::new(scene, Some(&name))?;
         let (gc, fg, bg) = two_legs(&mut gpu);
+        // A device failure leaves zeros or a stale state: not a difference to report.
+        if let Some(e) = gpu.failure() {
+            return Err(format!("{}: {e}", gpu.adapter()));
+        }
         let mut diffs = compare(&scene.layout, &fc, &fg);
         if open {
             diffs.extend(bc.compare(&bg));

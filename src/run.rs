@@ -497,6 +497,15 @@ pub fn run_resumed(
             let start = Instant::now();
             ctrl = backend.advance_to(t_stop, interval);
             st.wall_s += start.elapsed().as_secs_f64();
+            if let Some(e) = backend.failure() {
+                progress.finish();
+                return Err(RunError::Backend(format!(
+                    "{}: {e}; the run stopped after step {}, t = {:.6e} s, with no outputs after it (restart from a checkpoint written before it)",
+                    backend.adapter(),
+                    ctrl.step,
+                    ctrl.t
+                )));
+            }
             if ctrl.error != 0 {
                 let f = backend.fields();
                 let inst =
@@ -661,6 +670,14 @@ pub fn run_resumed(
     let inflow_total: f64 = inflow.iter().sum();
     let inflow_energy = backend.inflow_energy();
     let fields = backend.fields();
+    if let Some(e) = backend.failure() {
+        return Err(RunError::Backend(format!(
+            "{}: {e}; reading the final state at step {}, t = {:.6e} s",
+            backend.adapter(),
+            ctrl.step,
+            ctrl.t
+        )));
+    }
     let recorded = crate::diagnostics::Recorded {
         incident_pa: st.incident_pa,
     };
@@ -854,6 +871,13 @@ fn checkpoint(
     // The checkpoint's own driver state already counts it (and its time) as written.
     let driver = rmp_serde::to_vec(&*st).map_err(|e| RunError::Output(e.to_string()))?;
     let mut arrays = backend.state_arrays();
+    if let Some(e) = backend.failure() {
+        return Err(RunError::Backend(format!(
+            "{}: {e}; no checkpoint written at step {}",
+            backend.adapter(),
+            ctrl.step
+        )));
+    }
     // The material parameters as the run used them: a restart whose materials.toml has
     // changed them is refused.
     arrays.push((

@@ -66,6 +66,11 @@ pub trait Backend {
     fn live_tile_share(&self) -> Option<f64> {
         None
     }
+    /// A failure of the device the backend runs on (lost, a refused command, a failed
+    /// readback), after which its results are not the state: the run stops and says so.
+    fn failure(&self) -> Option<String> {
+        None
+    }
     /// Seconds spent in each pass over the run so far, where the backend times them.
     fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
         Vec::new()

@@ -7,8 +7,9 @@
 
 mod shaders;
 
-use std::collections::HashMap;
-use std::sync::Arc;
+use std::cell::RefCell;
+use std::collections::{BTreeMap, HashMap};
+use std::sync::{Arc, Mutex};
 
 use crate::layout::{Control, Layout, Params};
 use crate::passes::{self, Access, Arr, Row};
@@ -49,9 +50,82 @@ pub fn hardware_adapter_present() -> bool {
 
 /// One recorded dispatch: a pipeline, its bindings and the workgroup grid.
 struct Cmd {
+    /// The pass name (`Pass::name`; the per-pass timings' key).
+    name: &'static str,
     pipeline: Arc<wgpu::ComputePipeline>,
     bind_group: wgpu::BindGroup,
     groups: (u32, u32),
+}
+
+/// Most bytes one readback maps at a time; a larger read goes through the same staging
+/// buffer in pieces, so the host-visible memory a run holds stays bounded.
+const STAGING_BYTES_MAX: u64 = 32 << 20;
+/// Timestamp queries of one batch when the passes are timed (two per dispatch); a batch is
+/// cut to fit. WebGPU's limit on one query set is 4096.
+const TIMESTAMP_QUERIES: u32 = 4096;
+
+/// Per-pass GPU timing (`GpuBackend::time_passes`): a timestamp before and after every
+/// dispatch, each in its own compute pass, resolved with the batch's readback.
+struct PassTiming {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    /// Nanoseconds per timestamp tick (`Queue::get_timestamp_period`).
+    period_ns: f64,
+    seconds: BTreeMap<&'static str, f64>,
+}
+
+/// The device limits the kernels of this scene use, from the pass table: storage buffers
+/// per stage and bindings per group of the widest row, the largest array as one binding,
+/// the workgroup shape and grid of `passes`. Everything else stays at WebGPU's downlevel
+/// defaults: a run asks for what it needs and is refused, naming the limit, where an
+/// adapter has less.
+fn needed_limits(l: &Layout, rows: &[Row]) -> wgpu::Limits {
+    let base = wgpu::Limits::downlevel_defaults();
+    let storage = rows
+        .iter()
+        .map(|r| {
+            r.io.iter()
+                .filter(|io| io.access != Access::Uniform)
+                .count()
+        })
+        .max()
+        .unwrap_or(0) as u32;
+    let bindings = rows.iter().map(|r| r.io.len()).max().unwrap_or(0) as u32;
+    let largest = largest_array(l).1;
+    wgpu::Limits {
+        max_storage_buffers_per_shader_stage: storage
+            .max(base.max_storage_buffers_per_shader_stage),
+        max_bindings_per_bind_group: bindings.max(base.max_bindings_per_bind_group),
+        max_storage_buffer_binding_size: largest.max(base.max_storage_buffer_binding_size),
+        max_buffer_size: largest.max(base.max_buffer_size),
+        max_compute_workgroup_size_x: WORKGROUP.max(base.max_compute_workgroup_size_x),
+        max_compute_invocations_per_workgroup: WORKGROUP
+            .max(base.max_compute_invocations_per_workgroup),
+        max_compute_workgroups_per_dimension: passes::MAX_GROUPS_X
+            .max(base.max_compute_workgroups_per_dimension),
+        ..base
+    }
+}
+
+/// The largest array of the layout and its bytes (each array is one binding).
+fn largest_array(l: &Layout) -> (Arr, u64) {
+    Arr::ALL
+        .into_iter()
+        .map(|a| (a, (a.len(l).max(1) * 4) as u64))
+        .max_by_key(|x| x.1)
+        .expect("arrays")
+}
+
+/// The limits of `need` that `have` does not meet, each as "name: needs N, the adapter
+/// allows M".
+fn missing_limits(need: &wgpu::Limits, have: &wgpu::Limits) -> Vec<String> {
+    let mut short = Vec::new();
+    need.check_limits_with_fail_fn(have, false, |name, need, allowed| {
+        short.push(format!(
+            "{name}: needs {need}, the adapter allows {allowed}"
+        ))
+    });
+    short
 }
 
 pub struct GpuBackend {
@@ -67,6 +141,19 @@ pub struct GpuBackend {
     n_sum_groups: u32,
     sync_steps: u64,
     pipelines: HashMap<String, Arc<wgpu::ComputePipeline>>,
+    /// The control block as the last readback left it: the device changes it only inside a
+    /// batch, and every batch ends in a readback, so the host never reads it separately.
+    ctrl: Control,
+    /// Conservation sums of the state at step `.0`, read with the control block at the end
+    /// of the batch that reached it (the sum pass is recorded into every batch).
+    sums_at: Option<(u32, [f64; 5])>,
+    /// The one staging buffer every readback goes through, grown to at most
+    /// STAGING_BYTES_MAX.
+    staging: RefCell<Option<wgpu::Buffer>>,
+    /// The first device failure (a validation error, a lost device, a failed map): the run
+    /// stops and reports it instead of panicking or going on with bad data.
+    failure: Arc<Mutex<Option<String>>>,
+    timing: Option<PassTiming>,
 }
 
 impl GpuBackend {
@@ -88,25 +175,54 @@ impl GpuBackend {
             None => "no GPU adapter found (install mesa-vulkan-drivers for lavapipe, or use --backend cpu)".into(),
         })?;
         let info = chosen.get_info();
-        let limits = chosen.limits();
+        let l = scene.layout.clone();
+        let schedule = Schedule::build(scene);
+        let init_passes = [Pass::HaloState(0), Pass::HaloState(1), Pass::HaloNodes(0)];
+        let mut rows: Vec<Row> = schedule
+            .steps
+            .iter()
+            .flatten()
+            .chain(&init_passes)
+            .map(|p| passes::row(*p, &l))
+            .collect();
+        rows.push(passes::reduce_row(&l));
+        let need = needed_limits(&l, &rows);
+        let short = missing_limits(&need, &chosen.limits());
+        if !short.is_empty() {
+            let (big, bytes) = largest_array(&l);
+            return Err(format!(
+                "{}: the adapter lacks limits the kernels need ({}); the largest array, {}, is {bytes} bytes in one binding (arrays are not split across bindings: reduce grid.cells or use --backend cpu)",
+                describe(&info),
+                short.join("; "),
+                big.name()
+            ));
+        }
+        // Timestamps where the adapter has them: `time_passes` (bench) uses them.
+        let features = chosen.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) = pollster::block_on(chosen.request_device(&wgpu::DeviceDescriptor {
             label: Some("ballista"),
-            required_features: wgpu::Features::empty(),
-            required_limits: limits.clone(),
+            required_features: features,
+            required_limits: need,
             experimental_features: wgpu::ExperimentalFeatures::disabled(),
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
         .map_err(|e| format!("{}: cannot open device: {e}", describe(&info)))?;
-        let l = scene.layout.clone();
-        let field_bytes = (l.n * l.nmat * 4) as u64;
-        if field_bytes > limits.max_storage_buffer_binding_size as u64 {
-            return Err(format!(
-                "{}: a per-material field needs {field_bytes} bytes, more than the adapter's {} per binding",
-                describe(&info),
-                limits.max_storage_buffer_binding_size
-            ));
-        }
+        // wgpu's default for an error nobody catches is a panic: record the first instead,
+        // and let the run stop there with the message.
+        let failure: Arc<Mutex<Option<String>>> = Arc::default();
+        let f = failure.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            f.lock()
+                .unwrap()
+                .get_or_insert_with(|| format!("device error: {}", e.to_string().trim_end()));
+        }));
+        let f = failure.clone();
+        device.set_device_lost_callback(move |reason, msg| {
+            f.lock()
+                .unwrap()
+                .get_or_insert_with(|| format!("device lost ({reason:?}): {msg}"));
+        });
         let mut gb = GpuBackend {
             device,
             queue,
@@ -122,6 +238,14 @@ impl GpuBackend {
                 DEFAULT_SYNC_STEPS
             },
             pipelines: HashMap::new(),
+            ctrl: Control {
+                running: 1,
+                ..Control::default()
+            },
+            sums_at: None,
+            staging: RefCell::new(None),
+            failure,
+            timing: None,
         };
         // A device that cannot hold the fields says so here, with the size, instead of
         // failing a later dispatch.
@@ -135,7 +259,6 @@ impl GpuBackend {
                 crate::memory::human(need)
             ));
         }
-        let schedule = Schedule::build(scene);
         let header = crate::layout::wgsl_header(
             &l,
             scene.deck.hydro.kinetic_energy_fix,
@@ -149,16 +272,19 @@ impl GpuBackend {
             }
             gb.steps[parity] = cmds;
         }
-        gb.reduce = Some(gb.build(&header, &passes::reduce_row(&l))?);
+        gb.reduce = Some(gb.build(&header, "reduce", &passes::reduce_row(&l))?);
         gb.n_sum_groups = passes::partials(&l) as u32;
         // Fill the ghosts of the initial state, as the CPU path does.
-        let init = [
-            gb.command(&header, Pass::HaloState(0))?,
-            gb.command(&header, Pass::HaloState(1))?,
-            gb.command(&header, Pass::HaloNodes(0))?,
-        ];
+        let mut init = Vec::new();
+        for p in init_passes {
+            init.push(gb.command(&header, p)?);
+        }
         gb.submit(&init);
-        Ok(gb)
+        gb.ctrl = gb.read_ctrl();
+        match gb.failed() {
+            Some(e) => Err(format!("{}: {e}", describe(&gb.info))),
+            None => Ok(gb),
+        }
     }
 
     /// The buffer of one array.
@@ -216,12 +342,12 @@ impl GpuBackend {
 
     fn command(&mut self, header: &str, p: Pass) -> Result<Cmd, String> {
         let row = passes::row(p, &self.layout);
-        self.build(header, &row)
+        self.build(header, p.name(), &row)
     }
 
     /// The pipeline of one table row: header, shared WGSL, the row's range constants and
     /// bindings (in row order), then the pass's own source.
-    fn build(&mut self, header: &str, row: &Row) -> Result<Cmd, String> {
+    fn build(&mut self, header: &str, name: &'static str, row: &Row) -> Result<Cmd, String> {
         let (file, entry, range) = (row.file, row.entry, row.range);
         let mut decl = String::new();
         for (i, io) in row.io.iter().enumerate() {
@@ -329,21 +455,45 @@ impl GpuBackend {
             entries: &entries,
         });
         Ok(Cmd {
+            name,
             pipeline,
             bind_group,
             groups: row.groups(),
         })
     }
 
-    fn record(&self, enc: &mut wgpu::CommandEncoder, cmds: &[Cmd]) {
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-            label: None,
-            timestamp_writes: None,
-        });
-        for cmd in cmds {
+    /// Record `cmds` into one compute pass, or, when the passes are timed, each into its own
+    /// pass between two timestamps starting at query `*q`.
+    fn record(&self, enc: &mut wgpu::CommandEncoder, cmds: &[Cmd], q: &mut u32) {
+        let dispatch = |pass: &mut wgpu::ComputePass, cmd: &Cmd| {
             pass.set_pipeline(&cmd.pipeline);
             pass.set_bind_group(0, &cmd.bind_group, &[]);
             pass.dispatch_workgroups(cmd.groups.0, cmd.groups.1, 1);
+        };
+        match &self.timing {
+            None => {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: None,
+                    timestamp_writes: None,
+                });
+                for cmd in cmds {
+                    dispatch(&mut pass, cmd);
+                }
+            }
+            Some(t) => {
+                for cmd in cmds {
+                    let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some(cmd.name),
+                        timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+                            query_set: &t.set,
+                            beginning_of_pass_write_index: Some(*q),
+                            end_of_pass_write_index: Some(*q + 1),
+                        }),
+                    });
+                    dispatch(&mut pass, cmd);
+                    *q += 2;
+                }
+            }
         }
     }
 
@@ -351,39 +501,191 @@ impl GpuBackend {
         let mut enc = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-        self.record(&mut enc, cmds);
+        let mut q = 0;
+        self.record(&mut enc, cmds, &mut q);
+        self.resolve_timestamps(&mut enc, q);
         self.queue.submit([enc.finish()]);
     }
 
-    fn read_bytes(&self, a: Arr, bytes: u64) -> Vec<u8> {
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut enc = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-        enc.copy_buffer_to_buffer(self.buf(a), 0, &staging, 0, bytes);
+    /// The first failure, if the device has reported one.
+    fn failed(&self) -> Option<String> {
+        self.failure.lock().unwrap().clone()
+    }
+
+    /// Record a failure met at `place`: `e` is the root cause (`read_parts` returns the
+    /// first error the device reported, where it reported one), said once with where the
+    /// host met it.
+    fn fail(&self, place: String, e: String) {
+        *self.failure.lock().unwrap() = Some(format!("{place}: {e}"));
+    }
+
+    /// The staging buffer, grown to hold at least `bytes` (≤ STAGING_BYTES_MAX).
+    fn staging(&self, bytes: u64) -> wgpu::Buffer {
+        let mut s = self.staging.borrow_mut();
+        if s.as_ref().is_none_or(|b| b.size() < bytes) {
+            let size = bytes
+                .next_power_of_two()
+                .clamp(4096, STAGING_BYTES_MAX.max(bytes));
+            *s = Some(self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("staging"),
+                size,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            }));
+        }
+        s.clone().expect("staging buffer")
+    }
+
+    /// Submit `enc` after copying `parts` (buffer, offset, bytes) one after another into
+    /// the staging buffer, and read them back with one map. A failed wait or map is an
+    /// error, never a panic.
+    fn read_parts(
+        &self,
+        mut enc: wgpu::CommandEncoder,
+        parts: &[(&wgpu::Buffer, u64, u64)],
+    ) -> Result<Vec<Vec<u8>>, String> {
+        let align = |b: u64| b.div_ceil(wgpu::MAP_ALIGNMENT) * wgpu::MAP_ALIGNMENT;
+        let total: u64 = parts
+            .iter()
+            .map(|p| align(p.2))
+            .sum::<u64>()
+            .max(wgpu::MAP_ALIGNMENT);
+        let staging = self.staging(total);
+        let mut at = 0;
+        for (buf, off, bytes) in parts {
+            enc.copy_buffer_to_buffer(buf, *off, &staging, at, *bytes);
+            at += align(*bytes);
+        }
         self.queue.submit([enc.finish()]);
-        let slice = staging.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |_| {});
-        let _ = self.device.poll(wgpu::PollType::wait_indefinitely());
-        let data = slice
-            .get_mapped_range()
-            .map(|v| v.to_vec())
-            .unwrap_or_default();
+        let slice = staging.slice(..total);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        // The first error the device reported is the cause of any that follow.
+        let cause = |e: String| self.failed().unwrap_or(e);
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| cause(format!("waiting for the device failed: {e}")))?;
+        match rx.try_recv() {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return Err(cause(format!("mapping the readback failed: {e}"))),
+            Err(_) => {
+                return Err(cause(
+                    "the readback was not mapped when the device went idle".into(),
+                ))
+            }
+        }
+        let out = {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| cause(format!("reading the mapped readback failed: {e}")))?;
+            let mut at = 0;
+            parts
+                .iter()
+                .map(|(_, _, bytes)| {
+                    let v = view[at as usize..(at + bytes) as usize].to_vec();
+                    at += align(*bytes);
+                    v
+                })
+                .collect()
+        };
         staging.unmap();
-        data
+        // A copy or dispatch the device refused: the data read is not the state.
+        if let Some(e) = self.failed() {
+            return Err(e);
+        }
+        Ok(out)
+    }
+
+    fn encoder(&self) -> wgpu::CommandEncoder {
+        self.device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None })
+    }
+
+    /// The first `bytes` of an array, in pieces of at most STAGING_BYTES_MAX. On a failure
+    /// the run is told (`Backend::failure`) and gets zeros of the right size.
+    fn read_bytes(&self, a: Arr, bytes: u64) -> Vec<u8> {
+        // A failed device is not read again: its failure stands as first reported.
+        if self.failed().is_some() {
+            return vec![0; bytes as usize];
+        }
+        let mut out = Vec::with_capacity(bytes as usize);
+        while (out.len() as u64) < bytes {
+            let off = out.len() as u64;
+            let n = (bytes - off).min(STAGING_BYTES_MAX);
+            match self.read_parts(self.encoder(), &[(self.buf(a), off, n)]) {
+                Ok(mut v) => out.append(&mut v[0]),
+                Err(e) => {
+                    self.fail(format!("reading {}", a.name()), e);
+                    out.resize(bytes as usize, 0);
+                }
+            }
+        }
+        out
     }
 
     pub fn read_f32(&self, a: Arr, count: usize) -> Vec<f32> {
         bytemuck::cast_slice(&self.read_bytes(a, (count * 4) as u64)).to_vec()
     }
 
-    fn ctrl(&self) -> Control {
-        *bytemuck::from_bytes(&self.read_bytes(Arr::Ctrl, std::mem::size_of::<Control>() as u64))
+    fn read_ctrl(&self) -> Control {
+        let bytes = self.read_bytes(Arr::Ctrl, std::mem::size_of::<Control>() as u64);
+        let mut c: Control = *bytemuck::from_bytes(&bytes);
+        if self.failed().is_some() {
+            c.running = 0;
+        }
+        c
+    }
+
+    /// Resolve the `q` timestamps a batch wrote (timed passes only).
+    fn resolve_timestamps(&self, enc: &mut wgpu::CommandEncoder, q: u32) {
+        if let (Some(t), true) = (&self.timing, q > 0) {
+            enc.resolve_query_set(&t.set, 0..q, &t.resolve, 0);
+        }
+    }
+
+    /// The conservation sums from the per-workgroup partials (added in f64).
+    fn add_partials(&self, bytes: &[u8]) -> [f64; 5] {
+        let n = crate::model::N_SUMS;
+        let v: &[f32] = bytemuck::cast_slice(bytes);
+        let mut s = [0f64; 5];
+        for g in 0..self.n_sum_groups as usize {
+            for k in 0..n {
+                s[k] += v[g * n + k] as f64;
+            }
+        }
+        s
+    }
+
+    /// Time every dispatch with GPU timestamps from now on (`ballista bench`); the batches
+    /// are then cut to fit one query set. Refused where the adapter has no timestamps.
+    pub fn time_passes(&mut self) -> Result<(), String> {
+        if !self
+            .device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+        {
+            return Err(format!("{}: no timestamp queries", describe(&self.info)));
+        }
+        let set = self.device.create_query_set(&wgpu::QuerySetDescriptor {
+            label: Some("pass timestamps"),
+            ty: wgpu::QueryType::Timestamp,
+            count: TIMESTAMP_QUERIES,
+        });
+        let resolve = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timestamps"),
+            size: TIMESTAMP_QUERIES as u64 * wgpu::QUERY_SIZE as u64,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        self.timing = Some(PassTiming {
+            set,
+            resolve,
+            period_ns: self.queue.get_timestamp_period() as f64,
+            seconds: BTreeMap::new(),
+        });
+        Ok(())
     }
 
     /// Device copy bandwidth [bytes/s] (read + write) of a 64 MiB buffer-to-buffer copy.
@@ -422,6 +724,22 @@ impl GpuBackend {
     }
 }
 
+/// Add the durations of the dispatches of `lists` (in recorded order, two timestamps each)
+/// from the resolved timestamps.
+fn book_timestamps<'a>(t: &mut PassTiming, stamps: &[u8], lists: impl Iterator<Item = &'a [Cmd]>) {
+    let ticks: &[u64] = bytemuck::cast_slice(stamps);
+    let mut k = 0;
+    for list in lists {
+        for cmd in list {
+            if k + 1 < ticks.len() {
+                let d = ticks[k + 1].saturating_sub(ticks[k]) as f64 * t.period_ns * 1e-9;
+                *t.seconds.entry(cmd.name).or_default() += d;
+            }
+            k += 2;
+        }
+    }
+}
+
 fn control_host(c: &Control) -> ControlHost {
     ControlHost {
         t: c.t as f64 - c.t_comp as f64,
@@ -442,53 +760,110 @@ impl Backend for GpuBackend {
         describe(&self.info)
     }
     fn advance_to(&mut self, t_stop: f64, max_steps: u64) -> ControlHost {
-        let mut c = self.ctrl();
+        let mut c = self.ctrl;
+        if self.failed().is_some() {
+            c.running = 0;
+            return control_host(&c);
+        }
         if c.error == 0 {
             // Write running = 1 and t_stop (fields 5 and 6 of the control block).
             let words: [u32; 2] = [1, (t_stop as f32).to_bits()];
             self.queue
                 .write_buffer(self.buf(Arr::Ctrl), 20, bytemuck::cast_slice(&words));
+            c.running = 1;
+            c.t_stop = t_stop as f32;
         }
         let start = c.step as u64;
+        let per_step = self.steps.iter().map(|s| s.len()).max().unwrap_or(1) as u64;
+        let sum_bytes = (self.n_sum_groups as usize * crate::model::N_SUMS * 4) as u64;
         loop {
             let done = c.step as u64 - start;
             if done >= max_steps || c.error != 0 {
                 break;
             }
-            let n = (max_steps - done).min(self.sync_steps);
-            let mut enc = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-            for s in 0..n {
-                let parity = ((c.step as u64 + s) % 2) as usize;
-                self.record(&mut enc, &self.steps[parity]);
+            let mut n = (max_steps - done).min(self.sync_steps);
+            if self.timing.is_some() {
+                // Two queries per dispatch, the sum pass's included.
+                n = n.min((TIMESTAMP_QUERIES as u64 / 2 - 1) / per_step).max(1);
             }
-            self.queue.submit([enc.finish()]);
-            c = self.ctrl();
+            // The batch's steps, then the conservation sums of where it ends, read back with
+            // the control block in one map: one readback per batch.
+            let mut enc = self.encoder();
+            let mut q = 0;
+            let parities: Vec<usize> = (0..n).map(|s| ((c.step as u64 + s) % 2) as usize).collect();
+            for &parity in &parities {
+                self.record(&mut enc, &self.steps[parity], &mut q);
+            }
+            self.record(&mut enc, self.reduce.as_slice(), &mut q);
+            self.resolve_timestamps(&mut enc, q);
+            let mut parts = vec![
+                (
+                    self.buf(Arr::Ctrl),
+                    0,
+                    std::mem::size_of::<Control>() as u64,
+                ),
+                (self.buf(Arr::PartSum), 0, sum_bytes),
+            ];
+            if let Some(t) = &self.timing {
+                parts.push((&t.resolve, 0, q as u64 * wgpu::QUERY_SIZE as u64));
+            }
+            match self.read_parts(enc, &parts) {
+                Ok(v) => {
+                    c = *bytemuck::from_bytes(&v[0]);
+                    self.sums_at = Some((c.step, self.add_partials(&v[1])));
+                    if let Some(t) = self.timing.as_mut() {
+                        let lists = parities
+                            .iter()
+                            .map(|p| &self.steps[*p][..])
+                            .chain(std::iter::once(self.reduce.as_slice()));
+                        book_timestamps(t, &v[2], lists);
+                    }
+                }
+                Err(e) => {
+                    self.fail(format!("in the steps after step {}", c.step), e);
+                    c.running = 0;
+                    break;
+                }
+            }
             if c.running == 0 {
                 break;
             }
         }
+        self.ctrl = c;
         control_host(&c)
     }
     fn control(&mut self) -> ControlHost {
-        control_host(&self.ctrl())
+        control_host(&self.ctrl)
     }
     fn sums(&mut self) -> [f64; 5] {
-        let mut enc = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
-        self.record(&mut enc, self.reduce.as_slice());
-        self.queue.submit([enc.finish()]);
-        let n = crate::model::N_SUMS;
-        let v = self.read_f32(Arr::PartSum, self.n_sum_groups as usize * n);
-        let mut s = [0f64; 5];
-        for g in 0..self.n_sum_groups as usize {
-            for k in 0..n {
-                s[k] += v[g * n + k] as f64;
+        if let Some((step, s)) = self.sums_at {
+            // After a failure the last sums read stand: the device is not used again.
+            if step == self.ctrl.step || self.failed().is_some() {
+                return s;
             }
         }
+        if self.failed().is_some() {
+            return [0.0; 5];
+        }
+        let mut enc = self.encoder();
+        let mut q = 0;
+        self.record(&mut enc, self.reduce.as_slice(), &mut q);
+        self.resolve_timestamps(&mut enc, q);
+        self.queue.submit([enc.finish()]);
+        let n = crate::model::N_SUMS;
+        let v = self.read_bytes(Arr::PartSum, (self.n_sum_groups as usize * n * 4) as u64);
+        let s = self.add_partials(&v);
+        self.sums_at = Some((self.ctrl.step, s));
         s
+    }
+    fn failure(&self) -> Option<String> {
+        self.failed()
+    }
+    fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
+        self.timing
+            .as_ref()
+            .map(|t| t.seconds.iter().map(|(k, v)| (*k, *v)).collect())
+            .unwrap_or_default()
     }
     fn cell_cs_q(&mut self, c: usize) -> (f64, f64) {
         let n = self.layout.n;
@@ -561,7 +936,13 @@ impl Backend for GpuBackend {
             self.queue.write_buffer(buf, 0, &dst);
         }
         self.queue.submit([]);
-        Ok(())
+        // The cached control block and sums are the loaded state's.
+        self.ctrl = self.read_ctrl();
+        self.sums_at = None;
+        match self.failed() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 }
 
@@ -573,4 +954,110 @@ fn is_constant(a: Arr) -> bool {
 #[allow(dead_code)]
 fn _params_size_check() {
     const _: () = assert!(std::mem::size_of::<Params>() % 16 == 0);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solver::Backend;
+
+    fn bench_scene(size: usize) -> Scene {
+        let (d, src) = crate::deck::parse("bench", crate::bench::bench_deck(size, 100), None)
+            .expect("bench deck");
+        Scene::build(d, &src).expect("bench scene")
+    }
+
+    /// A limit an adapter falls short of is named with both numbers, and only that one.
+    #[test]
+    fn a_short_limit_is_named() {
+        let have = wgpu::Limits::downlevel_defaults();
+        let need = wgpu::Limits {
+            max_storage_buffers_per_shader_stage: have.max_storage_buffers_per_shader_stage + 8,
+            ..have.clone()
+        };
+        let short = missing_limits(&need, &have);
+        assert_eq!(short.len(), 1, "{short:?}");
+        assert!(
+            short[0].contains("max_storage_buffers_per_shader_stage"),
+            "{short:?}"
+        );
+        assert!(
+            short[0].contains(&format!(
+                "needs {}",
+                need.max_storage_buffers_per_shader_stage
+            )),
+            "{short:?}"
+        );
+        assert!(missing_limits(&have, &have).is_empty());
+    }
+
+    /// The scene's limits cover its widest row and largest array, and never ask for less
+    /// than the downlevel defaults.
+    #[test]
+    fn needed_limits_cover_the_schedule() {
+        let scene = bench_scene(600);
+        let rows: Vec<Row> = Schedule::build(&scene)
+            .steps
+            .iter()
+            .flatten()
+            .map(|p| passes::row(*p, &scene.layout))
+            .collect();
+        let need = needed_limits(&scene.layout, &rows);
+        let base = wgpu::Limits::downlevel_defaults();
+        let widest = rows
+            .iter()
+            .map(|r| {
+                r.io.iter()
+                    .filter(|io| io.access != Access::Uniform)
+                    .count()
+            })
+            .max()
+            .unwrap() as u32;
+        assert!(need.max_storage_buffers_per_shader_stage >= widest);
+        let (_, bytes) = largest_array(&scene.layout);
+        // 600² cells of f32 with ghosts: more than the 128 MiB default binding.
+        assert!(bytes > (1 << 20));
+        assert!(need.max_storage_buffer_binding_size >= bytes);
+        assert!(
+            missing_limits(&base, &need).is_empty(),
+            "need below the defaults"
+        );
+    }
+
+    /// A buffer lost under a running backend (as when the device drops it) stops the run
+    /// with a message naming the step, instead of a panic or a state of zeros.
+    #[test]
+    fn a_device_failure_stops_the_run_with_a_message() {
+        let adapters = adapters();
+        assert!(
+            !adapters.is_empty(),
+            "no GPU adapter (CI has lavapipe and llvmpipe)"
+        );
+        let scene = bench_scene(32);
+        for name in adapters {
+            let mut b = GpuBackend::new(&scene, Some(&name)).expect("backend");
+            let c = b.advance_to(1.0e3, 3);
+            assert_eq!(c.step, 3);
+            assert!(b.failure().is_none());
+            b.buf(Arr::Rho(0)).destroy();
+            let c = b.advance_to(1.0e3, 3);
+            let e = b
+                .failure()
+                .unwrap_or_else(|| panic!("{name}: no failure reported"));
+            assert!(!c.running, "{name}: still running after {e}");
+            assert!(
+                e.contains("after step 3") && e.contains("rho0"),
+                "{name}: {e}"
+            );
+            // The driver turns it into an error naming the adapter and the step.
+            let r = crate::run::run(&scene, &mut b, &crate::run::RunOptions::default());
+            match r {
+                Err(crate::run::RunError::Backend(m)) => {
+                    assert!(m.contains(&b.adapter()) && m.contains("step"), "{m}")
+                }
+                Err(e) => panic!("{name}: another error: {e}"),
+                Ok(_) => panic!("{name}: the run went on"),
+            }
+        }
+    }
 }
