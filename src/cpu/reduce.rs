@@ -46,7 +46,10 @@ pub fn cell_sums<R: Real>(
 
 pub fn reduce<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; N_SUMS] {
     let state = (&f.vf[0], &f.rho[0], &f.e[0], &f.ux[0], &f.uy[0]);
-    (GHOST..GHOST + l.ny)
+    // Row sums in parallel, then added in row order: rayon's `reduce` adds in a tree whose
+    // shape follows the work stealing, which moves the last bit of the sums from run to run
+    // (a restart must reproduce them bitwise).
+    let rows: Vec<[f64; N_SUMS]> = (GHOST..GHOST + l.ny)
         .into_par_iter()
         .map(|j| {
             let mut s = [0f64; N_SUMS];
@@ -58,13 +61,12 @@ pub fn reduce<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; N_SUMS] {
             }
             s
         })
-        .reduce(
-            || [0f64; N_SUMS],
-            |mut a, b| {
-                for k in 0..N_SUMS {
-                    a[k] += b[k];
-                }
-                a
-            },
-        )
+        .collect();
+    let mut total = [0f64; N_SUMS];
+    for s in rows {
+        for k in 0..N_SUMS {
+            total[k] += s[k];
+        }
+    }
+    total
 }
