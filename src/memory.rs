@@ -29,7 +29,7 @@ impl Estimate {
 /// exactly these (cpu::Fields::new, checked in its test) and the GPU the same in f32.
 pub fn array_lengths(l: &Layout) -> Vec<(&'static str, usize)> {
     crate::passes::Arr::fields()
-        .map(|a| (a.name(), a.len(l)))
+        .map(|a| (a.name(), a.stored_len(l)))
         .collect()
 }
 
@@ -157,11 +157,13 @@ mod tests {
         assert_eq!(l.nmat, 4);
         let e = estimate(&l, false, 4);
         // Per padded entry: per material 6 state copies, 2 pressures, 10 strength
-        // components and Δε_p (4 × 19); 22 cell and node arrays (c, q, half-step p, 6
-        // velocity copies, 7 remap scratch, 3 booked, 3 half-step stress): 98 values, and
-        // the boundary tallies (0.2 here).
+        // components (4 × 18); 18 cell and node words (c, q, half-step p, 6 velocity
+        // copies, 2 volume fluxes, the KE defect, 3 booked, 3 half-step stress); Δε_p (4
+        // per cell) in the half-step stress' storage, grown by the one word it lacks; the
+        // mass flux, post-sweep mass and node masses in other arrays' storage
+        // (passes::ALIASES): 72 + 18 + 1 = 91 values, and the boundary tallies (0.2 here).
         let per_entry = field_entries(&l) as f64 / l.n as f64;
-        assert!((per_entry - 98.0).abs() < 0.5, "{per_entry}");
+        assert!((per_entry - 91.0).abs() < 0.5, "{per_entry}");
         assert_eq!(e.fields_bytes, 4 * field_entries(&l));
         let err =
             check_host_against(&e, l.cells(), "CPU f32", true, e.fields_bytes / 2).unwrap_err();

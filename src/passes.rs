@@ -277,6 +277,29 @@ impl Arr {
         }
     }
 
+    /// The array whose storage this one uses: itself, or for a scratch array of `ALIASES`
+    /// the array it shares a buffer with.
+    pub fn storage(self) -> Arr {
+        ALIASES
+            .iter()
+            .find(|(a, _)| *a == self)
+            .map(|(_, owner)| *owner)
+            .unwrap_or(self)
+    }
+
+    /// Entries held for this array: an array that lends its storage holds the longest of
+    /// itself and its borrowers; a borrower holds none of its own.
+    pub fn stored_len(self, l: &Layout) -> usize {
+        if self.storage() != self {
+            return 0;
+        }
+        ALIASES
+            .iter()
+            .filter(|(_, owner)| *owner == self)
+            .map(|(a, _)| a.len(l))
+            .fold(self.len(l), usize::max)
+    }
+
     /// Words per cell a sweep over every cell touches once (0 for arrays that are not
     /// per-cell: blocks, boundary tallies, partials).
     pub fn words_per_cell(self, l: &Layout) -> usize {
@@ -287,6 +310,85 @@ impl Arr {
             a => a.len(l) / l.n,
         }
     }
+}
+
+/// Scratch arrays that live in another array's storage: (the array, the one whose buffer
+/// it uses). Each is written before it is read within a step and dead by the step's end, and
+/// its live range (first to last pass that touches it) never meets its owner's or a fellow
+/// borrower's, so one buffer serves both (`check_aliases` proves it on the schedule; the
+/// fingerprints show the results bitwise unchanged). The Lagrangian phase's half-step
+/// stress, half-step pressures and Δε_p are dead before the remap's mass fluxes and node
+/// masses are born; the material pressures at tⁿ are dead after pdv_correct.
+pub const ALIASES: [(Arr, Arr); 5] = [
+    (Arr::Dep, Arr::Sh),
+    (Arr::Mflux, Arr::Sh),
+    (Arr::Mpost, Arr::PHalf),
+    (Arr::NmPost, Arr::Ph),
+    (Arr::NmPre, Arr::Pm),
+];
+
+/// Check that the arrays sharing a buffer (`ALIASES`) are never live at once in the
+/// schedule `steps` (each a step's rows, in order): every member of a group is first
+/// touched by a pass that writes it without reading it (nothing carries over from the
+/// step before), and the members' live ranges (each overwrite to the last touch before the
+/// next) are disjoint, so that no pass binds two of them. Arrays the layout `l` leaves unused are not live.
+pub fn check_aliases(steps: &[Vec<Row>], l: &Layout) -> Result<(), String> {
+    for rows in steps {
+        // The live ranges of an array: from each pass that overwrites it (`Write`) to the
+        // last pass that touches it before the next overwrite.
+        let ranges = |a: Arr| -> Result<Vec<(usize, usize)>, String> {
+            let mut out: Vec<(usize, usize)> = Vec::new();
+            for (k, r) in rows.iter().enumerate() {
+                for io in r.io.iter().filter(|io| io.arr == a) {
+                    match (io.access, out.last_mut()) {
+                        (Access::Write, _) => out.push((k, k)),
+                        (_, Some(last)) => last.1 = k,
+                        (access, None) => {
+                            return Err(format!(
+                                "{} shares a buffer (passes::ALIASES) but its first pass in the step, {}, reads it ({access:?}): it would read another array's values",
+                                a.name(),
+                                r.entry
+                            ))
+                        }
+                    }
+                }
+            }
+            Ok(out)
+        };
+        let owners: Vec<Arr> = ALIASES.iter().map(|(_, o)| *o).collect();
+        for owner in owners {
+            let members: Vec<Arr> = std::iter::once(owner)
+                .chain(ALIASES.iter().filter(|(_, o)| *o == owner).map(|(a, _)| *a))
+                // An array the scene does not use keeps one entry that no pass reads
+                // (`Arr::len`): its bindings are formal.
+                .filter(|a| a.len(l) > 1)
+                .collect();
+            let live: Vec<(Arr, Vec<(usize, usize)>)> = members
+                .iter()
+                .map(|a| ranges(*a).map(|r| (*a, r)))
+                .collect::<Result<_, _>>()?;
+            for (i, (a, ra)) in live.iter().enumerate() {
+                for (b, rb) in &live[i + 1..] {
+                    for (f0, l0) in ra {
+                        for (f1, l1) in rb {
+                            if f0 <= l1 && f1 <= l0 {
+                                return Err(format!(
+                                    "{} (live in passes {f0}–{l0}: {}–{}) and {} (passes {f1}–{l1}: {}–{}) share a buffer but are live at once",
+                                    a.name(),
+                                    rows[*f0].entry,
+                                    rows[*l0].entry,
+                                    b.name(),
+                                    rows[*f1].entry,
+                                    rows[*l1].entry
+                                ));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// How a pass uses an array.

@@ -167,3 +167,43 @@ fn traffic_of_a_hydro_step_by_hand() {
     // Halo passes touch the frame only.
     assert_eq!(w(Pass::HaloState(0)), 0);
 }
+
+/// The scratch arrays that share a buffer (`passes::ALIASES`) are never live at once on any
+/// shipped deck's schedule, and the check fails a schedule where they would be.
+#[test]
+fn scratch_aliases_hold_on_every_deck() {
+    let mut list = Vec::new();
+    decks(&root().join("decks"), &mut list);
+    let mut strength = None;
+    for deck in list {
+        let Ok(scene) = ballista::run::load_scene(&deck, &[]) else {
+            continue;
+        };
+        let rows: Vec<Vec<passes::Row>> = Schedule::build(&scene)
+            .steps
+            .iter()
+            .map(|s| s.iter().map(|p| passes::row(*p, &scene.layout)).collect())
+            .collect();
+        passes::check_aliases(&rows, &scene.layout)
+            .unwrap_or_else(|e| panic!("{}: {e}", deck.display()));
+        let has = |e: &str| rows[0].iter().any(|r| r.entry == e);
+        if has("damage") && has("advect_cell") && strength.is_none() {
+            strength = Some((rows, scene.layout.clone()));
+        }
+    }
+    let (rows, layout) = strength.expect("a deck with damage and a remap");
+    // Damage (the last reader of Δε_p) moved after the x sweep's advect_cell (the first
+    // writer of the mass flux that shares its buffer): both live at once.
+    let mut late = rows[0].clone();
+    let k = late.iter().position(|r| r.entry == "damage").unwrap();
+    let damage = late.remove(k);
+    let a = late.iter().position(|r| r.entry == "advect_cell").unwrap();
+    late.insert(a + 1, damage);
+    let e = passes::check_aliases(&[late], &layout).unwrap_err();
+    assert!(e.contains("dep") && e.contains("mflux"), "{e}");
+    // Without plasticity, damage reads Δε_p before anything wrote it this step.
+    let mut unwritten = rows[0].clone();
+    unwritten.retain(|r| r.entry != "plasticity");
+    let e = passes::check_aliases(&[unwritten], &layout).unwrap_err();
+    assert!(e.contains("dep") && e.contains("damage"), "{e}");
+}

@@ -303,13 +303,15 @@ impl<R: Real> Fields<R> {
         self.arrays().iter().map(|(_, b)| b.len()).sum::<usize>() * std::mem::size_of::<R>()
     }
 
-    /// Every array at its length in the pass table (`passes::Arr::len`).
+    /// Every array at its stored length (`passes::Arr::stored_len`: the pass table's, or
+    /// for an array that lends its storage the longest of its borrowers').
     pub fn new(l: &Layout) -> Self {
         use crate::passes::Arr;
         let mut slot = 0;
         let mut b = |a: Arr| {
             slot += 1;
-            Buf::new(a.len(l), slot)
+            // A scratch array that lives in another's storage (passes::ALIASES) holds none.
+            Buf::new(a.stored_len(l), slot)
         };
         Fields {
             vf: [b(Arr::Vf(0)), b(Arr::Vf(1))],
@@ -361,8 +363,13 @@ mod tests {
         let len = |k: &str| have.iter().find(|(n, _)| *n == k).unwrap().1;
         let (n, w, h) = (l.n, l.w, l.h);
         assert_eq!(n, w * h);
-        assert_eq!((len("vf0"), len("ux2"), len("dep")), (n, n, n));
-        assert_eq!((len("sv1"), len("sh"), len("disc")), (5 * n, 3 * n, 3 * n));
+        assert_eq!((len("vf0"), len("ux2")), (n, n));
+        assert_eq!((len("sv1"), len("disc")), (5 * n, 3 * n));
+        // Scratch in another array's storage (passes::ALIASES) holds nothing of its own;
+        // its owner holds the longest of them: Δε_p (n) and the mass flux (n) in the
+        // half-step stress (3n), the post-sweep mass in the half-step pressure.
+        assert_eq!((len("dep"), len("mflux"), len("mpost")), (0, 0, 0));
+        assert_eq!((len("sh"), len("p_half")), (3 * n, n));
         assert_eq!(len("bflux"), 2 * (2 * 20 + 2 * 12));
         assert_eq!(len("bnode"), 2 * 21 + 2 * 13);
     }

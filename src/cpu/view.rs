@@ -150,7 +150,8 @@ impl<'a, R> Slots<'a, R> {
             "pass {}: the view takes `{name}` as {access:?}, the pass table says {:?}",
             row.entry, io.access
         );
-        self.slots[io.arr.index()]
+        // A borrower (passes::ALIASES) gets its owner's array; no pass binds both.
+        self.slots[io.arr.storage().index()]
             .take()
             .unwrap_or_else(|| panic!("pass {}: `{name}` taken twice", row.entry))
     }

@@ -111,7 +111,7 @@ fn needed_limits(l: &Layout, rows: &[Row]) -> wgpu::Limits {
 fn largest_array(l: &Layout) -> (Arr, u64) {
     Arr::ALL
         .into_iter()
-        .map(|a| (a, (a.len(l).max(1) * 4) as u64))
+        .map(|a| (a, (a.stored_len(l).max(1) * 4) as u64))
         .max_by_key(|x| x.1)
         .expect("arrays")
 }
@@ -186,6 +186,12 @@ impl GpuBackend {
             .map(|p| passes::row(*p, &l))
             .collect();
         rows.push(passes::reduce_row(&l));
+        let step_rows: Vec<Vec<Row>> = schedule
+            .steps
+            .iter()
+            .map(|s| s.iter().map(|p| passes::row(*p, &l)).collect())
+            .collect();
+        passes::check_aliases(&step_rows, &l)?;
         let need = needed_limits(&l, &rows);
         let short = missing_limits(&need, &chosen.limits());
         if !short.is_empty() {
@@ -302,7 +308,10 @@ impl GpuBackend {
             ..Control::default()
         };
         let geom = l.geometry_table();
-        for a in Arr::ALL {
+        let mut buffers: Vec<Option<wgpu::Buffer>> = vec![None; Arr::COUNT];
+        // Owners first; a scratch array that lives in another's storage (`passes::ALIASES`)
+        // then binds the owner's buffer.
+        for a in Arr::ALL.into_iter().filter(|a| a.storage() == *a) {
             let zeros;
             let data: &[u8] = match a {
                 Arr::Params => bytemuck::bytes_of(&scene.params),
@@ -317,7 +326,7 @@ impl GpuBackend {
                 Arr::Uy(_) => bytemuck::cast_slice(&scene.uy),
                 // Strength state starts at zero: stress-free, no plastic strain, no damage.
                 _ => {
-                    zeros = vec![0u8; a.len(&l).max(1) * 4];
+                    zeros = vec![0u8; a.stored_len(&l).max(1) * 4];
                     &zeros
                 }
             };
@@ -335,9 +344,15 @@ impl GpuBackend {
                     contents: data,
                     usage,
                 });
-            debug_assert_eq!(self.buffers.len(), a.index());
-            self.buffers.push(buf);
+            buffers[a.index()] = Some(buf);
         }
+        for a in Arr::ALL.into_iter().filter(|a| a.storage() != *a) {
+            buffers[a.index()] = buffers[a.storage().index()].clone();
+        }
+        self.buffers = buffers
+            .into_iter()
+            .map(|b| b.expect("every array has a buffer"))
+            .collect();
     }
 
     fn command(&mut self, header: &str, p: Pass) -> Result<Cmd, String> {
