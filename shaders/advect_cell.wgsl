@@ -59,7 +59,7 @@ fn face_flux(i: u32, j: u32) -> Flux {
         o.dv[m] = sgn * dv;
         o.dm[m] = sgn * dm;
         o.de[m] = sgn * dm * e_f;
-        if (HAS_STRENGTH) {
+        if (HAS_STRENGTH && solid(m)) {
             o.ds[m] = sgn * dv * vec3<f32>(sv_in[sidx(S_XX, m, d)], sv_in[sidx(S_YY, m, d)], sv_in[sidx(S_XY, m, d)]);
             o.dq[m] = sgn * dm * vec2<f32>(sv_in[sidx(S_EPS, m, d)], sv_in[sidx(S_DMG, m, d)]);
         }
@@ -116,7 +116,7 @@ fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
             rho_out[k] = 0.0;
             e_out[k] = 0.0;
         }
-        if (HAS_STRENGTH) {
+        if (HAS_STRENGTH && solid(m)) {
             let v0 = vf_in[k] * pre;
             let m0 = rho_in[k] * v0;
             var s = vec3<f32>(0.0);

@@ -13,7 +13,7 @@ fn copy_state(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         vf_out[k] = vf_in[k];
         rho_out[k] = rho_in[k];
         e_out[k] = e_in[k];
-        if (HAS_STRENGTH) {
+        if (HAS_STRENGTH && solid(m)) {
             for (var q = 0u; q < NS; q++) { sv_out[sidx(q, m, c)] = sv_in[sidx(q, m, c)]; }
         }
     }

@@ -16,7 +16,7 @@ fn halo_state(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         vf[m * N + c] = vf[m * N + s];
         rho[m * N + c] = rho[m * N + s];
         e[m * N + c] = e[m * N + s];
-        if (HAS_STRENGTH) {
+        if (HAS_STRENGTH && solid(m)) {
             for (var q = 0u; q < NS; q++) {
                 let v = sv[sidx(q, m, s)];
                 // s_xy is odd under a mirror in x or in y, even under both.

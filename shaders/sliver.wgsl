@@ -123,7 +123,7 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
         mm[m] = rho[k] * vm[m];
         em[m] = mm[m] * e[k];
         changed[m] = false;
-        if (HAS_STRENGTH) {
+        if (HAS_STRENGTH && solid(m)) {
             mq[m] = vec2<f32>(sv[sidx(S_EPS, m, c)] * mm[m], sv[sidx(S_DMG, m, c)] * mm[m]);
             mw[m] = mm[m];
         }
@@ -169,7 +169,7 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
             vm[t] += vf[kn] * vol_n;
             mm[t] += dm;
             em[t] += de;
-            if (HAS_STRENGTH && same) {
+            if (HAS_STRENGTH && solid(m) && same) {
                 mq[t] += vec2<f32>(dm * sv[sidx(S_EPS, m, nc)], dm * sv[sidx(S_DMG, m, nc)]);
                 mw[t] += dm;
             }
@@ -202,7 +202,7 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
             rho[k] = 0.0;
             e[k] = 0.0;
         }
-        if (HAS_STRENGTH) {
+        if (HAS_STRENGTH && solid(m)) {
             if (alive) {
                 sv[sidx(S_EPS, m, c)] = mq[m].x / mw[m];
                 sv[sidx(S_DMG, m, c)] = mq[m].y / mw[m];
@@ -231,7 +231,7 @@ fn sliver_clear(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
                 vf[k] = 0.0;
                 rho[k] = 0.0;
                 e[k] = 0.0;
-                if (HAS_STRENGTH) {
+                if (HAS_STRENGTH && solid(m)) {
                     for (var q = 0u; q < NS; q++) { sv[sidx(q, m, c)] = 0.0; }
                 }
             }
@@ -258,7 +258,7 @@ fn sliver_clear(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_work
         vf[k] = 0.0;
         rho[k] = 0.0;
         e[k] = 0.0;
-        if (HAS_STRENGTH) {
+        if (HAS_STRENGTH && solid(m)) {
             for (var q = 0u; q < NS; q++) { sv[sidx(q, m, c)] = 0.0; }
         }
     }

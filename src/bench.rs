@@ -293,10 +293,14 @@ fn bench_case(
     let mem = crate::cpu::Fields::<f32>::new(&scene.layout).bytes() as f64 / cells;
     // Every per-material array is sized by the scene's material count, whatever a cell
     // holds: one more material costs this much in every cell.
-    let mut more = scene.layout.clone();
-    more.nmat += 1;
-    let extra = crate::cpu::Fields::<f32>::new(&more).bytes() as f64 / cells - mem;
-    println!("  memory: {mem:.0} B/cell (all field arrays, ghosts included; the GPU holds the same arrays); each further material +{extra:.0} B/cell");
+    let mut fluid = scene.layout.clone();
+    fluid.nmat += 1;
+    let extra = crate::cpu::Fields::<f32>::new(&fluid).bytes() as f64 / cells - mem;
+    let mut solid = fluid.clone();
+    solid.solid_mask |= 1 << scene.layout.nmat;
+    solid.strength = true;
+    let extra_solid = crate::cpu::Fields::<f32>::new(&solid).bytes() as f64 / cells - mem;
+    println!("  memory: {mem:.0} B/cell (all field arrays, ghosts included; the GPU holds the same arrays); each further fluid +{extra:.0} B/cell, solid +{extra_solid:.0} B/cell");
     let all = which.is_empty();
     if all || which.contains(&BackendChoice::Cpu) || which.contains(&BackendChoice::Auto) {
         let mut b = CpuBackend::<f32>::new(&scene);

@@ -233,7 +233,8 @@ pub fn compare(l: &Layout, a: &HostFields, b: &HostFields) -> Vec<FieldDiff> {
         // material's own values are ratios of round-off and may legitimately differ.
         let weighted = |f: &HostFields, q: usize| -> Vec<f32> {
             let mut out = vec![0f32; l.nmat * l.n];
-            for m in 0..l.nmat {
+            // A fluid carries none (zero).
+            for m in (0..l.nmat).filter(|m| l.solid(*m)) {
                 for c in 0..l.n {
                     out[m * l.n + c] = f.vf[m * l.n + c] * f.sv[l.sidx(q, m, c)];
                 }

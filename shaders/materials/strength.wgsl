@@ -14,7 +14,12 @@ const FAILURE_STRAIN_MIN: f32 = 1e-4;
 const SIGMA_EQ_TINY: f32 = 1.0;
 const SG_T_REF_K: f32 = 300.0;
 
-fn sidx(q: u32, m: u32, c: u32) -> u32 { return (q * NMAT + m) * N + c; }
+// Whether material m has strength state (Layout::solid).
+fn solid(m: u32) -> bool { return ((SOLID_MASK >> m) & 1u) == 1u; }
+// Strength component q of solid m in cell c: solids one after another (Layout::sidx).
+fn sidx(q: u32, m: u32, c: u32) -> u32 {
+    return (q * NSOLID + countOneBits(SOLID_MASK & ((1u << m) - 1u))) * N + c;
+}
 
 fn temperature(m: u32, e: f32) -> f32 { return mats[m].t_room + e / mats[m].cv; }
 

@@ -337,7 +337,8 @@ pub fn measure(
                 for i in GHOST..GHOST + l.nx {
                     let c = l.idx(i, j);
                     let k = m * l.n + c;
-                    if f.vf[k] > 0.0 && f.sv[l.sidx(S_DMG, m, c)] >= FAILED_DAMAGE {
+                    // A fluid carries no damage.
+                    if l.solid(m) && f.vf[k] > 0.0 && f.sv[l.sidx(S_DMG, m, c)] >= FAILED_DAMAGE {
                         mf += f.vf[k] as f64 * f.rho[k] as f64 * l.volume(i).abs() as f64;
                     }
                 }

@@ -119,7 +119,7 @@ pub fn face_flux<R: Real>(
         o[0] = sign * dv;
         o[1] = sign * dm;
         o[2] = sign * dm * e_f;
-        if l.strength {
+        if l.solid(m) {
             // Stress by material volume, plastic strain and damage by mass; donor values
             // (method notes §2.5, 10.5).
             let sv = f.sv_in;
@@ -202,7 +202,7 @@ fn update_cell<R: Real>(
             rho_o.set(k, R::ZERO);
             e_o.set(k, R::ZERO);
         }
-        if l.strength {
+        if l.solid(m) {
             let sv = f.sv_in;
             let v0 = f.vf_in[k] * pre;
             let m0 = f.rho_in[k] * v0;

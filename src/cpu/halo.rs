@@ -107,7 +107,7 @@ pub fn halo_state<R: Real>(l: &Layout, prm: &Params, fv: HaloState<R>) {
             if let Some((si, sj, mx, my)) = ghost_source(l, prm, false, false, i, j) {
                 let (c, s) = (l.idx(i, j), l.idx(si, sj));
                 for q in 0..NS {
-                    for m in 0..l.nmat {
+                    for m in (0..l.nmat).filter(|m| l.solid(*m)) {
                         let v = o.get(l.sidx(q, m, s));
                         o.set(
                             l.sidx(q, m, c),

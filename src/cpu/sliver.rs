@@ -212,7 +212,7 @@ pub fn sliver_gather<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, fv: Slive
                 vm[m] = vf[k] * vol;
                 mm[m] = rho[k] * vm[m];
                 em[m] = mm[m] * e[k];
-                if l.strength {
+                if l.solid(m) {
                     mq[m] = [
                         sv[l.sidx(S_EPS, m, c)] * mm[m],
                         sv[l.sidx(S_DMG, m, c)] * mm[m],
@@ -269,7 +269,7 @@ pub fn sliver_gather<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, fv: Slive
                     vm[t] += vf[kn] * vol_n;
                     mm[t] += dm;
                     em[t] += de;
-                    if l.strength && same {
+                    if l.solid(m) && same {
                         mq[t][0] += dm * sv[l.sidx(S_EPS, m, nc)];
                         mq[t][1] += dm * sv[l.sidx(S_DMG, m, nc)];
                         mw[t] += dm;
@@ -311,7 +311,7 @@ pub fn sliver_gather<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, fv: Slive
                     rho_o.set(k, R::ZERO);
                     e_o.set(k, R::ZERO);
                 }
-                if l.strength {
+                if l.solid(m) {
                     if alive {
                         sv_o.set(l.sidx(S_EPS, m, c), mq[m][0] / mw[m]);
                         sv_o.set(l.sidx(S_DMG, m, c), mq[m][1] / mw[m]);
@@ -338,7 +338,7 @@ pub fn sliver_clear<R: Real>(l: &Layout, tiles: &Tiles, fv: SliverClear<R>) {
         vf_o.set(k, R::ZERO);
         rho_o.set(k, R::ZERO);
         e_o.set(k, R::ZERO);
-        if l.strength {
+        if l.solid(m) {
             for q in 0..NS {
                 sv_o.set(l.sidx(q, m, c), R::ZERO);
             }

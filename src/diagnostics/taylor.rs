@@ -70,7 +70,7 @@ pub fn measure(scene: &Scene, t: &TaylorSpec, f: &HostFields) -> Measured {
     let rf = surface(&foot);
     let mut eps_max: f64 = 0.0;
     let (mut mass, mut eps_mass, mut failed) = (0.0, 0.0, 0.0);
-    if l.strength {
+    if l.solid(m) {
         for j in GHOST..GHOST + l.ny {
             for i in GHOST..GHOST + l.nx {
                 let c = l.idx(i, j);

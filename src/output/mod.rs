@@ -349,7 +349,14 @@ pub fn write_lineouts(d: &Derived, t: f64, dir: &Path) -> Result<Vec<PathBuf>, S
             }
             if l.strength {
                 for m in 0..l.nmat {
-                    let q = |k: usize| f.sv[l.sidx(k, m, c)] as f64;
+                    // A fluid carries no strength state: its columns read zero.
+                    let q = |k: usize| {
+                        if l.solid(m) {
+                            f.sv[l.sidx(k, m, c)] as f64
+                        } else {
+                            0.0
+                        }
+                    };
                     let (sxx, syy, sxy) = (q(S_XX), q(S_YY), q(S_XY));
                     s += &format!(
                         ",{sxx:.6e},{syy:.6e},{sxy:.6e},{:.6e},{:.6e},{:.6e}",
