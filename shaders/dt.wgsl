@@ -122,6 +122,10 @@ fn dt_finalize(@builtin(local_invocation_index) lid: u32) {
         return;
     }
     ctrl.dt_cell = w_cell[0];
+    if (w_cell[0] < N) {
+        ctrl.dt_cs = cs[w_cell[0]];
+        ctrl.dt_q = q[w_cell[0]];
+    }
     var dt: f32;
     if (ctrl.step == 0u) {
         if (params.dt_initial > 0.0) { dt = min(params.dt_initial, dt_cfl); } else { dt = DT_FIRST_FRACTION * dt_cfl; }

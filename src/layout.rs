@@ -375,7 +375,11 @@ crate::wgsl_struct! {
         /// This step's dt before it was cut to land on t_stop: the next step grows from it
         /// (dt_finalize), so a stop neither slows the run nor hands on the clock's round-off.
         pub dt_full: f32 = "f32",
-        pub _pad: [u32; 5] = "array<u32, 5>",
+        /// Sound speed and viscosity of `dt_cell` when dt_finalize set dt (the time-step
+        /// watch reports them: the arrays themselves are scratch by the step's end).
+        pub dt_cs: f32 = "f32",
+        pub dt_q: f32 = "f32",
+        pub _pad: [u32; 3] = "array<u32, 3>",
     }
 }
 

@@ -156,14 +156,15 @@ mod tests {
         let l = layout(&text);
         assert_eq!(l.nmat, 4);
         let e = estimate(&l, false, 4);
-        // Per padded entry: per material 6 state copies, 2 pressures, 10 strength
-        // components (4 × 18); 18 cell and node words (c, q, half-step p, 6 velocity
-        // copies, 2 volume fluxes, the KE defect, 3 booked, 3 half-step stress); Δε_p (4
-        // per cell) in the half-step stress' storage, grown by the one word it lacks; the
-        // mass flux, post-sweep mass and node masses in other arrays' storage
-        // (passes::ALIASES): 72 + 18 + 1 = 91 values, and the boundary tallies (0.2 here).
+        // Per padded entry: per material (4 solids) 6 state copies, 2 pressures, 10
+        // strength components (4 × 18); 17 cell and node words (c, q, half-step p, 5
+        // velocity copies, 2 volume fluxes, the KE defect, 3 booked, 3 half-step stress);
+        // Δε_p (4 per cell) in the half-step stress' storage, grown by the one word it
+        // lacks; the mass flux, post-sweep mass, node masses and the x velocity between the
+        // sweeps in other arrays' storage (passes::ALIASES): 72 + 17 + 1 = 90 values, and
+        // the boundary tallies (0.2 here).
         let per_entry = field_entries(&l) as f64 / l.n as f64;
-        assert!((per_entry - 91.0).abs() < 0.5, "{per_entry}");
+        assert!((per_entry - 90.0).abs() < 0.5, "{per_entry}");
         assert_eq!(e.fields_bytes, 4 * field_entries(&l));
         let err =
             check_host_against(&e, l.cells(), "CPU f32", true, e.fields_bytes / 2).unwrap_err();

@@ -318,13 +318,17 @@ impl Arr {
 /// borrower's, so one buffer serves both (`check_aliases` proves it on the schedule; the
 /// fingerprints show the results bitwise unchanged). The Lagrangian phase's half-step
 /// stress, half-step pressures and Δε_p are dead before the remap's mass fluxes and node
-/// masses are born; the material pressures at tⁿ are dead after pdv_correct.
-pub const ALIASES: [(Arr, Arr); 5] = [
+/// masses are born; the material pressures at tⁿ are dead after pdv_correct; the sound
+/// speed after pdv_predict (dt_finalize keeps the dt cell's in the control block), so the
+/// x velocity between the two sweeps lives in it. (The viscosity cannot take the y
+/// velocity: a deck without q never writes it, and its zeros are read every step.)
+pub const ALIASES: [(Arr, Arr); 6] = [
     (Arr::Dep, Arr::Sh),
     (Arr::Mflux, Arr::Sh),
     (Arr::Mpost, Arr::PHalf),
     (Arr::NmPost, Arr::Ph),
     (Arr::NmPre, Arr::Pm),
+    (Arr::Ux(2), Arr::Cs),
 ];
 
 /// Check that the arrays sharing a buffer (`ALIASES`) are never live at once in the
@@ -714,6 +718,8 @@ pub fn row(p: Pass, l: &Layout) -> Row {
                 r("part_cell", PartCell),
                 r("part_nan", PartNan),
                 r("err_cell", Err),
+                r("cs", Cs),
+                r("q", Q),
             ],
         ),
         // One thread advances the clock.

@@ -518,7 +518,7 @@ pub fn run_resumed(
                 if verdict != Verdict::Fine {
                     let f = backend.fields();
                     let c = ctrl.dt_cell as usize;
-                    let (cs, q) = backend.cell_cs_q(c);
+                    let (cs, q) = (ctrl.dt_cs, ctrl.dt_q);
                     let (med, frac, what) = match verdict {
                         Verdict::Stop { median_s } => {
                             (median_s, deck.time.dt_stop_fraction, "time step collapsed")

@@ -21,6 +21,9 @@ pub struct ControlHost {
     pub error: u32,
     pub error_cell: u32,
     pub dt_cell: u32,
+    /// Sound speed [m/s] and viscosity [Pa] of `dt_cell` when it set dt.
+    pub dt_cs: f64,
+    pub dt_q: f64,
 }
 
 /// Fields copied to the host (f32, the layout of `layout.rs`).
@@ -56,8 +59,6 @@ pub trait Backend {
     /// the work of the outside in the Lagrangian step and the kinetic energy the remap moved
     /// past the node's interior share (advect_mom.rs::boundary_remap_energy).
     fn inflow_energy(&mut self) -> f64;
-    /// Sound speed [m/s] and viscosity [Pa] of cell c from this step's EOS and q passes.
-    fn cell_cs_q(&mut self, c: usize) -> (f64, f64);
     fn fields(&mut self) -> HostFields;
     /// "f32" or "f64": the precision of the state.
     fn precision(&self) -> &'static str;
@@ -144,21 +145,20 @@ impl<R: Real> CpuBackend<R> {
             );
             f.e[k].copy_from_slice(&scene.e.iter().map(|x| R::of(*x as f64)).collect::<Vec<_>>());
         }
-        for k in 0..3 {
-            f.ux[k].copy_from_slice(
-                &scene
-                    .ux
-                    .iter()
-                    .map(|x| R::of(*x as f64))
-                    .collect::<Vec<_>>(),
-            );
-            f.uy[k].copy_from_slice(
-                &scene
-                    .uy
-                    .iter()
-                    .map(|x| R::of(*x as f64))
-                    .collect::<Vec<_>>(),
-            );
+        // Every velocity copy with storage of its own starts at uⁿ (the x velocity between
+        // the sweeps lives in the sound speed's, passes::ALIASES).
+        let (ux0, uy0): (Vec<R>, Vec<R>) = (
+            scene.ux.iter().map(|x| R::of(*x as f64)).collect(),
+            scene.uy.iter().map(|x| R::of(*x as f64)).collect(),
+        );
+        for k in 0..3u8 {
+            let own = |a: passes::Arr| a.storage() == a;
+            if own(passes::Arr::Ux(k)) {
+                f.ux[k as usize].copy_from_slice(&ux0);
+            }
+            if own(passes::Arr::Uy(k)) {
+                f.uy[k as usize].copy_from_slice(&uy0);
+            }
         }
         let schedule = Schedule::build(scene);
         // Scratch arrays share storage (passes::ALIASES): a schedule under which two of them
@@ -225,11 +225,11 @@ impl<R: Real> CpuBackend<R> {
                 self.pending_dt = Some(r);
             }
             Pass::DtFinalize => {
-                let (dt, cell, nan) = self
+                let reduced = self
                     .pending_dt
                     .take()
                     .expect("dt_reduce before dt_finalize");
-                cpu::dt::dt_finalize(prm, ctrl, dt, cell, nan);
+                cpu::dt::dt_finalize(prm, ctrl, reduced, v::DtFinalize::take(row, s));
             }
             Pass::PdvPredict => {
                 let fv = v::PdvPredict::take(row, s);
@@ -337,6 +337,8 @@ impl<R: Real> Backend for CpuBackend<R> {
             error: c.error,
             error_cell: c.error_cell,
             dt_cell: c.dt_cell,
+            dt_cs: c.dt_cs.f64(),
+            dt_q: c.dt_q.f64(),
         }
     }
     fn sums(&mut self) -> [f64; 5] {
@@ -353,9 +355,6 @@ impl<R: Real> Backend for CpuBackend<R> {
     }
     fn booked(&mut self) -> [f64; 3] {
         cpu::sliver::booked(&self.layout, &self.f)
-    }
-    fn cell_cs_q(&mut self, c: usize) -> (f64, f64) {
-        (self.f.cs[c].f64(), self.f.q[c].f64())
     }
     fn fields(&mut self) -> HostFields {
         let cv = |b: &[R]| b.iter().map(|x| x.f64() as f32).collect::<Vec<f32>>();

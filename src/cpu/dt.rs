@@ -6,7 +6,7 @@
 //! dt_div = DT_DIV_SAFE/|tr D|; then the growth, dt_max and t_stop limits.
 //! The growth limit applies to the last full dt: a step cut to land on t_stop is not one.
 
-use super::view::DtReduce;
+use super::view::{DtFinalize, DtReduce};
 use super::CpuControl;
 use crate::layout::{
     Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST,
@@ -116,9 +116,8 @@ pub fn dt_reduce<R: Real>(l: &Layout, prm: &Params, fv: DtReduce<R>) -> (R, u32,
 pub fn dt_finalize<R: Real>(
     prm: &Params,
     ctrl: &mut CpuControl<R>,
-    dt_cfl: R,
-    cell: u32,
-    nan: bool,
+    (dt_cfl, cell, nan): (R, u32, bool),
+    v: DtFinalize<R>,
 ) {
     if ctrl.running == 0 {
         return;
@@ -138,6 +137,10 @@ pub fn dt_finalize<R: Real>(
         return;
     }
     ctrl.dt_cell = cell;
+    if (cell as usize) < v.cs.len() {
+        ctrl.dt_cs = v.cs[cell as usize];
+        ctrl.dt_q = v.q[cell as usize];
+    }
     let mut dt;
     if ctrl.step == 0 {
         let first = R::of(prm.dt_initial as f64);

@@ -177,6 +177,9 @@ pub struct CpuControl<R> {
     pub dt_prev: R,
     /// This step's dt before the cut at t_stop (`Control::dt_full`).
     pub dt_full: R,
+    /// Sound speed and viscosity of the cell that set dt (`Control::dt_cs`, `dt_q`).
+    pub dt_cs: R,
+    pub dt_q: R,
     pub step: u32,
     pub running: u32,
     pub t_stop: R,
@@ -199,6 +202,8 @@ impl<R: Real> CpuControl<R> {
             self.dt_prev,
             self.dt_full,
             self.t_stop,
+            self.dt_cs,
+            self.dt_q,
         ] {
             v.extend_from_slice(bytemuck::bytes_of(&x));
         }
@@ -217,12 +222,12 @@ impl<R: Real> CpuControl<R> {
     /// The inverse of `to_bytes` (None: another size, e.g. the other precision).
     pub fn from_bytes(b: &[u8]) -> Option<Self> {
         let r = std::mem::size_of::<R>();
-        if b.len() != 6 * r + 6 * 4 {
+        if b.len() != 8 * r + 6 * 4 {
             return None;
         }
         let real = |k: usize| -> R { bytemuck::pod_read_unaligned(&b[k * r..(k + 1) * r]) };
         let int = |k: usize| -> u32 {
-            let a = 6 * r + 4 * k;
+            let a = 8 * r + 4 * k;
             u32::from_le_bytes(b[a..a + 4].try_into().unwrap())
         };
         Some(CpuControl {
@@ -232,6 +237,8 @@ impl<R: Real> CpuControl<R> {
             dt_prev: real(3),
             dt_full: real(4),
             t_stop: real(5),
+            dt_cs: real(6),
+            dt_q: real(7),
             step: int(0),
             running: int(1),
             error: int(2),
@@ -363,11 +370,12 @@ mod tests {
         let len = |k: &str| have.iter().find(|(n, _)| *n == k).unwrap().1;
         let (n, w, h) = (l.n, l.w, l.h);
         assert_eq!(n, w * h);
-        assert_eq!((len("vf0"), len("ux2")), (n, n));
+        assert_eq!((len("vf0"), len("ux1"), len("ux2")), (n, n, 0));
         assert_eq!((len("sv1"), len("disc")), (5 * n, 3 * n));
         // Scratch in another array's storage (passes::ALIASES) holds nothing of its own;
         // its owner holds the longest of them: Δε_p (n) and the mass flux (n) in the
-        // half-step stress (3n), the post-sweep mass in the half-step pressure.
+        // half-step stress (3n), the post-sweep mass in the half-step pressure, the x
+        // velocity between the sweeps in c.
         assert_eq!((len("dep"), len("mflux"), len("mpost")), (0, 0, 0));
         assert_eq!((len("sh"), len("p_half")), (3 * n, n));
         assert_eq!(len("bflux"), 2 * (2 * 20 + 2 * 12));

@@ -210,6 +210,9 @@ views! {
     Viscosity = "viscosity" { r vf, r rho, r cs, r ux, r uy, w q }
     /// `dt_reduce`: the stable step of every interior cell (the minimum stays on the host).
     DtReduce = "dt_reduce" { r vf, r rho, r e, r cs, r q, r ux, r uy }
+    /// `dt_finalize`: dt from the reduction (the control block is the host's); the sound
+    /// speed and viscosity of the cell that set it.
+    DtFinalize = "dt_finalize" { r cs, r q }
     /// `pdv_predict`: half-step pressures.
     PdvPredict = "pdv_predict" {
         r vf, r rho, r e, r pm, r q, r cs, r ux, r uy, w ph, w p_half

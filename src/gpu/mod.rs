@@ -764,6 +764,8 @@ fn control_host(c: &Control) -> ControlHost {
         error: c.error,
         error_cell: c.error_cell,
         dt_cell: c.dt_cell,
+        dt_cs: c.dt_cs as f64,
+        dt_q: c.dt_q as f64,
     }
 }
 
@@ -879,11 +881,6 @@ impl Backend for GpuBackend {
             .as_ref()
             .map(|t| t.seconds.iter().map(|(k, v)| (*k, *v)).collect())
             .unwrap_or_default()
-    }
-    fn cell_cs_q(&mut self, c: usize) -> (f64, f64) {
-        let n = self.layout.n;
-        let (cs, q) = (self.read_f32(Arr::Cs, n), self.read_f32(Arr::Q, n));
-        (cs[c] as f64, q[c] as f64)
     }
     fn inflow(&mut self) -> Vec<[f64; 4]> {
         let (nm, p) = (self.layout.nmat, self.layout.perimeter());
