@@ -5,6 +5,8 @@
 #ifdef HALO_STATE
 @compute @workgroup_size(256)
 fn halo_state(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    // Only while the clock runs, as every pass (a stopped step leaves every array alone).
+    if (ctrl.running == 0u) { return; }
     let at = frame_thread(gid, nwg);
     if (!at.ok) { return; }
     let i = at.i; let j = at.j;
@@ -30,6 +32,8 @@ fn halo_state(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
 #ifdef HALO_NODES
 @compute @workgroup_size(256)
 fn halo_nodes(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    // Only while the clock runs, as every pass (a stopped step leaves every array alone).
+    if (ctrl.running == 0u) { return; }
     let at = frame_thread(gid, nwg);
     if (!at.ok) { return; }
     let i = at.i; let j = at.j;

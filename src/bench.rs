@@ -191,7 +191,7 @@ fn measure(b: &mut dyn Backend, scene: &Scene, steps: u64) -> (f64, u64) {
     b.advance_to(scene.deck.time.t_end_s, 1);
     let start = std::time::Instant::now();
     let c = b.advance_to(scene.deck.time.t_end_s, steps);
-    (start.elapsed().as_secs_f64(), c.step - 1)
+    (start.elapsed().as_secs_f64(), c.step.saturating_sub(1))
 }
 
 pub fn bench(size: usize, steps: u64, which: &[BackendChoice]) -> Result<(), String> {
@@ -324,6 +324,10 @@ fn bench_case(
                 Ok(mut b) => {
                     let copy = b.copy_bandwidth().unwrap_or(0.0);
                     let (wall, n) = measure(&mut b, &scene, steps);
+                    if let Some(e) = b.failure() {
+                        println!("  gpu   {:48} failed: {e}", b.adapter());
+                        continue;
+                    }
                     let rate = cells * n as f64 / wall;
                     println!(
                         "  gpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %)",

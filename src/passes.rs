@@ -335,7 +335,11 @@ pub const ALIASES: [(Arr, Arr); 6] = [
 /// schedule `steps` (each a step's rows, in order): every member of a group is first
 /// touched by a pass that writes it without reading it (nothing carries over from the
 /// step before), and the members' live ranges (each overwrite to the last touch before the
-/// next) are disjoint, so that no pass binds two of them. Arrays the layout `l` leaves unused are not live.
+/// next) are disjoint, so that no pass binds two of them. Arrays the layout `l` leaves
+/// unused are not live. Every pass of a step acts or none after the clock stops (the halos
+/// too). The check compares passes, not index ranges: a writer over fewer entries than a
+/// later reader's stencil would pass it, and the fingerprints and the bitwise restart and
+/// tile tests are what show that no such read exists.
 pub fn check_aliases(steps: &[Vec<Row>], l: &Layout) -> Result<(), String> {
     for rows in steps {
         // The live ranges of an array: from each pass that overwrites it (`Write`) to the

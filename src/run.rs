@@ -207,6 +207,24 @@ impl Default for RunOptions {
     }
 }
 
+/// The fields, or the device failure that left them unread (a failed readback reads as
+/// zeros, which must not reach an output, the tracker or a diagnostic).
+fn read_fields(
+    backend: &mut dyn Backend,
+    ctrl: &crate::solver::ControlHost,
+) -> Result<crate::solver::HostFields, RunError> {
+    let f = backend.fields();
+    match backend.failure() {
+        Some(e) => Err(RunError::Backend(format!(
+            "{}: {e}; reading the fields at step {}, t = {:.6e} s",
+            backend.adapter(),
+            ctrl.step,
+            ctrl.t
+        ))),
+        None => Ok(f),
+    }
+}
+
 /// What a finished run reports (also written as summary.json).
 pub struct RunReport {
     pub summary: serde_json::Value,
@@ -441,7 +459,9 @@ pub fn run_resumed(
             };
             let s0 = backend.sums();
             // One readback of the initial fields serves the tracker and the first row.
-            let f0 = ballistic.map(|_| backend.fields());
+            let f0 = ballistic
+                .map(|_| read_fields(backend, &ctrl0))
+                .transpose()?;
             let tracker = ballistic
                 .zip(f0.as_ref())
                 .map(|(b, f)| crate::ballistic::outcome::Tracker::new(scene, b, f, ctrl0.t));
@@ -570,7 +590,7 @@ pub fn run_resumed(
             if let (Some(spec), Some(tr)) = (ballistic, st.tracker.as_mut()) {
                 let at_check = ctrl.t >= tr.next_check_s || !ctrl.running;
                 if at_check || history.is_some() {
-                    let f = backend.fields();
+                    let f = read_fields(backend, &ctrl)?;
                     if at_check {
                         let left = left_far_side(backend.inflow());
                         decided = tr.update(scene, spec, &deck.stop, &f, ctrl.t, &left);
@@ -607,7 +627,7 @@ pub fn run_resumed(
         }
         if let (Some(ti), Some(spec)) = (t_incident, &deck.diagnostics.impedance) {
             if t_stop == ti && !ctrl.running {
-                let f = backend.fields();
+                let f = read_fields(backend, &ctrl)?;
                 st.incident_pa = Some(crate::diagnostics::impedance::incident_plateau(
                     &Derived::new(scene, &f),
                     spec,
@@ -618,7 +638,7 @@ pub fn run_resumed(
         let png_here = png_here || matches!(stop_reason, "stopped" | "perforated" | "interrupted");
         if let Some(d) = &opts.out_dir {
             let start = Instant::now();
-            let f = backend.fields();
+            let f = read_fields(backend, &ctrl)?;
             // Derived once per output time, read by every writer.
             let dv = Derived::new(scene, &f);
             let mut files = Vec::new();
@@ -650,7 +670,7 @@ pub fn run_resumed(
                 // The field dump an interrupt promises, where this stop wrote none.
                 if let (Some(d), false) = (&opts.out_dir, vtk_here || (png_here && deck.output.vtk))
                 {
-                    let f = backend.fields();
+                    let f = read_fields(backend, &ctrl)?;
                     let p = output::vtk::write_vti(&Derived::new(scene, &f), ctrl.t, d)
                         .map_err(RunError::Output)?;
                     st.outputs

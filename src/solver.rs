@@ -196,11 +196,13 @@ impl<R: Real> CpuBackend<R> {
             pending_dt: None,
             pass_seconds: Default::default(),
         };
-        // Fill the ghosts of the initial state, as the GPU does (halo passes run whatever
-        // the control block says).
+        // Fill the ghosts of the initial state, as the GPU does (its control block starts
+        // running; this one runs for the fill and then waits for advance_to).
+        b.f.ctrl.running = 1;
         for p in init {
             b.exec(p);
         }
+        b.f.ctrl.running = 0;
         b
     }
 
@@ -211,7 +213,10 @@ impl<R: Real> CpuBackend<R> {
         let tl = &self.tiles;
         let row = &self.rows[&pass];
         let (mut slots, ctrl) = self.f.split();
-        if ctrl.running == 0 && !matches!(pass, Pass::HaloState(_) | Pass::HaloNodes(_)) {
+        // Every pass, the halos included, acts only while the clock runs: a step cut off
+        // at t_stop leaves every array as it was (a halo of a copy that shares storage,
+        // passes::ALIASES, would otherwise rewrite its owner's ghost frame).
+        if ctrl.running == 0 {
             return;
         }
         let s = &mut slots;

@@ -641,12 +641,13 @@ impl GpuBackend {
     }
 
     pub fn read_f32(&self, a: Arr, count: usize) -> Vec<f32> {
-        bytemuck::cast_slice(&self.read_bytes(a, (count * 4) as u64)).to_vec()
+        // A byte vector promises no alignment: collect, never cast in place.
+        bytemuck::pod_collect_to_vec(&self.read_bytes(a, (count * 4) as u64))
     }
 
     fn read_ctrl(&self) -> Control {
         let bytes = self.read_bytes(Arr::Ctrl, std::mem::size_of::<Control>() as u64);
-        let mut c: Control = *bytemuck::from_bytes(&bytes);
+        let mut c: Control = bytemuck::pod_read_unaligned(&bytes);
         if self.failed().is_some() {
             c.running = 0;
         }
@@ -663,7 +664,7 @@ impl GpuBackend {
     /// The conservation sums from the per-workgroup partials (added in f64).
     fn add_partials(&self, bytes: &[u8]) -> [f64; 5] {
         let n = crate::model::N_SUMS;
-        let v: &[f32] = bytemuck::cast_slice(bytes);
+        let v: Vec<f32> = bytemuck::pod_collect_to_vec(bytes);
         let mut s = [0f64; 5];
         for g in 0..self.n_sum_groups as usize {
             for k in 0..n {
@@ -742,7 +743,7 @@ impl GpuBackend {
 /// Add the durations of the dispatches of `lists` (in recorded order, two timestamps each)
 /// from the resolved timestamps.
 fn book_timestamps<'a>(t: &mut PassTiming, stamps: &[u8], lists: impl Iterator<Item = &'a [Cmd]>) {
-    let ticks: &[u64] = bytemuck::cast_slice(stamps);
+    let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(stamps);
     let mut k = 0;
     for list in lists {
         for cmd in list {
@@ -826,7 +827,7 @@ impl Backend for GpuBackend {
             }
             match self.read_parts(enc, &parts) {
                 Ok(v) => {
-                    c = *bytemuck::from_bytes(&v[0]);
+                    c = bytemuck::pod_read_unaligned(&v[0]);
                     self.sums_at = Some((c.step, self.add_partials(&v[1])));
                     if let Some(t) = self.timing.as_mut() {
                         let lists = parities
@@ -927,7 +928,11 @@ impl Backend for GpuBackend {
         "f32"
     }
     fn state_arrays(&mut self) -> crate::checkpoint::Arrays {
-        let mut arrays: Vec<Arr> = Arr::ALL.into_iter().filter(|a| !is_constant(*a)).collect();
+        // A borrower (passes::ALIASES) is its owner's buffer: saved once, as the owner.
+        let mut arrays: Vec<Arr> = Arr::ALL
+            .into_iter()
+            .filter(|a| !is_constant(*a) && a.storage() == *a)
+            .collect();
         arrays.sort_by_key(|a| a.name());
         arrays
             .into_iter()
@@ -941,7 +946,10 @@ impl Backend for GpuBackend {
         &mut self,
         arrays: &std::collections::BTreeMap<String, Vec<u8>>,
     ) -> Result<(), String> {
-        for a in Arr::ALL.into_iter().filter(|a| !is_constant(*a)) {
+        for a in Arr::ALL
+            .into_iter()
+            .filter(|a| !is_constant(*a) && a.storage() == *a)
+        {
             let buf = self.buf(a);
             let mut dst = vec![0u8; buf.size() as usize];
             crate::solver::load_array(arrays, a.name(), &mut dst)?;
