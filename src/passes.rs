@@ -558,6 +558,14 @@ impl Row {
     }
 
     /// The entry for `name`, if the row has one.
+    /// Storage buffers the row binds (all but the uniform parameter block): the device
+    /// limit per shader stage it needs.
+    pub fn storage_buffers(&self) -> usize {
+        self.io
+            .iter()
+            .filter(|io| io.access != Access::Uniform)
+            .count()
+    }
     pub fn get(&self, name: &str) -> Option<&Io> {
         self.io.iter().find(|io| io.name == name)
     }

@@ -85,6 +85,20 @@ pub struct Schedule {
 }
 
 impl Schedule {
+    /// Each step's table rows, in order (`passes::row`).
+    pub fn rows(&self, l: &crate::layout::Layout) -> Vec<Vec<crate::passes::Row>> {
+        self.steps
+            .iter()
+            .map(|s| s.iter().map(|p| crate::passes::row(*p, l)).collect())
+            .collect()
+    }
+
+    /// Check the scratch arrays that share storage against this schedule
+    /// (`passes::check_aliases`).
+    pub fn check_aliases(&self, l: &crate::layout::Layout) -> Result<(), String> {
+        crate::passes::check_aliases(&self.rows(l), l)
+    }
+
     pub fn build(scene: &Scene) -> Schedule {
         let deck = &scene.deck;
         let dim = scene.layout.dim;

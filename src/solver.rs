@@ -163,12 +163,7 @@ impl<R: Real> CpuBackend<R> {
         let schedule = Schedule::build(scene);
         // Scratch arrays share storage (passes::ALIASES): a schedule under which two of them
         // are live at once is a defect of the build (tests/pass_table.rs checks every deck).
-        let step_rows: Vec<Vec<passes::Row>> = schedule
-            .steps
-            .iter()
-            .map(|s| s.iter().map(|p| passes::row(*p, &l)).collect())
-            .collect();
-        if let Err(e) = passes::check_aliases(&step_rows, &l) {
+        if let Err(e) = schedule.check_aliases(&l) {
             panic!("the schedule breaks the scratch aliasing: {e}");
         }
         // The table rows of every pass this backend dispatches (the ghost fills of the

@@ -179,11 +179,7 @@ fn scratch_aliases_hold_on_every_deck() {
         let Ok(scene) = ballista::run::load_scene(&deck, &[]) else {
             continue;
         };
-        let rows: Vec<Vec<passes::Row>> = Schedule::build(&scene)
-            .steps
-            .iter()
-            .map(|s| s.iter().map(|p| passes::row(*p, &scene.layout)).collect())
-            .collect();
+        let rows = Schedule::build(&scene).rows(&scene.layout);
         passes::check_aliases(&rows, &scene.layout)
             .unwrap_or_else(|e| panic!("{}: {e}", deck.display()));
         let has = |e: &str| rows[0].iter().any(|r| r.entry == e);

@@ -81,15 +81,7 @@ struct PassTiming {
 /// adapter has less.
 fn needed_limits(l: &Layout, rows: &[Row]) -> wgpu::Limits {
     let base = wgpu::Limits::downlevel_defaults();
-    let storage = rows
-        .iter()
-        .map(|r| {
-            r.io.iter()
-                .filter(|io| io.access != Access::Uniform)
-                .count()
-        })
-        .max()
-        .unwrap_or(0) as u32;
+    let storage = rows.iter().map(Row::storage_buffers).max().unwrap_or(0) as u32;
     let bindings = rows.iter().map(|r| r.io.len()).max().unwrap_or(0) as u32;
     let largest = largest_array(l).1;
     wgpu::Limits {
@@ -186,12 +178,7 @@ impl GpuBackend {
             .map(|p| passes::row(*p, &l))
             .collect();
         rows.push(passes::reduce_row(&l));
-        let step_rows: Vec<Vec<Row>> = schedule
-            .steps
-            .iter()
-            .map(|s| s.iter().map(|p| passes::row(*p, &l)).collect())
-            .collect();
-        passes::check_aliases(&step_rows, &l)?;
+        schedule.check_aliases(&l)?;
         let need = needed_limits(&l, &rows);
         let short = missing_limits(&need, &chosen.limits());
         if !short.is_empty() {
@@ -1024,16 +1011,13 @@ mod tests {
             .collect();
         let need = needed_limits(&scene.layout, &rows);
         let base = wgpu::Limits::downlevel_defaults();
-        let widest = rows
-            .iter()
-            .map(|r| {
-                r.io.iter()
-                    .filter(|io| io.access != Access::Uniform)
-                    .count()
-            })
-            .max()
-            .unwrap() as u32;
-        assert!(need.max_storage_buffers_per_shader_stage >= widest);
+        for r in &rows {
+            assert!(need.max_storage_buffers_per_shader_stage as usize >= r.storage_buffers());
+        }
+        // The remap sweep binds more storage buffers than the downlevel default allows.
+        assert!(
+            need.max_storage_buffers_per_shader_stage > base.max_storage_buffers_per_shader_stage
+        );
         let (_, bytes) = largest_array(&scene.layout);
         // 600² cells of f32 with ghosts: more than the 128 MiB default binding.
         assert!(bytes > (1 << 20));
