@@ -500,9 +500,7 @@ impl GpuBackend {
     }
 
     fn submit(&self, cmds: &[Cmd]) {
-        let mut enc = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+        let mut enc = self.encoder();
         let mut q = 0;
         self.record(&mut enc, cmds, &mut q);
         self.resolve_timestamps(&mut enc, q);
@@ -706,9 +704,7 @@ impl GpuBackend {
         let c = mk(wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST);
         let reps = 8;
         let run = |n: usize| {
-            let mut enc = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: None });
+            let mut enc = self.encoder();
             for _ in 0..n {
                 enc.copy_buffer_to_buffer(&a, 0, &c, 0, size);
             }
@@ -850,16 +846,23 @@ impl Backend for GpuBackend {
         if self.failed().is_some() {
             return [0.0; 5];
         }
+        // The sum pass and its readback in one submission, as at the end of a batch.
         let mut enc = self.encoder();
         let mut q = 0;
         self.record(&mut enc, self.reduce.as_slice(), &mut q);
         self.resolve_timestamps(&mut enc, q);
-        self.queue.submit([enc.finish()]);
-        let n = crate::model::N_SUMS;
-        let v = self.read_bytes(Arr::PartSum, (self.n_sum_groups as usize * n * 4) as u64);
-        let s = self.add_partials(&v);
-        self.sums_at = Some((self.ctrl.step, s));
-        s
+        let bytes = (self.n_sum_groups as usize * crate::model::N_SUMS * 4) as u64;
+        match self.read_parts(enc, &[(self.buf(Arr::PartSum), 0, bytes)]) {
+            Ok(v) => {
+                let s = self.add_partials(&v[0]);
+                self.sums_at = Some((self.ctrl.step, s));
+                s
+            }
+            Err(e) => {
+                self.fail("reading the conservation sums".into(), e);
+                [0.0; 5]
+            }
+        }
     }
     fn failure(&self) -> Option<String> {
         self.failed()
