@@ -2,7 +2,10 @@
 //! Lagrange-remap mini-app benchmark (a 10 × 10 box, a dense energetic corner region in a
 //! light ambient gas, 960² cells, 87 steps) on each backend.
 
+use std::collections::BTreeMap;
+
 use crate::deck;
+use crate::flops::{Counted, Ops};
 use crate::run::BackendChoice;
 use crate::scene::Scene;
 use crate::schedule::Schedule;
@@ -194,29 +197,57 @@ fn measure(b: &mut dyn Backend, scene: &Scene, steps: u64) -> (f64, u64) {
     (start.elapsed().as_secs_f64(), c.step.saturating_sub(1))
 }
 
-pub fn bench(size: usize, steps: u64, which: &[BackendChoice]) -> Result<(), String> {
-    time_to_solution(size, which)?;
-    bench_case(
-        &bench_deck(size, steps + 1),
-        "hydro-only 2D ideal gas",
+/// The cases `ballista bench` runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Case {
+    /// The hydro deck to the mini-app's end time (time to solution).
+    Solution,
+    /// Hydro-only 2D ideal gas, a fixed number of steps.
+    Hydro,
+    /// Strength + damage 2D (AISI 4340, Johnson-Cook).
+    Strength,
+    /// Three materials with strength and damage (Cu into 4340, in air).
+    Multi,
+}
+
+pub fn bench(
+    size: usize,
+    steps: u64,
+    which: &[BackendChoice],
+    cases: &[Case],
+    roofline: bool,
+) -> Result<(), String> {
+    let on = |c: Case| cases.is_empty() || cases.contains(&c);
+    if on(Case::Solution) {
+        time_to_solution(size, which)?;
+    }
+    let opts = CaseOptions {
         size,
         steps,
-        which,
-    )?;
-    bench_case(
-        &bench_strength_deck(size, steps + 1),
-        "strength + damage 2D (AISI 4340, JC)",
-        size,
-        steps,
-        which,
-    )?;
-    bench_case(
-        &bench_multimaterial_deck(size, steps + 1),
-        "3 materials, strength + damage 2D (Cu into 4340, in air)",
-        size,
-        steps,
-        which,
-    )
+        roofline,
+    };
+    if on(Case::Hydro) {
+        bench_case(
+            &bench_deck(size, steps + 1),
+            "hydro-only 2D ideal gas",
+            &opts,
+            which,
+        )?;
+    }
+    if on(Case::Strength) {
+        let what = "strength + damage 2D (AISI 4340, JC)";
+        bench_case(&bench_strength_deck(size, steps + 1), what, &opts, which)?;
+    }
+    if on(Case::Multi) {
+        let what = "3 materials, strength + damage 2D (Cu into 4340, in air)";
+        bench_case(
+            &bench_multimaterial_deck(size, steps + 1),
+            what,
+            &opts,
+            which,
+        )?;
+    }
+    Ok(())
 }
 
 /// The hydro deck to the mini-app's end time on each backend: wall time (stepping only),
@@ -277,19 +308,170 @@ fn time_to_solution(size: usize, which: &[BackendChoice]) -> Result<(), String> 
     Ok(())
 }
 
+struct CaseOptions {
+    size: usize,
+    steps: u64,
+    roofline: bool,
+}
+
+/// Steps of the counted run (`count_ops`): one of each parity, the two sweep orders.
+const COUNTED_STEPS: u64 = 2;
+
+/// The arithmetic of a counted run: per pass name, over `cell_steps` cell-steps.
+pub struct Counts {
+    pub cell_steps: f64,
+    pub by_pass: BTreeMap<&'static str, Ops>,
+}
+
+impl Counts {
+    /// Flops per cell-step of pass `name` (0 for a pass without arithmetic).
+    pub fn flops(&self, name: &str) -> f64 {
+        self.by_pass.get(name).map_or(0.0, |o| o.flops() as f64) / self.cell_steps
+    }
+    /// Divisions and square roots per cell-step of pass `name`.
+    pub fn slow_ops(&self, name: &str) -> f64 {
+        self.by_pass
+            .get(name)
+            .map_or(0.0, |o| (o.div + o.sqrt) as f64)
+            / self.cell_steps
+    }
+    /// Flops per cell-step of the whole step.
+    pub fn total_flops(&self) -> f64 {
+        self.by_pass.values().map(|o| o.flops() as f64).sum::<f64>() / self.cell_steps
+    }
+}
+
+/// Arithmetic per cell-step of each pass, from a run in `flops::Counted` (the f32 run, bit
+/// for bit, with every operation tallied) of `COUNTED_STEPS` steps after one warm-up step,
+/// on a one-thread pool so that the passes run on the thread whose tally is read.
+pub fn count_ops(scene: &Scene) -> Result<Counts, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| e.to_string())?;
+    pool.install(|| {
+        let mut b = CpuBackend::<Counted>::new(scene);
+        b.advance_to(scene.deck.time.t_end_s, 1);
+        b.pass_ops.clear();
+        let c0 = b.control().step;
+        let c = b.advance_to(scene.deck.time.t_end_s, COUNTED_STEPS);
+        let steps = c.step.saturating_sub(c0).max(1) as f64;
+        Ok(Counts {
+            cell_steps: scene.layout.cells() as f64 * steps,
+            by_pass: b.pass_ops.clone(),
+        })
+    })
+}
+
+/// f32 words per cell-step of each pass name, from the pass table (one step; passes that
+/// run twice a step, the sweeps and halos, summed).
+pub fn words_by_pass(scene: &Scene) -> BTreeMap<&'static str, usize> {
+    let s = Schedule::build(scene);
+    let mut w = BTreeMap::new();
+    for p in &s.steps[0] {
+        let row = crate::passes::row(*p, &scene.layout);
+        *w.entry(p.name()).or_default() += row.words_per_cell(&scene.layout);
+    }
+    w
+}
+
+/// f32 arithmetic ceiling of this build on the rayon pool [flop/s]: independent multiply-add
+/// chains in registers (64 lanes per thread, which the compiler packs into the build's
+/// vector width), best of three. No pass can do its flops faster.
+pub fn cpu_flop_rate() -> f64 {
+    use rayon::prelude::*;
+    const LANES: usize = 64;
+    const ITERS: usize = 4_000_000;
+    let threads = rayon::current_num_threads();
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t = std::time::Instant::now();
+        let s: f32 = (0..threads)
+            .into_par_iter()
+            .map(|k| {
+                let mut a = [k as f32; LANES];
+                let m = std::hint::black_box(0.999_999f32);
+                let c = std::hint::black_box(1e-7f32);
+                for _ in 0..ITERS {
+                    for x in a.iter_mut() {
+                        *x = *x * m + c;
+                    }
+                }
+                a.iter().sum::<f32>()
+            })
+            .sum();
+        std::hint::black_box(s);
+        best = best.min(t.elapsed().as_secs_f64());
+    }
+    (2 * LANES * ITERS * threads) as f64 / best
+}
+
+/// The roofline table of one backend on one case: per pass (largest time first) its share
+/// of the time, the bytes (pass table) and flops (counted) per cell-step and their ratio,
+/// divisions and square roots per cell-step, the achieved bandwidth and flop rate, the
+/// ceiling that binds it (the measured copy bandwidth, or the flop rate where known,
+/// whichever needs the longer time) and the share of the measured time that ceiling's time
+/// is (100 %: at the roof).
+fn print_roofline(
+    seconds: &[(&'static str, f64)],
+    cell_steps: f64,
+    words: &BTreeMap<&'static str, usize>,
+    counts: &Counts,
+    bandwidth: f64,
+    flop_rate: Option<f64>,
+) {
+    let mut rows = seconds.to_vec();
+    rows.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let total: f64 = rows.iter().map(|r| r.1).sum();
+    println!(
+        "        {:16} {:>6} {:>6} {:>8} {:>6} {:>6} {:>7} {:>8} {:>9} {:>6}",
+        "pass", "time", "B/cs", "flop/cs", "flop/B", "div+√", "GB/s", "Gflop/s", "bound", "of it"
+    );
+    for (name, sec) in rows {
+        let bytes = 4.0 * *words.get(name).unwrap_or(&0) as f64;
+        let flops = counts.flops(name);
+        let t_cell = sec / cell_steps;
+        let t_bw = bytes / bandwidth;
+        let t_fl = flop_rate.map_or(0.0, |r| flops / r);
+        // Halo passes touch only the ghost frame: no per-cell figures.
+        let (bound, t_roof) = if bytes == 0.0 {
+            ("-", 0.0)
+        } else if t_fl > t_bw {
+            ("flops", t_fl)
+        } else {
+            ("bandwidth", t_bw)
+        };
+        println!(
+            "        {:16} {:>5.1}% {:>6.0} {:>8.1} {:>6.2} {:>6.2} {:>7.2} {:>8.2} {:>9} {:>5.1}%",
+            name,
+            100.0 * sec / total,
+            bytes,
+            flops,
+            if bytes > 0.0 { flops / bytes } else { 0.0 },
+            counts.slow_ops(name),
+            bytes / t_cell / 1e9,
+            flops / t_cell / 1e9,
+            bound,
+            100.0 * t_roof / t_cell
+        );
+    }
+}
+
 fn bench_case(
     text: &str,
     what: &str,
-    size: usize,
-    steps: u64,
+    o: &CaseOptions,
     which: &[BackendChoice],
 ) -> Result<(), String> {
+    let (size, steps) = (o.size, o.steps);
     let text = text.to_string();
     let (d, src) = deck::parse("bench", text, None).map_err(|e| e.to_string())?;
     let scene = Scene::build(d, &src).map_err(|e| e.to_string())?;
     let cells = scene.layout.cells() as f64;
     let bpc = bytes_per_cell_step(&scene);
-    println!("bench: {what}, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule)");
+    let counts = count_ops(&scene)?;
+    let fpc = counts.total_flops();
+    println!("bench: {what}, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule), {fpc:.0} flops/cell-step (counted)");
     let mem = crate::cpu::Fields::<f32>::new(&scene.layout).bytes() as f64 / cells;
     // Every per-material array is sized by the scene's material count, whatever a cell
     // holds: one more material costs this much in every cell.
@@ -301,22 +483,35 @@ fn bench_case(
     solid.strength = true;
     let extra_solid = crate::cpu::Fields::<f32>::new(&solid).bytes() as f64 / cells - mem;
     println!("  memory: {mem:.0} B/cell (all field arrays, ghosts included; the GPU holds the same arrays); each further fluid +{extra:.0} B/cell, solid +{extra_solid:.0} B/cell");
+    let words = words_by_pass(&scene);
     let all = which.is_empty();
     if all || which.contains(&BackendChoice::Cpu) || which.contains(&BackendChoice::Auto) {
         let mut b = CpuBackend::<f32>::new(&scene);
+        // The first step touches the scratch arrays' pages: outside the time by pass.
+        b.advance_to(scene.deck.time.t_end_s, 1);
+        b.pass_seconds.clear();
         let (wall, n) = measure(&mut b, &scene, steps);
         let rate = cells * n as f64 / wall;
         let copy = cpu_copy_bandwidth();
+        let peak = cpu_flop_rate();
         println!(
-            "  cpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %)",
+            "  cpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %); {:.2} Gflop/s of {:.1} ({:.0} %)",
             b.adapter(),
             wall,
             rate,
             rate * bpc / 1e9,
             copy / 1e9,
-            100.0 * rate * bpc / copy
+            100.0 * rate * bpc / copy,
+            rate * fpc / 1e9,
+            peak / 1e9,
+            100.0 * rate * fpc / peak
         );
         println!("        time by pass: {}", pass_shares(&b.pass_seconds()));
+        if o.roofline {
+            // The pass times include measure's warm-up step.
+            let cs = cells * (n + 1) as f64;
+            print_roofline(&b.pass_seconds(), cs, &words, &counts, copy, Some(peak));
+        }
     }
     if all || which.contains(&BackendChoice::Gpu) {
         for name in crate::gpu::adapters() {
@@ -330,13 +525,14 @@ fn bench_case(
                     }
                     let rate = cells * n as f64 / wall;
                     println!(
-                        "  gpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %)",
+                        "  gpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %); {:.2} Gflop/s",
                         b.adapter(),
                         wall,
                         rate,
                         rate * bpc / 1e9,
                         copy / 1e9,
-                        if copy > 0.0 { 100.0 * rate * bpc / copy } else { 0.0 }
+                        if copy > 0.0 { 100.0 * rate * bpc / copy } else { 0.0 },
+                        rate * fpc / 1e9
                     );
                     // Timestamps around every dispatch cost a pass boundary each: a separate
                     // short run, so that the rate above is the untimed schedule's.
@@ -344,8 +540,12 @@ fn bench_case(
                         .and_then(|mut t| t.time_passes().map(|_| t))
                     {
                         Ok(mut t) => {
-                            measure(&mut t, &scene, steps.min(TIMED_STEPS));
+                            let (_, tn) = measure(&mut t, &scene, steps.min(TIMED_STEPS));
                             println!("        time by pass: {}", pass_shares(&t.pass_seconds()));
+                            if o.roofline && copy > 0.0 {
+                                let cs = cells * (tn + 1) as f64;
+                                print_roofline(&t.pass_seconds(), cs, &words, &counts, copy, None);
+                            }
                         }
                         Err(e) => println!("        time by pass: not measured ({e})"),
                     }

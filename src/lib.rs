@@ -12,6 +12,7 @@ pub mod cpu;
 pub mod deck;
 pub mod derived;
 pub mod diagnostics;
+pub mod flops;
 pub mod gpu;
 pub mod layout;
 pub mod materials;

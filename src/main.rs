@@ -52,6 +52,13 @@ enum Cmd {
         /// Backends to measure (default: cpu and every GPU adapter found).
         #[arg(long, value_enum)]
         backend: Vec<BackendChoice>,
+        /// Cases to run (default: all).
+        #[arg(long, value_enum)]
+        case: Vec<ballista::bench::Case>,
+        /// Print a roofline table per backend and case: bytes and flops per cell-step of
+        /// each pass, achieved bandwidth and flop rate, the limit and the share of it reached.
+        #[arg(long)]
+        roofline: bool,
     },
     /// Run a deck for a list of --set variants (a grid of --vary values, or --case lists),
     /// several at once, each in its own directory; writes study.csv and study.json.
@@ -680,7 +687,9 @@ fn main() -> ExitCode {
             size,
             steps,
             backend,
-        } => match ballista::bench::bench(size, steps, &backend) {
+            case,
+            roofline,
+        } => match ballista::bench::bench(size, steps, &backend, &case, roofline) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("error: {e}");

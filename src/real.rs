@@ -38,6 +38,11 @@ pub trait Real:
     fn clamp_to(self, lo: Self, hi: Self) -> Self {
         self.max(lo).min(hi)
     }
+    /// The arithmetic this thread has done so far, where the type counts it
+    /// (`crate::flops::Counted`); None for the plain floats.
+    fn op_counts() -> Option<crate::flops::Ops> {
+        None
+    }
     /// WGSL `sign` (0 at 0).
     fn signum0(self) -> Self {
         if self > Self::ZERO {

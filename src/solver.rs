@@ -120,6 +120,8 @@ pub struct CpuBackend<R: Real> {
     pending_dt: Option<(R, u32, bool)>,
     /// Seconds spent per pass name (`ballista bench` prints them).
     pub pass_seconds: std::collections::BTreeMap<&'static str, f64>,
+    /// Arithmetic done per pass name, where R counts it (`crate::flops::Counted`).
+    pub pass_ops: std::collections::BTreeMap<&'static str, crate::flops::Ops>,
     /// Which tiles the passes compute this step (`cpu::tiles`).
     pub tiles: cpu::tiles::Tiles,
 }
@@ -190,6 +192,7 @@ impl<R: Real> CpuBackend<R> {
             f,
             pending_dt: None,
             pass_seconds: Default::default(),
+            pass_ops: Default::default(),
         };
         // Fill the ghosts of the initial state, as the GPU does (its control block starts
         // running; this one runs for the fill and then waits for advance_to).
@@ -293,9 +296,14 @@ impl<R: Real> CpuBackend<R> {
         }
         let passes = self.schedule.steps[parity].clone();
         for p in passes {
+            let ops0 = R::op_counts();
             let t0 = std::time::Instant::now();
             self.exec(p);
             *self.pass_seconds.entry(p.name()).or_default() += t0.elapsed().as_secs_f64();
+            if let (Some(a), Some(b)) = (ops0, R::op_counts()) {
+                let e = self.pass_ops.entry(p.name()).or_default();
+                *e = e.plus(&b.minus(&a));
+            }
         }
     }
 }
