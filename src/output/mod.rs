@@ -105,16 +105,27 @@ pub fn write_pngs(d: &Derived, t: f64, dir: &Path) -> Result<Vec<PathBuf>, Strin
     } else {
         Vec::new()
     };
+    // Found once for every slice of this time (png::ContourPixels), as is the void mask.
+    let edges = png::ContourPixels::default();
+    let mask = material_mask(scene, &contours);
     if l.dim > 1 && !contours.is_empty() {
-        files.push(material_map(scene, t, dir, &contours)?);
+        files.push(material_map(scene, t, dir, &contours, &edges)?);
     }
-    for name in &scene.deck.output.fields {
-        let mats: Vec<usize> = if name == "volume_fraction" {
-            (0..l.nmat).collect()
-        } else {
-            vec![0]
-        };
-        for m in mats {
+    let jobs: Vec<(&String, usize)> = scene
+        .deck
+        .output
+        .fields
+        .iter()
+        .flat_map(|name| {
+            let n = if name == "volume_fraction" { l.nmat } else { 1 };
+            (0..n).map(move |m| (name, m))
+        })
+        .collect();
+    // The slices are independent: one per thread of the pool.
+    use rayon::prelude::*;
+    let written: Vec<PathBuf> = jobs
+        .par_iter()
+        .map(|&(name, m)| -> Result<PathBuf, String> {
             let vals = match contours.get(m) {
                 Some(vf) if name == "volume_fraction" => vf.clone(),
                 _ => d.field(name, m).into_owned(),
@@ -147,8 +158,7 @@ pub fn write_pngs(d: &Derived, t: f64, dir: &Path) -> Result<Vec<PathBuf>, Strin
                     reference.as_ref().map(|(n, v)| (n.as_str(), v.as_slice())),
                 )?;
             } else {
-                let grid = slice_grid(scene, &contours);
-                let mask = material_mask(scene, &contours);
+                let grid = slice_grid(scene, &contours, &edges);
                 let (range, full) = match name.as_str() {
                     // Fractions and damage have their own scale.
                     "volume_fraction" | "damage" => {
@@ -180,9 +190,10 @@ pub fn write_pngs(d: &Derived, t: f64, dir: &Path) -> Result<Vec<PathBuf>, Strin
                     },
                 )?;
             }
-            files.push(path);
-        }
-    }
+            Ok(path)
+        })
+        .collect::<Result<_, _>>()?;
+    files.extend(written);
     Ok(files)
 }
 
@@ -229,7 +240,11 @@ fn tick3(v: f64) -> String {
 /// Slices of grids smaller than this [m] are drawn in millimetres (ballistic scenes).
 const MM_AXES_BELOW_M: f64 = 0.5;
 
-fn slice_grid<'a>(scene: &'a Scene, contours: &'a [Vec<f64>]) -> png::SliceGrid<'a> {
+fn slice_grid<'a>(
+    scene: &'a Scene,
+    contours: &'a [Vec<f64>],
+    edges: &'a png::ContourPixels,
+) -> png::SliceGrid<'a> {
     let g = &scene.deck.grid;
     let size = (g.upper_m[0] - g.lower_m[0]).max(g.upper_m[1] - g.lower_m[1]);
     let mm = size < MM_AXES_BELOW_M;
@@ -251,6 +266,7 @@ fn slice_grid<'a>(scene: &'a Scene, contours: &'a [Vec<f64>]) -> png::SliceGrid<
         },
         width: scene.deck.output.png_width,
         contours,
+        edges,
     }
 }
 
@@ -261,6 +277,7 @@ fn material_map(
     t: f64,
     dir: &Path,
     contours: &[Vec<f64>],
+    edges: &png::ContourPixels,
 ) -> Result<PathBuf, String> {
     let l = &scene.layout;
     let nm = l.nmat;
@@ -287,7 +304,7 @@ fn material_map(
     png::slice_plot(
         &path,
         &format!("materials at t = {t:.4e} s"),
-        &slice_grid(scene, contours),
+        &slice_grid(scene, contours, edges),
         png::SliceKind::Categories {
             index: &index,
             legend: &legend,

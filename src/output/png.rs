@@ -164,6 +164,60 @@ pub struct SliceGrid<'a> {
     pub axes: (&'a str, &'a str),
     pub width: u32,
     pub contours: &'a [Vec<f64>],
+    /// The contours' pixels, found once for all the slices of an output time (they share
+    /// the grid, the fractions and the plotting area).
+    pub edges: &'a ContourPixels,
+}
+
+/// The pixels of a plotting area that the material boundaries cross, computed on first use
+/// for an area size and shared by every slice of that size.
+#[derive(Default)]
+pub struct ContourPixels(std::sync::Mutex<Option<((usize, usize), std::sync::Arc<Vec<bool>>)>>);
+
+impl ContourPixels {
+    fn get(&self, grid: &SliceGrid, pw: usize, ph: usize) -> std::sync::Arc<Vec<bool>> {
+        let mut slot = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((size, px)) = slot.as_ref() {
+            if *size == (pw, ph) {
+                return px.clone();
+            }
+        }
+        let px = std::sync::Arc::new(contour_pixels(grid, pw, ph));
+        *slot = Some(((pw, ph), px.clone()));
+        px
+    }
+}
+
+/// Fractional cell coordinates of pixel (a, b) of a pw × ph plotting area (b down).
+fn cell_xy(grid: &SliceGrid, pw: usize, ph: usize, a: usize, b: usize) -> (f64, f64) {
+    (
+        (a as f64 + 0.5) / pw as f64 * grid.nx as f64,
+        (1.0 - (b as f64 + 0.5) / ph as f64) * grid.ny as f64,
+    )
+}
+
+/// Material boundaries: pixels where the interpolated fraction crosses the level between a
+/// pixel and its right or lower neighbour.
+fn contour_pixels(grid: &SliceGrid, pw: usize, ph: usize) -> Vec<bool> {
+    let (nx, ny) = (grid.nx, grid.ny);
+    let mut on = vec![false; pw * ph];
+    for vf in grid.contours {
+        let side: Vec<bool> = (0..ph * pw)
+            .map(|k| {
+                let (fx, fy) = cell_xy(grid, pw, ph, k % pw, k / pw);
+                bilinear(vf, nx, ny, fx, fy) >= CONTOUR_LEVEL
+            })
+            .collect();
+        for b in 0..ph {
+            for a in 0..pw {
+                let here = side[a + pw * b];
+                let right = a + 1 < pw && side[a + 1 + pw * b] != here;
+                let down = b + 1 < ph && side[a + pw * (b + 1)] != here;
+                on[a + pw * b] |= right || down;
+            }
+        }
+    }
+    on
 }
 
 /// Bilinear interpolation of cell-centred values at fractional cell coordinates (fx, fy)
@@ -192,9 +246,11 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
     let plot_h = (plot_w * aspect).clamp(120.0, 1800.0);
     let (w, h) = (grid.width, (plot_h as u32 + 120).max(300));
     let mut buf = vec![255u8; (w * h * 3) as usize];
-    {
+    // The frame, axes and caption first; then the cells straight into the buffer (a
+    // drawing call per pixel cost ~500 instructions each); then the colour bar or legend.
+    let (px, py) = {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        let (main, bar) = root.split_horizontally(w - 140);
+        let (main, _) = root.split_horizontally(w - 140);
         let mut chart = ChartBuilder::on(&main)
             .caption(title, ("sans-serif", 20))
             .margin(10)
@@ -212,26 +268,34 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
             .y_label_formatter(&|v| tick(*v))
             .draw()
             .map_err(err)?;
-        let area = chart.plotting_area();
-        let (px, py) = area.get_pixel_range();
-        let (pw, ph) = ((px.end - px.start) as usize, (py.end - py.start) as usize);
-        let (lo, hi) = match &kind {
-            SliceKind::Field { range, .. } => *range,
-            SliceKind::Categories { .. } => (0.0, 1.0),
-        };
-        // Fractional cell coordinates of pixel (a, b) of the plotting area (b down).
-        let cell_xy = |a: usize, b: usize| {
-            (
-                (a as f64 + 0.5) / pw as f64 * nx as f64,
-                (1.0 - (b as f64 + 0.5) / ph as f64) * ny as f64,
-            )
-        };
-        for b in 0..ph {
-            for a in 0..pw {
-                let (fx, fy) = cell_xy(a, b);
+        let ranges = chart.plotting_area().get_pixel_range();
+        root.present().map_err(err)?;
+        ranges
+    };
+    let (pw, ph) = ((px.end - px.start) as usize, (py.end - py.start) as usize);
+    let (lo, hi) = match &kind {
+        SliceKind::Field { range, .. } => *range,
+        SliceKind::Categories { .. } => (0.0, 1.0),
+    };
+    let edges = if grid.contours.is_empty() {
+        None
+    } else {
+        Some(grid.edges.get(grid, pw, ph))
+    };
+    let (ox, oy) = (px.start.max(0) as usize, py.start.max(0) as usize);
+    for b in 0..ph {
+        for a in 0..pw {
+            let (xx, yy) = (ox + a, oy + b);
+            if xx >= w as usize || yy >= h as usize {
+                continue;
+            }
+            let colour = if edges.as_ref().is_some_and(|e| e[a + pw * b]) {
+                CONTOUR_COLOUR
+            } else {
+                let (fx, fy) = cell_xy(grid, pw, ph, a, b);
                 let i = (fx as usize).min(nx - 1);
                 let j = (fy as usize).min(ny - 1);
-                let colour = match &kind {
+                match &kind {
                     SliceKind::Field { values, mask, .. } => {
                         if mask.is_some_and(|m| !m[i + nx * j]) {
                             FIELD_VOID_COLOUR
@@ -240,35 +304,15 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
                         }
                     }
                     SliceKind::Categories { index, legend } => legend[index[i + nx * j]].1,
-                };
-                root.draw_pixel((px.start + a as i32, py.start + b as i32), &colour)
-                    .map_err(err)?;
-            }
-        }
-        // Material boundaries: pixels where the interpolated fraction crosses the level
-        // between a pixel and its right or lower neighbour.
-        for vf in grid.contours {
-            let side: Vec<bool> = (0..ph * pw)
-                .map(|k| {
-                    let (fx, fy) = cell_xy(k % pw, k / pw);
-                    bilinear(vf, nx, ny, fx, fy) >= CONTOUR_LEVEL
-                })
-                .collect();
-            for b in 0..ph {
-                for a in 0..pw {
-                    let here = side[a + pw * b];
-                    let right = a + 1 < pw && side[a + 1 + pw * b] != here;
-                    let down = b + 1 < ph && side[a + pw * (b + 1)] != here;
-                    if right || down {
-                        root.draw_pixel(
-                            (px.start + a as i32, py.start + b as i32),
-                            &CONTOUR_COLOUR,
-                        )
-                        .map_err(err)?;
-                    }
                 }
-            }
+            };
+            let k = 3 * (xx + w as usize * yy);
+            buf[k..k + 3].copy_from_slice(&[colour.0, colour.1, colour.2]);
         }
+    }
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let (_, bar) = root.split_horizontally(w - 140);
         match kind {
             SliceKind::Field { unit, note, .. } => {
                 // Colour bar with its value scale and unit.

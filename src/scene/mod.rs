@@ -206,11 +206,31 @@ impl Scene {
         let s_y = if l.dim > 1 { SAMPLES_PER_AXIS } else { 1 };
         let s_x = SAMPLES_PER_AXIS;
         let nreg = deck.regions.len();
-        let mut w = vec![0f64; nreg];
-        // Sample weight each region got over the whole grid: a region with none is outside
-        // the grid (or entirely under later regions) and fills nothing.
-        let mut filled = vec![0f64; nreg];
-        for j in GHOST..GHOST + l.ny {
+        // Rows are filled independently on the pool (each cell's arithmetic as before, so
+        // the state does not depend on the thread count); per row: every material's
+        // fraction, density and energy, each cell's mass and momentum, and the sample
+        // weight each region got.
+        struct RowFill {
+            vf: Vec<f32>,
+            rho: Vec<f32>,
+            e: Vec<f32>,
+            mass: Vec<f64>,
+            mom: Vec<[f64; 2]>,
+            filled: Vec<f64>,
+        }
+        use rayon::prelude::*;
+        let fill_row = |j: usize| -> RowFill {
+            let mut row = RowFill {
+                vf: vec![0f32; nm * l.nx],
+                rho: vec![0f32; nm * l.nx],
+                e: vec![0f32; nm * l.nx],
+                mass: vec![0f64; l.nx],
+                mom: vec![[0f64; 2]; l.nx],
+                filled: vec![0f64; nreg],
+            };
+            let mut w = vec![0f64; nreg];
+            let mut mmass = vec![0f64; nm];
+            let mut menergy = vec![0f64; nm];
             for i in GHOST..GHOST + l.nx {
                 w.iter_mut().for_each(|x| *x = 0.0);
                 let mut wsum = 0.0;
@@ -257,37 +277,57 @@ impl Scene {
                         }
                     }
                 }
-                for (k, x) in filled.iter_mut().enumerate() {
+                for (k, x) in row.filled.iter_mut().enumerate() {
                     *x += w[k];
                 }
-                let c = l.idx(i, j);
+                let c = i - GHOST;
                 let vol = l.volume(i).abs() as f64;
-                let mut mmass = vec![0f64; nm];
-                let mut menergy = vec![0f64; nm];
+                mmass.iter_mut().for_each(|x| *x = 0.0);
+                menergy.iter_mut().for_each(|x| *x = 0.0);
                 for (k, r) in deck.regions.iter().enumerate() {
                     if w[k] == 0.0 {
                         continue;
                     }
                     let frac = w[k] / wsum;
                     if let Some(m) = r.material {
-                        vf[m * l.n + c] += frac as f32;
+                        row.vf[m * l.nx + c] += frac as f32;
                         let mass = frac * vol * reg_rho[k];
                         mmass[m] += mass;
                         menergy[m] += mass * reg_e[k];
-                        cell_mass[c] += mass;
-                        cell_mom[c][0] += mass * r.velocity_m_s[0];
-                        cell_mom[c][1] += mass * r.velocity_m_s[1];
+                        row.mass[c] += mass;
+                        row.mom[c][0] += mass * r.velocity_m_s[0];
+                        row.mom[c][1] += mass * r.velocity_m_s[1];
                     }
                 }
                 for m in 0..nm {
-                    let k = m * l.n + c;
-                    if vf[k] > 0.0 && mmass[m] > 0.0 {
-                        rho[k] = (mmass[m] / (vf[k] as f64 * vol)) as f32;
-                        e[k] = (menergy[m] / mmass[m]) as f32;
+                    let k = m * l.nx + c;
+                    if row.vf[k] > 0.0 && mmass[m] > 0.0 {
+                        row.rho[k] = (mmass[m] / (row.vf[k] as f64 * vol)) as f32;
+                        row.e[k] = (menergy[m] / mmass[m]) as f32;
                     } else {
-                        vf[k] = 0.0;
+                        row.vf[k] = 0.0;
                     }
                 }
+            }
+            row
+        };
+        let rows: Vec<RowFill> = (GHOST..GHOST + l.ny)
+            .into_par_iter()
+            .map(fill_row)
+            .collect();
+        let mut filled = vec![0f64; nreg];
+        for (r, row) in rows.iter().enumerate() {
+            let c0 = l.idx(GHOST, GHOST + r);
+            for m in 0..nm {
+                let (dst, src) = (m * l.n + c0..m * l.n + c0 + l.nx, m * l.nx..(m + 1) * l.nx);
+                vf[dst.clone()].copy_from_slice(&row.vf[src.clone()]);
+                rho[dst.clone()].copy_from_slice(&row.rho[src.clone()]);
+                e[dst].copy_from_slice(&row.e[src]);
+            }
+            cell_mass[c0..c0 + l.nx].copy_from_slice(&row.mass);
+            cell_mom[c0..c0 + l.nx].copy_from_slice(&row.mom);
+            for (f, x) in filled.iter_mut().zip(&row.filled) {
+                *f += x;
             }
         }
         if let Some(k) = (0..nreg).find(|&k| filled[k] == 0.0) {
