@@ -31,6 +31,22 @@ pub const DT_FIRST_FRACTION: f32 = 0.1;
 /// s_rz in axisymmetry; the out-of-plane component is −(s_xx + s_yy)), equivalent plastic
 /// strain and damage.
 pub const NS: usize = 5;
+
+/// Set bits of each byte value: the solid slot counts (`Layout::sidx`, `nsolid`) from one
+/// table load. The x86-64 baseline target has no POPCNT instruction, so `count_ones`
+/// compiled to a dozen instructions in every strength index of the inner loops (halo_state
+/// of a four-material deck cost ~1700 instructions per ghost cell).
+const BITS_SET: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut k = 0;
+    while k < 256 {
+        t[k] = (k as u32).count_ones() as u8;
+        k += 1;
+    }
+    t
+};
+// Every solid mask fits one byte.
+const _: () = assert!(MAX_MATERIALS <= 8);
 pub const S_XX: usize = 0;
 pub const S_YY: usize = 1;
 pub const S_XY: usize = 2;
@@ -240,8 +256,9 @@ impl Layout {
         (self.solid_mask >> m) & 1 == 1
     }
     /// Materials with strength state.
+    #[inline(always)]
     pub fn nsolid(&self) -> usize {
-        self.solid_mask.count_ones() as usize
+        BITS_SET[(self.solid_mask & 0xff) as usize] as usize
     }
     /// Index of strength component q of solid material m in cell c: the solids are stored
     /// one after another, a solid's slot counting the solids before it (`sidx` in
@@ -249,7 +266,7 @@ impl Layout {
     #[inline(always)]
     pub fn sidx(&self, q: usize, m: usize, c: usize) -> usize {
         debug_assert!(self.solid(m), "strength state of fluid material {m}");
-        let slot = (self.solid_mask & ((1u32 << m) - 1)).count_ones() as usize;
+        let slot = BITS_SET[(self.solid_mask & ((1u32 << m) - 1) & 0xff) as usize] as usize;
         (q * self.nsolid() + slot) * self.n + c
     }
     /// Entries of the strength state array (one entry when no material has strength).

@@ -92,30 +92,27 @@ pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, dir: usize, fv: HaloSweep<R
 /// Ghosts of the cell state copy k (and its strength state: the shear stress s_xy is odd
 /// under a mirror in x or in y, even under both).
 pub fn halo_state<R: Real>(l: &Layout, prm: &Params, fv: HaloState<R>) {
-    mirror_cell_arrays(
-        l,
-        prm,
-        &[
-            (fv.vf.writer(), l.nmat),
-            (fv.rho.writer(), l.nmat),
-            (fv.e.writer(), l.nmat),
-        ],
-    );
-    if l.strength {
-        let o = fv.sv.writer();
-        par_frame(l, |i, j| {
-            if let Some((si, sj, mx, my)) = ghost_source(l, prm, false, false, i, j) {
-                let (c, s) = (l.idx(i, j), l.idx(si, sj));
-                for q in 0..NS {
-                    for m in (0..l.nmat).filter(|m| l.solid(*m)) {
-                        let v = o.get(l.sidx(q, m, s));
-                        o.set(
-                            l.sidx(q, m, c),
-                            if q == S_XY && (mx != my) { -v } else { v },
-                        );
-                    }
+    let cells = [fv.vf.writer(), fv.rho.writer(), fv.e.writer()];
+    let sv = fv.sv.writer();
+    // The strength state of the solids lies slot after slot (Layout::sidx): component q of
+    // every solid, then q + 1.
+    let (nq, nsolid) = if l.strength { (NS, l.nsolid()) } else { (0, 0) };
+    par_frame(l, |i, j| {
+        if let Some((si, sj, mx, my)) = ghost_source(l, prm, false, false, i, j) {
+            let (c, s) = (l.idx(i, j), l.idx(si, sj));
+            for o in &cells {
+                for m in 0..l.nmat {
+                    o.set(m * l.n + c, o.get(m * l.n + s));
                 }
             }
-        });
-    }
+            for q in 0..nq {
+                // s_xy is odd under a mirror in x or in y, even under both.
+                let odd = q == S_XY && mx != my;
+                for k in q * nsolid..(q + 1) * nsolid {
+                    let v = sv.get(k * l.n + s);
+                    sv.set(k * l.n + c, if odd { -v } else { v });
+                }
+            }
+        }
+    });
 }
