@@ -172,7 +172,10 @@ pub struct SliceGrid<'a> {
 /// The pixels of a plotting area that the material boundaries cross, computed on first use
 /// for an area size and shared by every slice of that size.
 #[derive(Default)]
-pub struct ContourPixels(std::sync::Mutex<Option<((usize, usize), std::sync::Arc<Vec<bool>>)>>);
+pub struct ContourPixels(std::sync::Mutex<Option<AreaPixels>>);
+
+/// A plotting area's size (width, height) and which of its pixels a boundary crosses.
+type AreaPixels = ((usize, usize), std::sync::Arc<Vec<bool>>);
 
 impl ContourPixels {
     fn get(&self, grid: &SliceGrid, pw: usize, ph: usize) -> std::sync::Arc<Vec<bool>> {
