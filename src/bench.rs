@@ -189,12 +189,13 @@ pub fn cpu_copy_bandwidth() -> f64 {
     2.0 * (WORDS * 4) as f64 / best
 }
 
+/// Wall time and count of the steps timed.
 fn measure(b: &mut dyn Backend, scene: &Scene, steps: u64) -> (f64, u64) {
     // One step to warm up (pipelines, caches), then the timed steps.
-    b.advance_to(scene.deck.time.t_end_s, 1);
+    let c0 = b.advance_to(scene.deck.time.t_end_s, 1).step;
     let start = std::time::Instant::now();
     let c = b.advance_to(scene.deck.time.t_end_s, steps);
-    (start.elapsed().as_secs_f64(), c.step.saturating_sub(1))
+    (start.elapsed().as_secs_f64(), c.step.saturating_sub(c0))
 }
 
 /// The cases `ballista bench` runs.
@@ -343,7 +344,9 @@ impl Counts {
 
 /// Arithmetic per cell-step of each pass, from a run in `flops::Counted` (the f32 run, bit
 /// for bit, with every operation tallied) of `COUNTED_STEPS` steps after one warm-up step,
-/// on a one-thread pool so that the passes run on the thread whose tally is read.
+/// on a one-thread pool so that the passes run on the thread whose tally is read. A sample
+/// from the start of the run: passes whose work depends on the state (plasticity's return,
+/// damage, mixed cells, slivers) may do more later.
 pub fn count_ops(scene: &Scene) -> Result<Counts, String> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -381,6 +384,8 @@ pub fn words_by_pass(scene: &Scene) -> BTreeMap<&'static str, usize> {
 pub fn cpu_flop_rate() -> f64 {
     use rayon::prelude::*;
     const LANES: usize = 64;
+    // 5·10⁸ flops per thread: ~50 ms at the rates measured here, long against the pool's
+    // start-up, short against the bench.
     const ITERS: usize = 4_000_000;
     let threads = rayon::current_num_threads();
     let mut best = f64::INFINITY;
@@ -417,8 +422,8 @@ fn print_roofline(
     cell_steps: f64,
     words: &BTreeMap<&'static str, usize>,
     counts: &Counts,
-    bandwidth: f64,
-    flop_rate: Option<f64>,
+    copy_bytes_per_s: f64,
+    flops_per_s: Option<f64>,
 ) {
     let mut rows = seconds.to_vec();
     rows.sort_by(|a, b| b.1.total_cmp(&a.1));
@@ -428,11 +433,11 @@ fn print_roofline(
         "pass", "time", "B/cs", "flop/cs", "flop/B", "div+√", "GB/s", "Gflop/s", "bound", "of it"
     );
     for (name, sec) in rows {
-        let bytes = 4.0 * *words.get(name).unwrap_or(&0) as f64;
+        let bytes = (std::mem::size_of::<f32>() * *words.get(name).unwrap_or(&0)) as f64;
         let flops = counts.flops(name);
         let t_cell = sec / cell_steps;
-        let t_bw = bytes / bandwidth;
-        let t_fl = flop_rate.map_or(0.0, |r| flops / r);
+        let t_bw = bytes / copy_bytes_per_s;
+        let t_fl = flops_per_s.map_or(0.0, |r| flops / r);
         // Halo passes touch only the ghost frame: no per-cell figures.
         let (bound, t_roof) = if bytes == 0.0 {
             ("-", 0.0)
@@ -469,9 +474,17 @@ fn bench_case(
     let scene = Scene::build(d, &src).map_err(|e| e.to_string())?;
     let cells = scene.layout.cells() as f64;
     let bpc = bytes_per_cell_step(&scene);
-    let counts = count_ops(&scene)?;
-    let fpc = counts.total_flops();
-    println!("bench: {what}, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule), {fpc:.0} flops/cell-step (counted)");
+    // The counted run costs a few single-thread steps of the grid: with --roofline only.
+    let counts = if o.roofline {
+        Some(count_ops(&scene)?)
+    } else {
+        None
+    };
+    let fpc = counts.as_ref().map(|c| c.total_flops());
+    let flops_note = fpc.map_or(String::new(), |f| {
+        format!(", {f:.0} flops/cell-step (counted)")
+    });
+    println!("bench: {what}, {size}x{size} cells, {steps} steps; {bpc:.0} bytes/cell-step (minimum traffic of the schedule){flops_note}");
     let mem = crate::cpu::Fields::<f32>::new(&scene.layout).bytes() as f64 / cells;
     // Every per-material array is sized by the scene's material count, whatever a cell
     // holds: one more material costs this much in every cell.
@@ -493,24 +506,30 @@ fn bench_case(
         let (wall, n) = measure(&mut b, &scene, steps);
         let rate = cells * n as f64 / wall;
         let copy = cpu_copy_bandwidth();
-        let peak = cpu_flop_rate();
+        let peak = counts.as_ref().map(|_| cpu_flop_rate());
+        let flops = match (fpc, peak) {
+            (Some(f), Some(p)) => format!(
+                "; {:.2} Gflop/s of {:.1} ({:.0} %)",
+                rate * f / 1e9,
+                p / 1e9,
+                100.0 * rate * f / p
+            ),
+            _ => String::new(),
+        };
         println!(
-            "  cpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %); {:.2} Gflop/s of {:.1} ({:.0} %)",
+            "  cpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %){flops}",
             b.adapter(),
             wall,
             rate,
             rate * bpc / 1e9,
             copy / 1e9,
             100.0 * rate * bpc / copy,
-            rate * fpc / 1e9,
-            peak / 1e9,
-            100.0 * rate * fpc / peak
         );
         println!("        time by pass: {}", pass_shares(&b.pass_seconds()));
-        if o.roofline {
+        if let Some(counts) = &counts {
             // The pass times include measure's warm-up step.
             let cs = cells * (n + 1) as f64;
-            print_roofline(&b.pass_seconds(), cs, &words, &counts, copy, Some(peak));
+            print_roofline(&b.pass_seconds(), cs, &words, counts, copy, peak);
         }
     }
     if all || which.contains(&BackendChoice::Gpu) {
@@ -524,15 +543,17 @@ fn bench_case(
                         continue;
                     }
                     let rate = cells * n as f64 / wall;
+                    let flops = fpc.map_or(String::new(), |f| {
+                        format!("; {:.2} Gflop/s", rate * f / 1e9)
+                    });
                     println!(
-                        "  gpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %); {:.2} Gflop/s",
+                        "  gpu   {:48} {:>8.3} s  {:>10.3e} cell-steps/s  {:>7.2} GB/s effective, copy {:.2} GB/s ({:.0} %){flops}",
                         b.adapter(),
                         wall,
                         rate,
                         rate * bpc / 1e9,
                         copy / 1e9,
                         if copy > 0.0 { 100.0 * rate * bpc / copy } else { 0.0 },
-                        rate * fpc / 1e9
                     );
                     // Timestamps around every dispatch cost a pass boundary each: a separate
                     // short run, so that the rate above is the untimed schedule's.
@@ -542,9 +563,10 @@ fn bench_case(
                         Ok(mut t) => {
                             let (_, tn) = measure(&mut t, &scene, steps.min(TIMED_STEPS));
                             println!("        time by pass: {}", pass_shares(&t.pass_seconds()));
-                            if o.roofline && copy > 0.0 {
+                            if let (Some(counts), true) = (&counts, copy > 0.0) {
+                                // The timestamps cover measure's warm-up step too.
                                 let cs = cells * (tn + 1) as f64;
-                                print_roofline(&t.pass_seconds(), cs, &words, &counts, copy, None);
+                                print_roofline(&t.pass_seconds(), cs, &words, counts, copy, None);
                             }
                         }
                         Err(e) => println!("        time by pass: not measured ({e})"),

@@ -8,8 +8,8 @@
 //!
 //! What counts as a flop: add, subtract, multiply, divide and square root, one each (the
 //! usual convention; WGSL's `fma` is not used by the kernels). Transcendentals (exp, ln,
-//! pow) are tallied on their own, as are min/max/abs and comparisons, which cost an
-//! instruction but are not flops.
+//! pow) are tallied on their own, as are min/max/abs, negation and comparisons, which cost
+//! an instruction but are not flops.
 
 use std::cell::Cell;
 use std::cmp::Ordering;

@@ -43,7 +43,9 @@ enum Cmd {
         #[arg(long = "set")]
         sets: Vec<String>,
     },
-    /// Throughput benchmark (hydro-only 2D ideal gas, 960² cells × 87 steps) on each backend.
+    /// Benchmarks on each backend: time to solution (the mini-app's bm_short), then the
+    /// throughput of the hydro-only, strength and three-material cases (960² cells × 87
+    /// steps by default).
     Bench {
         #[arg(long, default_value_t = 960)]
         size: usize,

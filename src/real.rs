@@ -93,7 +93,7 @@ macro_rules! impl_real {
                 <$t>::is_finite(self)
             }
             // WGSL min/max on non-NaN operands; keep plain comparisons so NaN propagates
-            // the same way on both paths (a NaN operand returns the other operand).
+            // the same way on both paths (with either operand NaN the second is returned).
             #[inline(always)]
             fn max(self, o: Self) -> Self {
                 if self > o {

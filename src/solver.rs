@@ -120,7 +120,8 @@ pub struct CpuBackend<R: Real> {
     pending_dt: Option<(R, u32, bool)>,
     /// Seconds spent per pass name (`ballista bench` prints them).
     pub pass_seconds: std::collections::BTreeMap<&'static str, f64>,
-    /// Arithmetic done per pass name, where R counts it (`crate::flops::Counted`).
+    /// Arithmetic done per pass name, where R counts it (`crate::flops::Counted`) and the
+    /// pool has one thread (the tally is per thread: `bench::count_ops`).
     pub pass_ops: std::collections::BTreeMap<&'static str, crate::flops::Ops>,
     /// Which tiles the passes compute this step (`cpu::tiles`).
     pub tiles: cpu::tiles::Tiles,
@@ -296,7 +297,9 @@ impl<R: Real> CpuBackend<R> {
         }
         let passes = self.schedule.steps[parity].clone();
         for p in passes {
-            let ops0 = R::op_counts();
+            // On a pool of several threads the calling thread's tally misses the passes'
+            // parallel work: none then, rather than a partial count.
+            let ops0 = R::op_counts().filter(|_| rayon::current_num_threads() == 1);
             let t0 = std::time::Instant::now();
             self.exec(p);
             *self.pass_seconds.entry(p.name()).or_default() += t0.elapsed().as_secs_f64();

@@ -4,7 +4,6 @@
 //! transmitting sides copy the nearest interior value.
 
 use super::view::{HaloNodes, HaloState, HaloSweep};
-use super::Out;
 use crate::layout::{Layout, Params, BC_CLAMPED, GHOST, NS, S_XY};
 use crate::model::boundary::{frame_entry, frame_len, ghost_source};
 use crate::real::Real;
@@ -18,20 +17,6 @@ fn par_frame(l: &Layout, f: impl Fn(usize, usize) + Sync + Send) {
         for t in b * chunk..((b + 1) * chunk).min(n) {
             let (i, j) = frame_entry(l, t);
             f(i, j);
-        }
-    });
-}
-
-/// Mirror/copy every array in `bufs` (cell-staggered, even) into the ghosts.
-pub fn mirror_cell_arrays<R: Real>(l: &Layout, prm: &Params, outs: &[(Out<R>, usize)]) {
-    par_frame(l, |i, j| {
-        if let Some((si, sj, _, _)) = ghost_source(l, prm, false, false, i, j) {
-            let (c, s) = (l.idx(i, j), l.idx(si, sj));
-            for (o, count) in outs {
-                for m in 0..*count {
-                    o.set(m * l.n + c, o.get(m * l.n + s));
-                }
-            }
         }
     });
 }

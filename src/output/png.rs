@@ -170,7 +170,8 @@ pub struct SliceGrid<'a> {
 }
 
 /// The pixels of a plotting area that the material boundaries cross, computed on first use
-/// for an area size and shared by every slice of that size.
+/// for an area size and shared by every slice of that size: one per output time (it knows
+/// the fractions of the first grid it is asked for, not of later ones).
 #[derive(Default)]
 pub struct ContourPixels(std::sync::Mutex<Option<AreaPixels>>);
 
@@ -285,13 +286,14 @@ pub fn slice_plot(path: &Path, title: &str, grid: &SliceGrid, kind: SliceKind) -
     } else {
         Some(grid.edges.get(grid, pw, ph))
     };
-    let (ox, oy) = (px.start.max(0) as usize, py.start.max(0) as usize);
     for b in 0..ph {
         for a in 0..pw {
-            let (xx, yy) = (ox + a, oy + b);
-            if xx >= w as usize || yy >= h as usize {
+            // Clipped to the image as the drawing calls clipped.
+            let (xx, yy) = (px.start + a as i32, py.start + b as i32);
+            if xx < 0 || yy < 0 || xx >= w as i32 || yy >= h as i32 {
                 continue;
             }
+            let (xx, yy) = (xx as usize, yy as usize);
             let colour = if edges.as_ref().is_some_and(|e| e[a + pw * b]) {
                 CONTOUR_COLOUR
             } else {
