@@ -5,20 +5,28 @@
 
 use super::view::{HaloNodes, HaloState, HaloSweep};
 use crate::layout::{Layout, Params, BC_CLAMPED, GHOST, NS, S_XY};
-use crate::model::boundary::{frame_entry, frame_len, ghost_source};
+use crate::model::boundary::ghost_source;
 use crate::real::Real;
 
-/// Run `f(i, j)` over the ghost frame, in parallel chunks.
+/// Run `f(i, j)` over the ghost frame (every entry of `frame_entry`'s enumeration once,
+/// the WGSL's thread-to-entry map), walked row by row: the rows below and above the
+/// interior whole, the side columns of the others. Decoding each entry from its index took
+/// two 64-bit divisions per ghost entry. Every ghost's source is interior
+/// (`ghost_source`), so the order does not matter.
 fn par_frame(l: &Layout, f: impl Fn(usize, usize) + Sync + Send) {
     use rayon::prelude::*;
-    let n = frame_len(l);
-    let chunk = 4096;
-    (0..n.div_ceil(chunk)).into_par_iter().for_each(|b| {
-        for t in b * chunk..((b + 1) * chunk).min(n) {
-            let (i, j) = frame_entry(l, t);
-            f(i, j);
-        }
-    });
+    // A few chunks per thread: the frame is small against a task's cost.
+    let min_rows = (l.h / (4 * rayon::current_num_threads())).max(1);
+    (0..l.h)
+        .into_par_iter()
+        .with_min_len(min_rows)
+        .for_each(|j| {
+            if j < GHOST || j >= GHOST + l.ny {
+                (0..l.w).for_each(|i| f(i, j));
+            } else {
+                (0..GHOST).chain(GHOST + l.nx..l.w).for_each(|i| f(i, j));
+            }
+        });
 }
 
 /// Node velocities: the normal component is odd about the boundary's prescribed velocity.
@@ -100,4 +108,65 @@ pub fn halo_state<R: Real>(l: &Layout, prm: &Params, fv: HaloState<R>) {
             }
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::boundary::{frame_entry, frame_len};
+    use std::sync::Mutex;
+
+    fn layout(cells: &str, upper: &str) -> Layout {
+        let lower = if upper.contains(',') {
+            "[0.0, 0.0]"
+        } else {
+            "[0.0]"
+        };
+        let text = format!(
+            r#"[grid]
+cells = {cells}
+lower = {lower}
+upper = {upper}
+[time]
+t_end = 1.0
+[[material]]
+name = "gas"
+rho0 = 1.0
+eos = {{ kind = "ideal_gas", gamma = 1.4 }}
+[[region]]
+material = "gas"
+shape = "all"
+density = 1.0
+energy = 1.0
+"#
+        );
+        let (d, _) = crate::deck::parse("frame", text, None).unwrap();
+        Layout::new(&d)
+    }
+
+    /// The row walk visits exactly the entries of the GPU's enumeration, each once.
+    #[test]
+    fn the_frame_walk_is_the_kernels_enumeration() {
+        for (cells, upper) in [
+            ("[7, 5]", "[7.0, 5.0]"),
+            ("[40, 3]", "[4.0, 0.3]"),
+            ("[9]", "[1.0]"),
+        ] {
+            let l = layout(cells, upper);
+            let seen = Mutex::new(Vec::new());
+            par_frame(&l, |i, j| seen.lock().unwrap().push((i, j)));
+            let mut walk = seen.into_inner().unwrap();
+            walk.sort_unstable();
+            let mut kernel: Vec<_> = (0..frame_len(&l)).map(|t| frame_entry(&l, t)).collect();
+            kernel.sort_unstable();
+            let n = kernel.len();
+            kernel.dedup();
+            assert_eq!(
+                kernel.len(),
+                n,
+                "grid {cells}: the enumeration repeats an entry"
+            );
+            assert_eq!(walk, kernel, "grid {cells}");
+        }
+    }
 }
