@@ -142,11 +142,7 @@ velocity = [0.0, -500.0]
 /// minimum traffic if every array a pass touches moves once (a read-write array twice).
 /// Halo passes touch only the ghost frame.
 pub fn words_per_cell_step(scene: &Scene) -> usize {
-    let s = Schedule::build(scene);
-    s.steps[0]
-        .iter()
-        .map(|p| crate::passes::row(*p, &scene.layout).words_per_cell(&scene.layout))
-        .sum()
+    words_by_pass(scene).values().sum()
 }
 
 pub fn bytes_per_cell_step(scene: &Scene) -> f64 {

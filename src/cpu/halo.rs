@@ -122,24 +122,7 @@ mod tests {
         } else {
             "[0.0]"
         };
-        let text = format!(
-            r#"[grid]
-cells = {cells}
-lower = {lower}
-upper = {upper}
-[time]
-t_end = 1.0
-[[material]]
-name = "gas"
-rho0 = 1.0
-eos = {{ kind = "ideal_gas", gamma = 1.4 }}
-[[region]]
-material = "gas"
-shape = "all"
-density = 1.0
-energy = 1.0
-"#
-        );
+        let text = format!("[grid]\ncells = {cells}\nlower = {lower}\nupper = {upper}\n[time]\nt_end = 1.0\n[[material]]\nname = \"gas\"\nrho0 = 1.0\neos = {{ kind = \"ideal_gas\", gamma = 1.4 }}\n[[region]]\nmaterial = \"gas\"\nshape = \"all\"\ndensity = 1.0\nenergy = 1.0\n");
         let (d, _) = crate::deck::parse("frame", text, None).unwrap();
         Layout::new(&d)
     }
