@@ -35,7 +35,7 @@ fn corner_force(ld: Load, v: f32, a_v: f32, a: f32, b: f32, inv2dx: f32, inv2dy:
 fn accelerate(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let n = idx(i, j);
     let dt = ctrl.dt;

@@ -74,11 +74,17 @@ fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
     if (!at.ok) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
+    // This thread's low face is needed by a live cell on either side, its cell only when
+    // live (advect_cell.rs skips the same faces and cells).
+    var behind: bool;
+    if (DIR == 0u) { behind = live(i - 1u, j); } else { behind = live(i, j - 1u); }
+    let cell_live = live(i, j);
+    if (!cell_live && !behind) { return; }
     let lo = face_flux(i, j);
     var mface = 0.0;
     for (var m = 0u; m < NMAT; m++) { mface += lo.dm[m]; }
     mflux[c] = mface;
-    if (!interior_cell(i, j)) { return; }
+    if (!interior_cell(i, j) || !cell_live) { return; }
     var hi: Flux;
     if (DIR == 0u) { hi = face_flux(i + 1u, j); } else { hi = face_flux(i, j + 1u); }
     let pre = pre_volume(i, j);

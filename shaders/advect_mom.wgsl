@@ -12,7 +12,7 @@ fn node_flux(i: u32, j: u32) -> f32 {
 fn advect_mom_mass(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let n = idx(i, j);
     let m_post = 0.25 * (mpost[n - W - 1u] + mpost[n - W] + mpost[n - 1u] + mpost[n]);
@@ -109,7 +109,7 @@ fn defect_bound(defect: f32, m_post: f32, n: u32) -> f32 {
 fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let n = idx(i, j);
     var nf_lo: f32;

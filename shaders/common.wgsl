@@ -54,5 +54,15 @@ fn range_entry(gid: vec3<u32>, nwg: vec3<u32>) -> Entry {
     let t = thread_index(gid, nwg);
     return Entry(R_I0 + t % R_NI, R_J0 + t / R_NI, t < R_NI * R_NJ);
 }
+// Is cell or node (i, j) in a tile the passes compute this step (cpu/tiles.rs,
+// Tiles::live)? Ghosts and the last node row and column belong to the nearest interior tile.
+// A run that does not skip has every flag set and no tile passes: its kernels are the same
+// code, so that skipping cannot change a bit through what the shader compiler makes of a
+// different source (contracted multiply-adds differ between two compilations).
+fn live(i: u32, j: u32) -> bool {
+    let a = min(select(i - G, 0u, i < G), NX - 1u) / TILE;
+    let b = min(select(j - G, 0u, j < G), NY - 1u) / TILE;
+    return ctrl.tiles[TILE_LIVE + a + TX * b] != 0u;
+}
 fn finite(x: f32) -> bool { return (bitcast<u32>(x) & 0x7fffffffu) < 0x7f800000u; }
 

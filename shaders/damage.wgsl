@@ -12,7 +12,7 @@ fn damage_increment(m: u32, s: vec3<f32>, dmg: f32, de: f32, dt: f32, p: f32, e:
 fn damage(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let c = idx(at.i, at.j);
     let dt = ctrl.dt;
     for (var m = 0u; m < NMAT; m++) {

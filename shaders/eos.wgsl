@@ -3,7 +3,7 @@
 fn eos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
     var c2_max = 0.0;

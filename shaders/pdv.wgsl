@@ -52,7 +52,7 @@ fn open_ghost_pressure(i0: u32, j0: u32, si: u32, sj: u32, p_src: f32, z: f32) -
 fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     // Ghost cells take the half-step state of their mirror/copy source.
     let dst = idx(at.i, at.j);
     let src = compute_cell(at.i, at.j);
@@ -98,7 +98,7 @@ fn pdv_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
 fn pdv_correct(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
     var dvol = vflux_x[c + 1u] - vflux_x[c];

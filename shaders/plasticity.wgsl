@@ -54,7 +54,7 @@ fn deformation_at(c: u32, i: u32) -> Deform {
 fn stress_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i0 = at.i;
     let j0 = at.j;
     let dst = idx(i0, j0);
@@ -78,7 +78,7 @@ fn stress_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wo
 fn plasticity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
     var n = array<u32, 4>(c, c + 1u, c + W, c + W + 1u);

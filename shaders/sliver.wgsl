@@ -40,7 +40,7 @@ fn corner_u2(c: u32) -> f32 {
 fn sliver_target(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
     var code = SLIVER_KEEP;
@@ -105,7 +105,7 @@ fn has_work(i: u32, j: u32) -> bool {
 fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
     if (cell_class(c) != CLASS_HELD || !has_work(i, j)) { return; }
@@ -219,7 +219,7 @@ fn sliver_gather(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wor
 fn sliver_clear(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let c = idx(i, j);
     let code = mflux[c];

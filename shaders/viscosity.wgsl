@@ -4,7 +4,7 @@
 fn viscosity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     if (ctrl.running == 0u) { return; }
     let at = range_entry(gid, nwg);
-    if (!at.ok) { return; }
+    if (!at.ok || !live(at.i, at.j)) { return; }
     let dst = idx(at.i, at.j);
     let src = compute_cell(at.i, at.j);
     let i = src.x;

@@ -13,6 +13,18 @@ use crate::deck::{Bc, Deck, Geometry};
 
 /// Ghost layers on every side.
 pub const GHOST: usize = 2;
+
+/// Edge in cells of the quiet-tile squares both backends skip (docs/performance.md, "Quiet
+/// tiles"): one step's reach (under 12 cells along an axis) stays inside one tile, so one
+/// tile of dilation covers it; a tile row of 16 f32 is one 64-byte line, and a tile is one
+/// 256-thread workgroup of the occupancy pass.
+pub const TILE: usize = 16;
+/// Where the tile words sit after the control block's fixed members (`Control`'s `tiles`
+/// tail, u32 words): the live tiles summed over the steps (a u64, low word first), then the
+/// occupancy at the start of the last two steps (by step parity, one word per tile each),
+/// then this step's live flags.
+pub const TILE_LIVE_STEPS: usize = 0;
+pub const TILE_OCC: usize = 2;
 /// 2π, for axisymmetric volumes and areas (true volumes, not per radian: method notes §3.1).
 pub const TWO_PI: f32 = std::f32::consts::TAU;
 pub use crate::materials::MAX_MATERIALS;
@@ -269,6 +281,30 @@ impl Layout {
         let slot = BITS_SET[(self.solid_mask & ((1u32 << m) - 1) & 0xff) as usize] as usize;
         (q * self.nsolid() + slot) * self.n + c
     }
+    /// Quiet tiles along x and y (the last ones may be partial).
+    pub fn tiles_xy(&self) -> (usize, usize) {
+        (self.nx.div_ceil(TILE), self.ny.div_ceil(TILE))
+    }
+    pub fn ntiles(&self) -> usize {
+        let (tx, ty) = self.tiles_xy();
+        tx * ty
+    }
+    /// First word of the live flags in the control block's tile tail.
+    pub fn tile_live_word(&self) -> usize {
+        TILE_OCC + 2 * self.ntiles()
+    }
+    /// Words of the control block's tile tail (`TILE_LIVE_STEPS`, `TILE_OCC`).
+    pub fn tile_words(&self) -> usize {
+        self.tile_live_word() + self.ntiles()
+    }
+    /// The tile tail as a run starts: nothing is known, so every tile counts as occupied at
+    /// the start of both earlier steps and is live; no live tile-steps counted yet.
+    pub fn initial_tile_words(&self) -> Vec<u32> {
+        let mut v = vec![1u32; self.tile_words()];
+        v[TILE_LIVE_STEPS] = 0;
+        v[TILE_LIVE_STEPS + 1] = 0;
+        v
+    }
     /// Entries of the strength state array (one entry when no material has strength).
     pub fn strength_len(&self) -> usize {
         if self.strength {
@@ -483,9 +519,10 @@ pub fn wgsl_f32(x: f32) -> String {
 /// both sides read (`Params`, `Control`, `MaterialParams`, from their Rust definitions).
 pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> String {
     use crate::wgsl::WgslStruct;
+    let (tx, ty) = l.tiles_xy();
     let structs = [
         Params::wgsl(),
-        Control::wgsl(),
+        Control::wgsl_with_tail(CONTROL_TAIL),
         crate::materials::MaterialParams::wgsl(),
     ]
     .join("\n");
@@ -504,7 +541,9 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
          const BC_WALL: u32 = {bw}u;\nconst BC_TRANSMIT: u32 = {bt}u;\nconst BC_VELOCITY: u32 = {bv}u;\nconst BC_OPEN: u32 = {bo}u;\nconst BC_CLAMPED: u32 = {bcl}u;\n\
          const DRAINED_NODE: f32 = {dn};\n\
          const SLIVER_KEEP: u32 = {sk}u;\nconst SLIVER_DISCARD: u32 = {sd}u;\n\
-         const ERR_NAN: u32 = {en}u;\nconst ERR_DT_MIN: u32 = {edt}u;\nconst ERR_VOLUME: u32 = {ev}u;\n",
+         const ERR_NAN: u32 = {en}u;\nconst ERR_DT_MIN: u32 = {edt}u;\nconst ERR_VOLUME: u32 = {ev}u;\n\
+         const TILE: u32 = {tile}u;\nconst TX: u32 = {tx}u;\nconst TY: u32 = {ty}u;\nconst NT: u32 = {nt}u;\n\
+         const TILE_LIVE_STEPS: u32 = {tls}u;\nconst TILE_OCC: u32 = {tocc}u;\nconst TILE_LIVE: u32 = {tlive}u;\nconst SV_PLANES: u32 = {svp}u;\n",
         g = GHOST,
         nx = l.nx,
         ny = l.ny,
@@ -546,5 +585,18 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
         en = ERR_NAN,
         edt = ERR_DT_MIN,
         ev = ERR_VOLUME,
+        tile = TILE,
+        nt = l.ntiles(),
+        tls = TILE_LIVE_STEPS,
+        tocc = TILE_OCC,
+        tlive = l.tile_live_word(),
+        svp = l.strength_len() / l.n,
     )
 }
+
+/// The member the WGSL control block has after its fixed ones: the quiet-tile words
+/// (`TILE_LIVE_STEPS`, `TILE_OCC`), on the GPU only (the CPU path keeps them in
+/// `cpu::tiles::Tiles`). It rides in the control block because every pass binds that, and
+/// a binding of its own would take advect_cell past the 16 storage buffers a stage has on
+/// GL adapters.
+pub const CONTROL_TAIL: &str = "tiles: array<u32>";

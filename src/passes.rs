@@ -247,7 +247,8 @@ impl Arr {
         match self {
             Arr::Params => std::mem::size_of::<crate::layout::Params>() / 4,
             Arr::Mats => l.nmat * std::mem::size_of::<crate::materials::MaterialParams>() / 4,
-            Arr::Ctrl => std::mem::size_of::<crate::layout::Control>() / 4,
+            // The fixed members, then the quiet-tile words (`layout::CONTROL_TAIL`).
+            Arr::Ctrl => std::mem::size_of::<crate::layout::Control>() / 4 + l.tile_words(),
             Arr::Err => 1,
             Arr::Geom => l.geometry_table().len(),
             Arr::Vf(_) | Arr::Rho(_) | Arr::E(_) | Arr::Pm | Arr::Ph => nm,
@@ -496,6 +497,8 @@ pub enum Span {
     Frame,
     /// One thread (one workgroup reducing the partials).
     One,
+    /// Interior cells, one workgroup per quiet tile.
+    Tiles,
 }
 
 impl Span {
@@ -509,6 +512,7 @@ impl Span {
             Span::Whole => "whole arrays",
             Span::Frame => "ghost frame",
             Span::One => "one workgroup",
+            Span::Tiles => "interior cells by tile",
         }
     }
     /// Does the traffic scale with the cell count?
@@ -668,6 +672,39 @@ pub fn row(p: Pass, l: &Layout) -> Row {
         Range,
         Vec<Io>,
     ) = match p {
+        // One workgroup of TILE² threads per tile: does any state word of the tile's cells
+        // and nodes have a bit set?
+        Pass::TileOccupancy => (
+            "tiles",
+            "tile_occupancy",
+            &["TILE_OCCUPANCY"],
+            none(),
+            Span::Tiles,
+            Range::new(
+                0,
+                l.ntiles() * crate::layout::TILE * crate::layout::TILE,
+                0,
+                1,
+            ),
+            vec![
+                r("vf", Vf(0)),
+                r("rho", Rho(0)),
+                r("e", E(0)),
+                r("sv", Sv(0)),
+                r("ux", Ux(0)),
+                r("uy", Uy(0)),
+            ],
+        ),
+        // One workgroup marks the tiles near an occupied one live.
+        Pass::TileLive => (
+            "tiles",
+            "tile_live",
+            &["TILE_LIVE"],
+            none(),
+            Span::One,
+            one,
+            vec![],
+        ),
         Pass::Eos => (
             "eos",
             "eos",
@@ -1062,7 +1099,10 @@ pub fn row(p: Pass, l: &Layout) -> Row {
             ],
         ),
     };
-    let writes_ctrl = matches!(p, Pass::DtFinalize | Pass::Advance);
+    let writes_ctrl = matches!(
+        p,
+        Pass::DtFinalize | Pass::Advance | Pass::TileOccupancy | Pass::TileLive
+    );
     let mut io = base(if writes_ctrl {
         Access::ReadWrite
     } else {

@@ -7,6 +7,10 @@ use crate::scene::Scene;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Pass {
+    /// Which 16 × 16 tiles hold any state at the start of the step, then which the passes
+    /// compute (cpu/tiles.rs, shaders/tiles.wgsl); only in scenes that skip quiet tiles.
+    TileOccupancy,
+    TileLive,
     Eos,
     Viscosity,
     DtReduce,
@@ -52,6 +56,8 @@ pub enum Pass {
 impl Pass {
     pub fn name(&self) -> &'static str {
         match self {
+            Pass::TileOccupancy => "tile_occupancy",
+            Pass::TileLive => "tile_live",
             Pass::Eos => "eos",
             Pass::Viscosity => "viscosity",
             Pass::DtReduce => "dt_reduce",
@@ -105,7 +111,11 @@ impl Schedule {
         let with_q = deck.hydro.q_quadratic > 0.0 || deck.hydro.q_linear > 0.0;
         let ke = deck.hydro.kinetic_energy_fix;
         let make = |parity: usize| {
-            let mut p = vec![Pass::Eos];
+            let mut p = Vec::new();
+            if scene.skips_quiet_tiles() {
+                p.extend([Pass::TileOccupancy, Pass::TileLive]);
+            }
+            p.push(Pass::Eos);
             if with_q {
                 p.push(Pass::Viscosity);
             }

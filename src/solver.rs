@@ -176,11 +176,7 @@ impl<R: Real> CpuBackend<R> {
         for p in schedule.steps.iter().flatten().chain(&init) {
             rows.entry(*p).or_insert_with(|| passes::row(*p, &l));
         }
-        let tiles = cpu::tiles::Tiles::new(
-            &l,
-            &scene.params,
-            scene.has_void && scene.deck.hydro.skip_quiet_tiles,
-        );
+        let tiles = cpu::tiles::Tiles::new(&l, &scene.params, scene.skips_quiet_tiles());
         let mut b = CpuBackend {
             tiles,
             layout: l,
@@ -208,6 +204,24 @@ impl<R: Real> CpuBackend<R> {
     /// Execute one pass of the schedule on the view its table row names.
     pub fn exec(&mut self, pass: Pass) {
         use cpu::view as v;
+        if let Pass::TileOccupancy | Pass::TileLive = pass {
+            // The tile passes write the tile flags the other passes read.
+            let row = &self.rows[&pass];
+            let (mut slots, ctrl) = self.f.split();
+            if ctrl.running == 0 {
+                return;
+            }
+            let step = ctrl.step;
+            if pass == Pass::TileOccupancy {
+                let fv = v::TileOccupancy::take(row, &mut slots);
+                self.tiles.tile_occupancy(&self.layout, fv, step);
+            } else {
+                // No arrays: the tile flags are the CPU path's own.
+                v::covers(row, &[]);
+                self.tiles.tile_live();
+            }
+            return;
+        }
         let (l, prm, mats) = (&self.layout, &self.params, &self.mats[..]);
         let tl = &self.tiles;
         let row = &self.rows[&pass];
@@ -283,6 +297,7 @@ impl<R: Real> CpuBackend<R> {
             }
             Pass::SliverClear => cpu::sliver::sliver_clear(l, tl, v::SliverClear::take(row, s)),
             Pass::Advance => cpu::dt::advance(ctrl),
+            Pass::TileOccupancy | Pass::TileLive => unreachable!("handled above"),
         }
     }
 }
@@ -290,11 +305,6 @@ impl<R: Real> CpuBackend<R> {
 impl<R: Real> CpuBackend<R> {
     fn step(&mut self) {
         let parity = (self.f.ctrl.step % 2) as usize;
-        if self.tiles.enabled {
-            let t0 = std::time::Instant::now();
-            self.tiles.update(&self.layout, &self.f, self.f.ctrl.step);
-            *self.pass_seconds.entry("tile_occupancy").or_default() += t0.elapsed().as_secs_f64();
-        }
         let passes = self.schedule.steps[parity].clone();
         for p in passes {
             // On a pool of several threads the calling thread's tally misses the passes'

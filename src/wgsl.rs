@@ -24,6 +24,13 @@ pub trait WgslStruct: Sized {
         }
         s + "};\n"
     }
+    /// The declaration with one more member after the fixed ones (a runtime-sized array
+    /// that follows the Rust struct's bytes in the same buffer).
+    fn wgsl_with_tail(tail: &str) -> String {
+        let s = Self::wgsl();
+        let body = s.strip_suffix("};\n").expect("a struct declaration");
+        format!("{body}    {tail},\n}};\n")
+    }
 }
 
 /// `wgsl_struct! { /// doc

@@ -96,10 +96,16 @@ fn rows_are_consistent_on_every_deck() {
             let ctrl = row.get("ctrl").unwrap();
             assert_eq!(
                 ctrl.access.writes(),
-                matches!(row.entry, "dt_finalize" | "advance"),
-                "only the clock passes write the control block"
+                matches!(
+                    row.entry,
+                    "dt_finalize" | "advance" | "tile_occupancy" | "tile_live"
+                ),
+                "only the clock passes and the tile passes (its tile words) write the control block"
             );
-            if row.span != Span::Frame && row.span != Span::One && row.span != Span::Whole {
+            if !matches!(
+                row.span,
+                Span::Frame | Span::One | Span::Whole | Span::Tiles
+            ) {
                 assert!(row.range.i0 + row.range.ni <= l.w, "{}", row.entry);
                 assert!(row.range.j0 + row.range.nj <= l.h, "{}", row.entry);
             }

@@ -3,11 +3,43 @@
 //! scratch included — on decks with void of every kind the code has (axisymmetric and
 //! planar, one to five materials, strength and damage, walls, an axis, clamped and
 //! transmitting sides, a grid of no whole number of tiles with a velocity side switching on
-//! during the run), and it does skip.
+//! during the run), and it does skip. On every GPU adapter the same holds, and the GPU
+//! skips exactly the CPU path's tiles: the same count of live tiles, step by step summed.
 
 mod common;
 use ballista::solver::{Backend, CpuBackend};
 use common::*;
+
+/// The arrays after `steps` and the share of live tiles, on the GPU adapter `adapter`.
+fn run_gpu(
+    adapter: &str,
+    name: &str,
+    steps: u64,
+    skip: bool,
+    sets: &[&str],
+) -> (ballista::checkpoint::Arrays, Option<f64>) {
+    let set = format!("hydro.skip_quiet_tiles={skip}");
+    let mut all = vec![set.as_str()];
+    all.extend_from_slice(sets);
+    let s = scene(name, &all);
+    let mut b = ballista::gpu::GpuBackend::new(&s, Some(adapter)).unwrap();
+    b.advance_to(s.deck.time.t_end_s, steps);
+    assert_eq!(b.failure(), None);
+    (b.state_arrays(), b.live_tile_share())
+}
+
+fn assert_bitwise(deck: &str, a: &ballista::checkpoint::Arrays, b: &ballista::checkpoint::Arrays) {
+    assert_eq!(a.len(), b.len());
+    for ((ka, va), (kb, vb)) in a.iter().zip(b) {
+        assert_eq!(ka, kb);
+        let diff = va.iter().zip(vb).position(|(x, y)| x != y);
+        assert!(
+            diff.is_none(),
+            "{deck}: array {ka} differs at byte {:?}",
+            diff
+        );
+    }
+}
 
 fn run(
     name: &str,
@@ -59,15 +91,52 @@ fn skipping_quiet_tiles_changes_no_bit() {
         );
         assert_eq!(share_off, 1.0);
         assert!(share <= most_live, "{deck}: {share} of the tiles live");
-        assert_eq!(a.len(), b.len());
-        for ((ka, va), (kb, vb)) in a.iter().zip(&b) {
-            assert_eq!(ka, kb);
-            let diff = va.iter().zip(vb).position(|(x, y)| x != y);
-            assert!(
-                diff.is_none(),
-                "{deck}: array {ka} differs at byte {:?}",
-                diff
+        assert_bitwise(deck, &a, &b);
+    }
+}
+
+#[test]
+fn the_gpu_skips_the_cpu_paths_tiles_and_changes_no_bit() {
+    let adapters = ballista::gpu::adapters();
+    assert!(
+        !adapters.is_empty(),
+        "no GPU adapter (CI has lavapipe and llvmpipe)"
+    );
+    // Fewer steps than the CPU test (the software adapters are slow), with the bullet
+    // still inside the tiles it started in and the grid of no whole number of tiles with
+    // its velocity side switched on from the start.
+    let cases: [(&str, u64, &[&str]); 3] = [
+        (
+            "ballistic/ss109_on_5.0mm.toml",
+            40,
+            &["grid.cells=[30, 120]"],
+        ),
+        ("translate_disc.toml", 40, &[]),
+        (
+            "void_block.toml",
+            40,
+            &[
+                "grid.cells=[161, 81]",
+                "boundary.x_high={ velocity = -50.0, t_start = 0.0 }",
+            ],
+        ),
+    ];
+    for adapter in &adapters {
+        for (deck, steps, sets) in cases {
+            let (a, share) = run_gpu(adapter, deck, steps, true, sets);
+            let (b, share_off) = run_gpu(adapter, deck, steps, false, sets);
+            let (_, cpu_share, _) = run(deck, steps, true, sets);
+            let share = share.expect("the GPU counts live tiles when it skips");
+            println!(
+                "{deck} on {adapter}: {steps} steps, {:.1} % of the tiles live (CPU {:.1} %)",
+                100.0 * share,
+                100.0 * cpu_share
             );
+            assert_eq!(share_off, None);
+            // The same tiles, step by step: the same count of live tile-steps.
+            assert_eq!(share, cpu_share, "{deck} on {adapter}: live share");
+            assert!(share < 1.0, "{deck} on {adapter}: nothing skipped");
+            assert_bitwise(deck, &a, &b);
         }
     }
 }

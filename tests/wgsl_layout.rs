@@ -10,7 +10,11 @@ use ballista::wgsl::WgslStruct;
 /// naga's layout of `S` as its generated WGSL declares it, as (name, offset) and size;
 /// `usage` declares a variable of it, so that the validator checks that address space.
 fn naga_layout<S: WgslStruct>(usage: &str) -> (Vec<(String, u32)>, u32) {
-    let src = format!("{}\n{usage}\n", S::wgsl());
+    naga_layout_of::<S>(&S::wgsl(), usage)
+}
+
+fn naga_layout_of<S: WgslStruct>(decl: &str, usage: &str) -> (Vec<(String, u32)>, u32) {
+    let src = format!("{decl}\n{usage}\n");
     let module = naga::front::wgsl::parse_str(&src)
         .unwrap_or_else(|e| panic!("{}: {}\n{src}", S::NAME, e.emit_to_string(&src)));
     naga::valid::Validator::new(
@@ -56,6 +60,25 @@ fn params_is_laid_out_alike_and_is_a_valid_uniform_block() {
 #[test]
 fn control_is_laid_out_alike() {
     check::<Control>("@group(0) @binding(0) var<storage, read_write> ctrl: Control;");
+}
+
+#[test]
+fn the_control_blocks_tile_words_follow_its_fixed_members() {
+    // The GPU declares the block with the quiet-tile words after the fixed members
+    // (layout::CONTROL_TAIL); the host writes them at the Rust struct's size.
+    let decl = Control::wgsl_with_tail(ballista::layout::CONTROL_TAIL);
+    let usage = "@group(0) @binding(0) var<storage, read_write> ctrl: Control;";
+    let (members, _) = naga_layout_of::<Control>(&decl, usage);
+    let (fixed, tail) = members.split_at(members.len() - 1);
+    let rust: Vec<(String, u32)> = Control::members()
+        .iter()
+        .map(|m| (m.name.to_string(), m.offset as u32))
+        .collect();
+    assert_eq!(fixed, &rust[..]);
+    assert_eq!(
+        tail[0],
+        ("tiles".to_string(), std::mem::size_of::<Control>() as u32)
+    );
 }
 
 #[test]

@@ -1,4 +1,6 @@
-//! Quiet-tile skipping on the CPU path (docs/performance.md, "Quiet tiles").
+//! Quiet-tile skipping (docs/performance.md, "Quiet tiles"): the CPU twins of the passes
+//! `tile_occupancy` and `tile_live` (shaders/tiles.wgsl, whose flags live in the control
+//! block's tail), and the flags the CPU passes read.
 //!
 //! The interior is cut into `TILE` × `TILE` tiles. A tile is *occupied* at the start of a
 //! step when any state word of its cells or nodes (every material's fraction, density,
@@ -28,7 +30,8 @@ use crate::layout::{Layout, Params, BC_OPEN, BC_VELOCITY, GHOST};
 use crate::real::Real;
 use rayon::prelude::*;
 
-use super::{Buf, Fields};
+use super::view::TileOccupancy;
+use super::Buf;
 
 fn bytes<R: Real>(b: &Buf<R>) -> &[u8] {
     let values: &[R] = b;
@@ -37,9 +40,7 @@ fn bytes<R: Real>(b: &Buf<R>) -> &[u8] {
 
 const _: () = assert!(crate::layout::SLIVER_KEEP == 0);
 
-/// Tile edge in cells: the reach of one step (under 12 cells, see above) stays inside one
-/// tile, so one tile of dilation covers it; a tile row of 16 f32 is one 64-byte line.
-pub const TILE: usize = 16;
+pub use crate::layout::TILE;
 
 pub struct Tiles {
     pub enabled: bool,
@@ -61,8 +62,7 @@ pub struct Tiles {
 
 impl Tiles {
     pub fn new(l: &Layout, prm: &Params, enabled: bool) -> Tiles {
-        let tx = l.nx.div_ceil(TILE);
-        let ty = l.ny.div_ceil(TILE);
+        let (tx, ty) = l.tiles_xy();
         let feeds = |k: usize| k < 2 * l.dim && matches!(prm.bc_kind[k], BC_VELOCITY | BC_OPEN);
         let mut forced = vec![false; tx * ty];
         for b in 0..ty {
@@ -124,22 +124,20 @@ impl Tiles {
         }
     }
 
-    /// Occupancy of this step's start state and the live set from it (before the passes).
-    pub fn update<R: Real>(&mut self, l: &Layout, f: &Fields<R>, step: u32) {
-        if !self.enabled {
-            return;
-        }
+    /// Pass `tile_occupancy`: which tiles hold any state at the start of step `step`
+    /// (copy 0 of the state and uⁿ), stored by the step's parity.
+    pub fn tile_occupancy<R: Real>(&mut self, l: &Layout, v: TileOccupancy<R>, step: u32) {
         let cur = (step % 2) as usize;
         let (tx, nx, ny) = (self.tx, self.nx, self.ny);
         // The state of copy 0 as bytes, with its planes per array: any set byte in a
         // tile's row segment marks it (only +0 is all-zero bytes; -0 and NaN count).
         let cell_arrays = [
-            (bytes(&f.vf[0]), l.nmat),
-            (bytes(&f.rho[0]), l.nmat),
-            (bytes(&f.e[0]), l.nmat),
-            (bytes(&f.sv[0]), f.sv[0].len() / l.n),
+            (bytes(v.vf), l.nmat),
+            (bytes(v.rho), l.nmat),
+            (bytes(v.e), l.nmat),
+            (bytes(v.sv), l.strength_len() / l.n),
         ];
-        let node_arrays = [(bytes(&f.ux[0]), 1), (bytes(&f.uy[0]), 1)];
+        let node_arrays = [(bytes(v.ux), 1), (bytes(v.uy), 1)];
         let wr = std::mem::size_of::<R>();
         let occupied = |t: usize| {
             let (a, b) = (t % tx, t / tx);
@@ -168,6 +166,12 @@ impl Tiles {
             .par_iter_mut()
             .enumerate()
             .for_each(|(t, o)| *o = occupied(t));
+    }
+
+    /// Pass `tile_live`: a tile is live when it or one of its 8 neighbours was occupied at
+    /// the start of this step or of the last one, or lies on a side that feeds the grid.
+    pub fn tile_live(&mut self) {
+        let tx = self.tx;
         let ty = self.ty;
         let (occ, forced, live) = (&self.occ, &self.forced, &mut self.live);
         let any_near = |t: usize| {

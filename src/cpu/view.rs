@@ -204,6 +204,8 @@ macro_rules! views {
 }
 
 views! {
+    /// `tile_occupancy`: the state words it scans for a set bit.
+    TileOccupancy = "tile_occupancy" { r vf, r rho, r e, r sv, r ux, r uy }
     /// `eos`: material pressures and the cell sound speed.
     Eos = "eos" { r vf, r rho, r e, w pm, w cs, r sv }
     /// `viscosity`: q from uⁿ.

@@ -146,6 +146,10 @@ pub struct GpuBackend {
     /// stops and reports it instead of panicking or going on with bad data.
     failure: Arc<Mutex<Option<String>>>,
     timing: Option<PassTiming>,
+    /// Quiet tiles are skipped (`Scene::skips_quiet_tiles`): the batch readback then takes
+    /// the live tile-steps counted on the device, summed since step `tiles_from.0`.
+    skip_tiles: bool,
+    tiles_from: (u32, u64),
 }
 
 impl GpuBackend {
@@ -239,6 +243,8 @@ impl GpuBackend {
             staging: RefCell::new(None),
             failure,
             timing: None,
+            skip_tiles: scene.skips_quiet_tiles(),
+            tiles_from: (0, 0),
         };
         // A device that cannot hold the fields says so here, with the size, instead of
         // failing a later dispatch.
@@ -294,6 +300,16 @@ impl GpuBackend {
             running: 1,
             ..Control::default()
         };
+        // The fixed members, then the quiet-tile words as a run starts.
+        let ctrl_block: Vec<u8> = bytemuck::bytes_of(&ctrl)
+            .iter()
+            .copied()
+            .chain(
+                bytemuck::cast_slice(&l.initial_tile_words())
+                    .iter()
+                    .copied(),
+            )
+            .collect();
         let geom = l.geometry_table();
         let mut buffers: Vec<Option<wgpu::Buffer>> = vec![None; Arr::COUNT];
         // Owners first; a scratch array that lives in another's storage (`passes::ALIASES`)
@@ -303,7 +319,7 @@ impl GpuBackend {
             let data: &[u8] = match a {
                 Arr::Params => bytemuck::bytes_of(&scene.params),
                 Arr::Mats => bytemuck::cast_slice(&scene.mats),
-                Arr::Ctrl => bytemuck::bytes_of(&ctrl),
+                Arr::Ctrl => &ctrl_block,
                 Arr::Err => bytemuck::bytes_of(&u32::MAX),
                 Arr::Geom => bytemuck::cast_slice(&geom),
                 Arr::Vf(_) => bytemuck::cast_slice(&scene.vf),
@@ -797,12 +813,10 @@ impl Backend for GpuBackend {
             }
             self.record(&mut enc, self.reduce.as_slice(), &mut q);
             self.resolve_timestamps(&mut enc, q);
+            // The control block, with the live tile-steps count when tiles are skipped.
+            let ctrl_bytes = std::mem::size_of::<Control>() + 8 * self.skip_tiles as usize;
             let mut parts = vec![
-                (
-                    self.buf(Arr::Ctrl),
-                    0,
-                    std::mem::size_of::<Control>() as u64,
-                ),
+                (self.buf(Arr::Ctrl), 0, ctrl_bytes as u64),
                 (self.buf(Arr::PartSum), 0, sum_bytes),
             ];
             if let Some(t) = &self.timing {
@@ -810,7 +824,12 @@ impl Backend for GpuBackend {
             }
             match self.read_parts(enc, &parts) {
                 Ok(v) => {
-                    c = bytemuck::pod_read_unaligned(&v[0]);
+                    let fixed = std::mem::size_of::<Control>();
+                    c = bytemuck::pod_read_unaligned(&v[0][..fixed]);
+                    if self.skip_tiles {
+                        let w: [u32; 2] = bytemuck::pod_read_unaligned(&v[0][fixed..fixed + 8]);
+                        self.tiles_from.1 = w[0] as u64 | (w[1] as u64) << 32;
+                    }
                     self.sums_at = Some((c.step, self.add_partials(&v[1])));
                     if let Some(t) = self.timing.as_mut() {
                         let lists = parities
@@ -866,6 +885,17 @@ impl Backend for GpuBackend {
     }
     fn failure(&self) -> Option<String> {
         self.failed()
+    }
+    fn live_tile_share(&self) -> Option<f64> {
+        let steps = self.ctrl.step.saturating_sub(self.tiles_from.0) as u64;
+        let tile_steps = steps * self.layout.ntiles() as u64;
+        self.skip_tiles.then(|| {
+            if tile_steps == 0 {
+                1.0
+            } else {
+                self.tiles_from.1 as f64 / tile_steps as f64
+            }
+        })
     }
     fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
         self.timing
@@ -930,6 +960,14 @@ impl Backend for GpuBackend {
                 let size = self.buf(a).size();
                 (a.name().to_string(), self.read_bytes(a, size))
             })
+            .map(|(name, mut bytes)| {
+                // The control block without its tile words: a restart starts with every
+                // tile live (cpu/tiles.rs), and the checkpoint is the CPU path's.
+                if name == Arr::Ctrl.name() {
+                    bytes.truncate(std::mem::size_of::<Control>());
+                }
+                (name, bytes)
+            })
             .collect()
     }
     fn load_state_arrays(
@@ -942,12 +980,21 @@ impl Backend for GpuBackend {
         {
             let buf = self.buf(a);
             let mut dst = vec![0u8; buf.size() as usize];
-            crate::solver::load_array(arrays, a.name(), &mut dst)?;
+            if a == Arr::Ctrl {
+                let fixed = std::mem::size_of::<Control>();
+                crate::solver::load_array(arrays, a.name(), &mut dst[..fixed])?;
+                let tiles = self.layout.initial_tile_words();
+                dst[fixed..].copy_from_slice(bytemuck::cast_slice(&tiles));
+            } else {
+                crate::solver::load_array(arrays, a.name(), &mut dst)?;
+            }
             self.queue.write_buffer(buf, 0, &dst);
         }
         self.queue.submit([]);
-        // The cached control block and sums are the loaded state's.
+        // The cached control block and sums are the loaded state's; the tile count starts
+        // again (as the CPU path's does).
         self.ctrl = self.read_ctrl();
+        self.tiles_from = (self.ctrl.step, 0);
         self.sums_at = None;
         match self.failed() {
             Some(e) => Err(e),

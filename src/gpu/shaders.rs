@@ -17,6 +17,7 @@ pub const COMMON: &str = concat!(
 
 pub fn source(file: &str) -> Option<&'static str> {
     Some(match file {
+        "tiles" => include_str!("../../shaders/tiles.wgsl"),
         "eos" => include_str!("../../shaders/eos.wgsl"),
         "viscosity" => include_str!("../../shaders/viscosity.wgsl"),
         "dt" => include_str!("../../shaders/dt.wgsl"),

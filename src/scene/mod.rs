@@ -176,6 +176,12 @@ fn region_energy(
 }
 
 impl Scene {
+    /// Do the passes skip quiet tiles (docs/performance.md, "Quiet tiles")? Only a scene
+    /// with void has any, and the deck can turn it off (`hydro.skip_quiet_tiles`).
+    pub fn skips_quiet_tiles(&self) -> bool {
+        self.has_void && self.deck.hydro.skip_quiet_tiles
+    }
+
     pub fn build(deck: Deck, src: &Source) -> Result<Scene, DeckError> {
         let layout = Layout::new(&deck);
         let params = Params::new(&deck, &layout);
