@@ -1,4 +1,4 @@
-// dt passes: twin of src/cpu/dt.rs. dt_reduce writes one (dt, cell, nan) per workgroup;
+// dt passes: twin of src/cpu/dt.rs. eos_q_dt writes one (dt, cell, nan) per workgroup;
 // dt_finalize (one workgroup) reduces them into the control block; advance closes the step.
 
 const DT_NONE: f32 = 3.4028235e38;
@@ -30,10 +30,49 @@ fn wg_reduce(lid: u32) {
     }
 }
 
-#ifdef DT_REDUCE
+#ifdef EOS_Q_DT
+// A cell's candidate dt (and whether its state is not finite), from its sound speed and q.
+struct DtCell { dt: f32, nan: u32, };
+fn dt_cell(i: u32, j: u32, cs_c: f32, q_c: f32) -> DtCell {
+    let c = idx(i, j);
+    var r = DtCell(DT_NONE, 0u);
+    var rho_c = 0.0;
+    var ok = true;
+    for (var m = 0u; m < NMAT; m++) {
+        let k = m * N + c;
+        rho_c += vf[k] * rho[k];
+        ok = ok && finite(e[k]) && finite(rho[k]);
+    }
+    let u00 = vec2<f32>(ux[c], uy[c]);
+    let u10 = vec2<f32>(ux[c + 1u], uy[c + 1u]);
+    let u01 = vec2<f32>(ux[c + W], uy[c + W]);
+    let u11 = vec2<f32>(ux[c + W + 1u], uy[c + W + 1u]);
+    let usum = (u00.x + u10.x + u01.x + u11.x) + (u00.y + u10.y + u01.y + u11.y);
+    ok = ok && finite(rho_c) && finite(cs_c) && finite(q_c) && finite(usum);
+    if (!ok) {
+        r.nan = 1u;
+        r.dt = 0.0;
+    } else if (rho_c > 0.0) {
+        let ce = sqrt(cs_c * cs_c + 2.0 * q_c / rho_c);
+        var h = DX;
+        if (DIM > 1u) { h = min(DX, DY); }
+        if (ce > 0.0) { r.dt = min(r.dt, params.cfl * h / ce); }
+        let flux = advection_fluxes(i, u00, u10, u01, u11);
+        let adv = params.cfl_advection * abs(volume(i));
+        if (flux.x > 0.0) { r.dt = min(r.dt, adv / flux.x); }
+        if (DIM > 1u && flux.y > 0.0) { r.dt = min(r.dt, adv / flux.y); }
+        let div = divergence(i, u00, u10, u01, u11);
+        if (div < 0.0) { r.dt = min(r.dt, DT_DIV_SAFE / (-div)); }
+    }
+    return r;
+}
+
+// Every cell of a live tile: pressures, sound speed and q (eos.wgsl, viscosity.wgsl);
+// every interior cell: its candidate dt, reduced to one partial per workgroup. A quiet
+// tile's cells give an all-zero state's cs = q = 0 without a read (cpu/dt.rs::eos_q_dt).
 @compute @workgroup_size(256)
-fn dt_reduce(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
-             @builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: vec3<u32>) {
+fn eos_q_dt(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>,
+            @builtin(local_invocation_index) lid: u32, @builtin(workgroup_id) wid: vec3<u32>) {
     let t = thread_index(gid, nwg);
     var best = DT_NONE;
     var cell = 0xffffffffu;
@@ -42,34 +81,19 @@ fn dt_reduce(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgro
         let i = R_I0 + t % R_NI;
         let j = R_J0 + t / R_NI;
         let c = idx(i, j);
-        cell = c;
-        var rho_c = 0.0;
-        var ok = true;
-        for (var m = 0u; m < NMAT; m++) {
-            let k = m * N + c;
-            rho_c += vf[k] * rho[k];
-            ok = ok && finite(e[k]) && finite(rho[k]);
+        var cs_c = 0.0;
+        var q_c = 0.0;
+        if (live(i, j)) {
+            cs_c = eos_cell(c);
+            cs[c] = cs_c;
+            if (HAS_Q) { q_c = q_cell(i, j, cs_c); }
+            q[c] = q_c;
         }
-        let u00 = vec2<f32>(ux[c], uy[c]);
-        let u10 = vec2<f32>(ux[c + 1u], uy[c + 1u]);
-        let u01 = vec2<f32>(ux[c + W], uy[c + W]);
-        let u11 = vec2<f32>(ux[c + W + 1u], uy[c + W + 1u]);
-        let usum = (u00.x + u10.x + u01.x + u11.x) + (u00.y + u10.y + u01.y + u11.y);
-        ok = ok && finite(rho_c) && finite(cs[c]) && finite(q[c]) && finite(usum);
-        if (!ok) {
-            nan = 1u;
-            best = 0.0;
-        } else if (rho_c > 0.0) {
-            let ce = sqrt(cs[c] * cs[c] + 2.0 * q[c] / rho_c);
-            var h = DX;
-            if (DIM > 1u) { h = min(DX, DY); }
-            if (ce > 0.0) { best = min(best, params.cfl * h / ce); }
-            let flux = advection_fluxes(i, u00, u10, u01, u11);
-            let adv = params.cfl_advection * abs(volume(i));
-            if (flux.x > 0.0) { best = min(best, adv / flux.x); }
-            if (DIM > 1u && flux.y > 0.0) { best = min(best, adv / flux.y); }
-            let div = divergence(i, u00, u10, u01, u11);
-            if (div < 0.0) { best = min(best, DT_DIV_SAFE / (-div)); }
+        if (interior_cell(i, j)) {
+            let d = dt_cell(i, j, cs_c, q_c);
+            best = d.dt;
+            nan = d.nan;
+            cell = c;
         }
     }
     w_dt[lid] = best;

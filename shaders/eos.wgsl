@@ -1,11 +1,7 @@
-// eos pass: twin of src/cpu/eos.rs. Material pressures and the cell sound speed c = max c_m.
-@compute @workgroup_size(256)
-fn eos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    if (ctrl.running == 0u) { return; }
-    let at = range_entry(gid, nwg);
-    if (!at.ok || !live(at.i, at.j)) { return; }
-    let i = at.i; let j = at.j;
-    let c = idx(i, j);
+// The EOS part of the eos_q_dt pass (shaders/dt.wgsl): twin of src/cpu/eos.rs. Material
+// pressures into pm, and the cell sound speed c = max c_m returned.
+#ifdef EOS_Q_DT
+fn eos_cell(c: u32) -> f32 {
     var c2_max = 0.0;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
@@ -25,5 +21,6 @@ fn eos(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) n
         }
         pm[k] = pk;
     }
-    cs[c] = sqrt(c2_max);
+    return sqrt(c2_max);
 }
+#endif

@@ -24,10 +24,17 @@ pub fn groups_for(count: u32) -> (u32, u32) {
     }
 }
 
-/// Workgroups of an interior-cell dispatch: the number of partial results of the dt and
-/// conservation-sum reductions.
+/// Workgroups of an interior-cell dispatch: the number of partial results of the
+/// conservation-sum reduction.
 pub fn partials(l: &Layout) -> usize {
     let (x, y) = groups_for((l.nx * l.ny) as u32);
+    (x * y) as usize
+}
+
+/// Workgroups of an every-cell dispatch (`eos_q_dt`): the number of partial results of the
+/// dt reduction (`NPART` in the kernels).
+pub fn dt_partials(l: &Layout) -> usize {
+    let (x, y) = groups_for(((l.w - 1) * (l.h - 1)) as u32);
     (x * y) as usize
 }
 
@@ -273,7 +280,7 @@ impl Arr {
             Arr::Disc => 3 * n,
             Arr::Bflux => (l.nmat + 1) * l.perimeter(),
             Arr::Bnode => l.node_perimeter(),
-            Arr::PartDt | Arr::PartCell | Arr::PartNan => partials(l),
+            Arr::PartDt | Arr::PartCell | Arr::PartNan => dt_partials(l),
             Arr::PartSum => partials(l) * crate::model::N_SUMS,
         }
     }
@@ -636,17 +643,6 @@ pub fn row(p: Pass, l: &Layout) -> Row {
             r("geom", Geom),
         ]
     };
-    let dt_fields = || {
-        vec![
-            r("vf", Vf(0)),
-            r("rho", Rho(0)),
-            r("e", E(0)),
-            r("cs", Cs),
-            r("q", Q),
-            r("ux", Ux(0)),
-            r("uy", Uy(0)),
-        ]
-    };
     // What gather and clear share: the state they move, the codes of sliver_target and the
     // velocities the kinetic-energy weights read.
     let sliver_moves = || {
@@ -705,55 +701,30 @@ pub fn row(p: Pass, l: &Layout) -> Row {
             one,
             vec![],
         ),
-        Pass::Eos => (
-            "eos",
-            "eos",
-            &[],
-            none(),
+        // Every cell (ghosts too): pressures, sound speed and q; the interior cells' stable
+        // step reduced to one partial per workgroup.
+        Pass::EosQDt { q } => (
+            "dt",
+            "eos_q_dt",
+            &["EOS_Q_DT"],
+            format!("const HAS_Q: bool = {q};\n"),
             Span::AllCells,
             all_cells,
             vec![
                 r("vf", Vf(0)),
                 r("rho", Rho(0)),
                 r("e", E(0)),
+                r("sv", Sv(0)),
                 w("pm", Pm),
                 w("cs", Cs),
-                r("sv", Sv(0)),
-            ],
-        ),
-        Pass::Viscosity => (
-            "viscosity",
-            "viscosity",
-            &[],
-            none(),
-            Span::AllCells,
-            all_cells,
-            vec![
-                r("vf", Vf(0)),
-                r("rho", Rho(0)),
-                r("cs", Cs),
+                w("q", Q),
                 r("ux", Ux(0)),
                 r("uy", Uy(0)),
-                w("q", Q),
-            ],
-        ),
-        Pass::DtReduce => {
-            let mut v = dt_fields();
-            v.extend([
                 w("part_dt", PartDt),
                 w("part_cell", PartCell),
                 w("part_nan", PartNan),
-            ]);
-            (
-                "dt",
-                "dt_reduce",
-                &["DT_REDUCE"],
-                none(),
-                Span::Interior,
-                interior,
-                v,
-            )
-        }
+            ],
+        ),
         // One workgroup reduces the partials and sets dt, or reports the first bad cell.
         Pass::DtFinalize => (
             "dt",
@@ -1123,7 +1094,7 @@ pub fn row(p: Pass, l: &Layout) -> Row {
 /// The conservation-sum pass (`sums()`, outside the step schedule).
 pub fn reduce_row(l: &Layout) -> Row {
     use Arr::*;
-    let mut io = row(Pass::Eos, l).io[..4].to_vec();
+    let mut io = row(Pass::EosQDt { q: false }, l).io[..4].to_vec();
     io.extend([
         r("vf", Vf(0)),
         r("rho", Rho(0)),

@@ -1,6 +1,6 @@
 //! The schedule: which passes one step of this scene dispatches, in order. Both backends
-//! execute the same list. A pass the scene does not need is not in it: no viscosity pass
-//! when c_L = c_Q = 0, no y sweeps in 1D, no KE fix when switched off (and, with the
+//! execute the same list. A pass the scene does not need is not in it: no tile passes
+//! without void, no y sweeps in 1D, no KE fix when switched off (and, with the
 //! strength and damage issues, no plasticity or damage pass without strength or failure).
 
 use crate::scene::Scene;
@@ -11,9 +11,11 @@ pub enum Pass {
     /// compute (cpu/tiles.rs, shaders/tiles.wgsl); only in scenes that skip quiet tiles.
     TileOccupancy,
     TileLive,
-    Eos,
-    Viscosity,
-    DtReduce,
+    /// EOS, artificial viscosity (when the deck has one) and the stable-step reduction, in
+    /// one sweep over the cells.
+    EosQDt {
+        q: bool,
+    },
     DtFinalize,
     PdvPredict,
     Accelerate,
@@ -58,9 +60,7 @@ impl Pass {
         match self {
             Pass::TileOccupancy => "tile_occupancy",
             Pass::TileLive => "tile_live",
-            Pass::Eos => "eos",
-            Pass::Viscosity => "viscosity",
-            Pass::DtReduce => "dt_reduce",
+            Pass::EosQDt { .. } => "eos_q_dt",
             Pass::DtFinalize => "dt_finalize",
             Pass::PdvPredict => "pdv_predict",
             Pass::Accelerate => "accelerate",
@@ -115,11 +115,11 @@ impl Schedule {
             if scene.skips_quiet_tiles() {
                 p.extend([Pass::TileOccupancy, Pass::TileLive]);
             }
-            p.push(Pass::Eos);
-            if with_q {
-                p.push(Pass::Viscosity);
-            }
-            p.extend([Pass::DtReduce, Pass::DtFinalize, Pass::PdvPredict]);
+            p.extend([
+                Pass::EosQDt { q: with_q },
+                Pass::DtFinalize,
+                Pass::PdvPredict,
+            ]);
             if scene.layout.strength {
                 p.push(Pass::StressPredict);
             }

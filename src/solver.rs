@@ -116,7 +116,7 @@ pub struct CpuBackend<R: Real> {
     /// The pass table's row of every pass in the schedule.
     rows: std::collections::HashMap<Pass, passes::Row>,
     pub f: Fields<R>,
-    /// dt_reduce's result handed to dt_finalize (the GPU keeps it in a buffer).
+    /// eos_q_dt's reduction handed to dt_finalize (the GPU keeps it in a buffer).
     pending_dt: Option<(R, u32, bool)>,
     /// Seconds spent per pass name (`ballista bench` prints them).
     pub pass_seconds: std::collections::BTreeMap<&'static str, f64>,
@@ -236,17 +236,12 @@ impl<R: Real> CpuBackend<R> {
         let (dt, t) = (ctrl.dt, ctrl.t.f64() as f32);
         let vf_min = R::of(prm.vf_min as f64);
         match pass {
-            Pass::Eos => cpu::eos::eos(l, tl, prm, mats, v::Eos::take(row, s)),
-            Pass::Viscosity => cpu::viscosity::viscosity(l, tl, prm, v::Viscosity::take(row, s)),
-            Pass::DtReduce => {
-                let r = cpu::dt::dt_reduce(l, prm, v::DtReduce::take(row, s));
+            Pass::EosQDt { q } => {
+                let r = cpu::dt::eos_q_dt(l, tl, prm, mats, q, v::EosQDt::take(row, s));
                 self.pending_dt = Some(r);
             }
             Pass::DtFinalize => {
-                let reduced = self
-                    .pending_dt
-                    .take()
-                    .expect("dt_reduce before dt_finalize");
+                let reduced = self.pending_dt.take().expect("eos_q_dt before dt_finalize");
                 cpu::dt::dt_finalize(prm, ctrl, reduced, v::DtFinalize::take(row, s));
             }
             Pass::PdvPredict => {
@@ -404,7 +399,7 @@ impl<R: Real> Backend for CpuBackend<R> {
     fn state_arrays(&mut self) -> crate::checkpoint::Arrays {
         assert!(
             self.pending_dt.is_none(),
-            "state taken inside a step (between dt_reduce and dt_finalize)"
+            "state taken inside a step (between eos_q_dt and dt_finalize)"
         );
         let mut v: crate::checkpoint::Arrays = self
             .f

@@ -166,8 +166,9 @@ fn traffic_of_a_hydro_step_by_hand() {
     assert_eq!(l.nmat, 1);
     let w = |p| passes::row(p, l).words_per_cell(l);
     use ballista::schedule::Pass;
-    // eos: reads vf rho e sv(1 entry, not per cell), writes pm cs.
-    assert_eq!(w(Pass::Eos), 3 + 2);
+    // eos_q_dt: reads vf rho e sv(1 entry, not per cell) ux uy, writes pm cs q (and the
+    // per-workgroup partials, not per cell).
+    assert_eq!(w(Pass::EosQDt { q: true }), 3 + 2 + 3);
     // pdv_correct: vf rho e read and written, pm ph p_half q vflux_x vflux_y read.
     assert_eq!(w(Pass::PdvCorrect), 3 * 2 + 6);
     // Halo passes touch the frame only.

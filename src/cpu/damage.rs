@@ -1,7 +1,7 @@
 //! `damage` pass (shaders/damage.wgsl): Johnson-Cook damage (seed eqs 3.32–3.33,
 //! method notes §8.1): ΔD = Δε_p / ε_f(σ*, ε̇_p, T*), σ* = −p/σ_eq from the post-return
 //! stress, ε̇_p = Δε_p/dt; D ≤ 1. At D = 1 the material has failed: no deviatoric stress
-//! from then on, and no tension (the eos pass clamps p ≥ 0).
+//! from then on, and no tension (the EOS, cpu/eos.rs, clamps p ≥ 0).
 
 use super::par_rows;
 use super::tiles::Tiles;

@@ -206,12 +206,9 @@ macro_rules! views {
 views! {
     /// `tile_occupancy`: the state words it scans for a set bit.
     TileOccupancy = "tile_occupancy" { r vf, r rho, r e, r sv, r ux, r uy }
-    /// `eos`: material pressures and the cell sound speed.
-    Eos = "eos" { r vf, r rho, r e, w pm, w cs, r sv }
-    /// `viscosity`: q from uⁿ.
-    Viscosity = "viscosity" { r vf, r rho, r cs, r ux, r uy, w q }
-    /// `dt_reduce`: the stable step of every interior cell (the minimum stays on the host).
-    DtReduce = "dt_reduce" { r vf, r rho, r e, r cs, r q, r ux, r uy }
+    /// `eos_q_dt`: material pressures, the cell sound speed and q, and the stable step of
+    /// every interior cell (the minimum stays on the host).
+    EosQDt = "eos_q_dt" { r vf, r rho, r e, r sv, w pm, w cs, w q, r ux, r uy }
     /// `dt_finalize`: dt from the reduction (the control block is the host's); the sound
     /// speed and viscosity of the cell that set it.
     DtFinalize = "dt_finalize" { r cs, r q }

@@ -380,7 +380,7 @@ impl GpuBackend {
                 io.ty.wgsl()
             );
         }
-        let npart = passes::partials(&self.layout);
+        let npart = passes::dt_partials(&self.layout);
         let range_consts = format!(
             "const R_I0: u32 = {}u;\nconst R_NI: u32 = {}u;\nconst R_J0: u32 = {}u;\nconst R_NJ: u32 = {}u;\nconst NPART: u32 = {npart}u;\n",
             range.i0, range.ni, range.j0, range.nj

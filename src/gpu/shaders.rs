@@ -18,9 +18,12 @@ pub const COMMON: &str = concat!(
 pub fn source(file: &str) -> Option<&'static str> {
     Some(match file {
         "tiles" => include_str!("../../shaders/tiles.wgsl"),
-        "eos" => include_str!("../../shaders/eos.wgsl"),
-        "viscosity" => include_str!("../../shaders/viscosity.wgsl"),
-        "dt" => include_str!("../../shaders/dt.wgsl"),
+        // eos_q_dt's EOS and viscosity parts, then the dt passes.
+        "dt" => concat!(
+            include_str!("../../shaders/eos.wgsl"),
+            include_str!("../../shaders/viscosity.wgsl"),
+            include_str!("../../shaders/dt.wgsl")
+        ),
         "pdv" => include_str!("../../shaders/pdv.wgsl"),
         "accelerate" => include_str!("../../shaders/accelerate.wgsl"),
         "halo" => include_str!("../../shaders/halo.wgsl"),
