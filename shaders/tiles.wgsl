@@ -61,7 +61,8 @@ fn seen(x: i32, y: i32) -> bool {
 }
 
 // One workgroup: a tile is live when it or one of its 8 neighbours was seen; the live
-// tiles are added to the run's count of live tile-steps (a u64 in two words).
+// tiles are added to the run's count of live tile-steps (a u64 in two words), the step to
+// the steps counted.
 @compute @workgroup_size(256)
 fn tile_live(@builtin(local_invocation_index) li: u32) {
     let run = ctrl.running != 0u;
@@ -85,6 +86,7 @@ fn tile_live(@builtin(local_invocation_index) li: u32) {
         let sum = lo + atomicLoad(&live_count);
         ctrl.tiles[TILE_LIVE_STEPS] = sum;
         if (sum < lo) { ctrl.tiles[TILE_LIVE_STEPS + 1u] += 1u; }
+        ctrl.tiles[TILE_STEPS] += 1u;
     }
 }
 #endif

@@ -20,11 +20,13 @@ pub const GHOST: usize = 2;
 /// 256-thread workgroup of the occupancy pass.
 pub const TILE: usize = 16;
 /// Where the tile words sit after the control block's fixed members (`Control`'s `tiles`
-/// tail, u32 words): the live tiles summed over the steps (a u64, low word first), then the
-/// occupancy at the start of the last two steps (by step parity, one word per tile each),
-/// then this step's live flags.
+/// tail, u32 words): the live tiles summed over the steps (a u64, low word first), the
+/// steps counted (those whose tile passes ran: a step the clock stops in counts, as on the
+/// CPU path), then the occupancy at the start of the last two steps (by step parity, one
+/// word per tile each), then this step's live flags.
 pub const TILE_LIVE_STEPS: usize = 0;
-pub const TILE_OCC: usize = 2;
+pub const TILE_STEPS: usize = 2;
+pub const TILE_OCC: usize = 3;
 /// 2π, for axisymmetric volumes and areas (true volumes, not per radian: method notes §3.1).
 pub const TWO_PI: f32 = std::f32::consts::TAU;
 pub use crate::materials::MAX_MATERIALS;
@@ -298,11 +300,10 @@ impl Layout {
         self.tile_live_word() + self.ntiles()
     }
     /// The tile tail as a run starts: nothing is known, so every tile counts as occupied at
-    /// the start of both earlier steps and is live; no live tile-steps counted yet.
+    /// the start of both earlier steps and is live; nothing counted yet.
     pub fn initial_tile_words(&self) -> Vec<u32> {
         let mut v = vec![1u32; self.tile_words()];
-        v[TILE_LIVE_STEPS] = 0;
-        v[TILE_LIVE_STEPS + 1] = 0;
+        v[..TILE_OCC].fill(0);
         v
     }
     /// Entries of the strength state array (one entry when no material has strength).
@@ -543,7 +544,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
          const SLIVER_KEEP: u32 = {sk}u;\nconst SLIVER_DISCARD: u32 = {sd}u;\n\
          const ERR_NAN: u32 = {en}u;\nconst ERR_DT_MIN: u32 = {edt}u;\nconst ERR_VOLUME: u32 = {ev}u;\n\
          const TILE: u32 = {tile}u;\nconst TX: u32 = {tx}u;\nconst TY: u32 = {ty}u;\nconst NT: u32 = {nt}u;\n\
-         const TILE_LIVE_STEPS: u32 = {tls}u;\nconst TILE_OCC: u32 = {tocc}u;\nconst TILE_LIVE: u32 = {tlive}u;\nconst SV_PLANES: u32 = {svp}u;\n",
+         const TILE_LIVE_STEPS: u32 = {tls}u;\nconst TILE_STEPS: u32 = {tst}u;\nconst TILE_OCC: u32 = {tocc}u;\nconst TILE_LIVE: u32 = {tlive}u;\nconst SV_PLANES: u32 = {svp}u;\n",
         g = GHOST,
         nx = l.nx,
         ny = l.ny,
@@ -588,6 +589,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
         tile = TILE,
         nt = l.ntiles(),
         tls = TILE_LIVE_STEPS,
+        tst = TILE_STEPS,
         tocc = TILE_OCC,
         tlive = l.tile_live_word(),
         svp = l.strength_len() / l.n,
@@ -595,7 +597,7 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
 }
 
 /// The member the WGSL control block has after its fixed ones: the quiet-tile words
-/// (`TILE_LIVE_STEPS`, `TILE_OCC`), on the GPU only (the CPU path keeps them in
+/// (`TILE_LIVE_STEPS`, `TILE_STEPS`, `TILE_OCC`), on the GPU only (the CPU path keeps them in
 /// `cpu::tiles::Tiles`). It rides in the control block because every pass binds that, and
 /// a binding of its own would take advect_cell past the 16 storage buffers a stage has on
 /// GL adapters.

@@ -1,6 +1,6 @@
 //! The schedule: which passes one step of this scene dispatches, in order. Both backends
 //! execute the same list. A pass the scene does not need is not in it: no tile passes
-//! without void, no y sweeps in 1D, no KE fix when switched off (and, with the
+//! without void or with skipping off, no y sweeps in 1D, no KE fix when switched off (and, with the
 //! strength and damage issues, no plasticity or damage pass without strength or failure).
 
 use crate::scene::Scene;

@@ -11,21 +11,49 @@ use ballista::solver::{Backend, CpuBackend};
 use common::*;
 
 /// The arrays after `steps` and the share of live tiles, on the GPU adapter `adapter`.
+/// With skipping, the CPU path runs alongside, and after every step the GPU's live flags
+/// must be the CPU's; halfway, both stop at a time half a step ahead (a step cut short,
+/// then one the clock stops in, as at an output time). Returns also the steps in which
+/// some tile was skipped.
 fn run_gpu(
     adapter: &str,
     name: &str,
     steps: u64,
     skip: bool,
     sets: &[&str],
-) -> (ballista::checkpoint::Arrays, Option<f64>) {
+) -> (ballista::checkpoint::Arrays, Option<f64>, f64, u64) {
     let set = format!("hydro.skip_quiet_tiles={skip}");
     let mut all = vec![set.as_str()];
     all.extend_from_slice(sets);
     let s = scene(name, &all);
-    let mut b = ballista::gpu::GpuBackend::new(&s, Some(adapter)).unwrap();
-    b.advance_to(s.deck.time.t_end_s, steps);
-    assert_eq!(b.failure(), None);
-    (b.state_arrays(), b.live_tile_share())
+    let t_end = s.deck.time.t_end_s;
+    let mut g = ballista::gpu::GpuBackend::new(&s, Some(adapter)).unwrap();
+    let mut c = CpuBackend::<f32>::new(&s);
+    let mut skipped_steps = 0;
+    for k in 0..steps {
+        if k == steps / 2 {
+            let ctl = c.control();
+            let t_stop = ctl.t + 0.5 * ctl.dt;
+            assert_eq!(g.advance_to(t_stop, 5).step, c.advance_to(t_stop, 5).step);
+        }
+        g.advance_to(t_end, 1);
+        c.advance_to(t_end, 1);
+        assert_eq!(g.failure(), None);
+        let flags = g.tile_live_flags();
+        assert_eq!(
+            flags,
+            c.tiles.live_flags(),
+            "{name}: live tiles after step {k}"
+        );
+        skipped_steps += flags.iter().any(|&x| !x) as u64;
+    }
+    assert_eq!(g.control().step, c.control().step);
+    (
+        g.state_arrays(),
+        g.live_tile_share(),
+        c.tiles.live_share(),
+        skipped_steps,
+    )
 }
 
 fn assert_bitwise(deck: &str, a: &ballista::checkpoint::Arrays, b: &ballista::checkpoint::Arrays) {
@@ -123,19 +151,21 @@ fn the_gpu_skips_the_cpu_paths_tiles_and_changes_no_bit() {
     ];
     for adapter in &adapters {
         for (deck, steps, sets) in cases {
-            let (a, share) = run_gpu(adapter, deck, steps, true, sets);
-            let (b, share_off) = run_gpu(adapter, deck, steps, false, sets);
-            let (_, cpu_share, _) = run(deck, steps, true, sets);
+            let (a, share, cpu_share, skipped) = run_gpu(adapter, deck, steps, true, sets);
+            let (b, share_off, _, _) = run_gpu(adapter, deck, steps, false, sets);
             let share = share.expect("the GPU counts live tiles when it skips");
             println!(
-                "{deck} on {adapter}: {steps} steps, {:.1} % of the tiles live (CPU {:.1} %)",
+                "{deck} on {adapter}: {steps} steps, {:.1} % of the tiles live (CPU {:.1} %), some skipped in {skipped} steps",
                 100.0 * share,
                 100.0 * cpu_share
             );
             assert_eq!(share_off, None);
-            // The same tiles, step by step: the same count of live tile-steps.
+            // The same tiles every step, counted alike (the cut and the stopped step too).
             assert_eq!(share, cpu_share, "{deck} on {adapter}: live share");
-            assert!(share < 1.0, "{deck} on {adapter}: nothing skipped");
+            assert!(
+                skipped >= steps / 2,
+                "{deck} on {adapter}: skipped in {skipped} steps"
+            );
             assert_bitwise(deck, &a, &b);
         }
     }

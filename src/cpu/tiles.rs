@@ -115,6 +115,11 @@ impl Tiles {
         !self.enabled || self.row_live[self.tile_row(j)]
     }
 
+    /// The last step's live flags, by tile (all set when skipping is off).
+    pub fn live_flags(&self) -> Vec<bool> {
+        self.live.iter().map(|&x| x || !self.enabled).collect()
+    }
+
     /// Share of the tiles live, over the run so far.
     pub fn live_share(&self) -> f64 {
         if self.tile_steps == 0 {

@@ -11,7 +11,7 @@ use std::cell::RefCell;
 use std::collections::{BTreeMap, HashMap};
 use std::sync::{Arc, Mutex};
 
-use crate::layout::{Control, Layout, Params};
+use crate::layout::{Control, Layout, Params, TILE_LIVE_STEPS, TILE_STEPS};
 use crate::passes::{self, Access, Arr, Row};
 use crate::scene::Scene;
 use crate::schedule::{Pass, Schedule};
@@ -147,9 +147,10 @@ pub struct GpuBackend {
     failure: Arc<Mutex<Option<String>>>,
     timing: Option<PassTiming>,
     /// Quiet tiles are skipped (`Scene::skips_quiet_tiles`): the batch readback then takes
-    /// the live tile-steps counted on the device, summed since step `tiles_from.0`.
+    /// the live tile-steps and the steps counted on the device (since the start or the
+    /// restart, as the CPU path's `Tiles`).
     skip_tiles: bool,
-    tiles_from: (u32, u64),
+    tile_counts: (u64, u64),
 }
 
 impl GpuBackend {
@@ -244,7 +245,7 @@ impl GpuBackend {
             failure,
             timing: None,
             skip_tiles: scene.skips_quiet_tiles(),
-            tiles_from: (0, 0),
+            tile_counts: (0, 0),
         };
         // A device that cannot hold the fields says so here, with the size, instead of
         // failing a later dispatch.
@@ -675,6 +676,19 @@ impl GpuBackend {
         s
     }
 
+    /// This step's live-tile flags (the control block's tail; `cpu::tiles::Tiles::live_flags`
+    /// on the CPU path), read from the device.
+    pub fn tile_live_flags(&self) -> Vec<bool> {
+        let l = &self.layout;
+        let fixed = std::mem::size_of::<Control>();
+        let bytes = self.read_bytes(Arr::Ctrl, (fixed + 4 * l.tile_words()) as u64);
+        let words: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes[fixed..]);
+        words[l.tile_live_word()..]
+            .iter()
+            .map(|&w| w != 0)
+            .collect()
+    }
+
     /// Time every dispatch with GPU timestamps from now on (`ballista bench`); the batches
     /// are then cut to fit one query set. Refused where the adapter has no timestamps.
     pub fn time_passes(&mut self) -> Result<(), String> {
@@ -813,8 +827,8 @@ impl Backend for GpuBackend {
             }
             self.record(&mut enc, self.reduce.as_slice(), &mut q);
             self.resolve_timestamps(&mut enc, q);
-            // The control block, with the live tile-steps count when tiles are skipped.
-            let ctrl_bytes = std::mem::size_of::<Control>() + 8 * self.skip_tiles as usize;
+            // The control block, with the tile counts when tiles are skipped.
+            let ctrl_bytes = std::mem::size_of::<Control>() + 12 * self.skip_tiles as usize;
             let mut parts = vec![
                 (self.buf(Arr::Ctrl), 0, ctrl_bytes as u64),
                 (self.buf(Arr::PartSum), 0, sum_bytes),
@@ -827,8 +841,10 @@ impl Backend for GpuBackend {
                     let fixed = std::mem::size_of::<Control>();
                     c = bytemuck::pod_read_unaligned(&v[0][..fixed]);
                     if self.skip_tiles {
-                        let w: [u32; 2] = bytemuck::pod_read_unaligned(&v[0][fixed..fixed + 8]);
-                        self.tiles_from.1 = w[0] as u64 | (w[1] as u64) << 32;
+                        let w: [u32; 3] = bytemuck::pod_read_unaligned(&v[0][fixed..fixed + 12]);
+                        let live =
+                            w[TILE_LIVE_STEPS] as u64 | (w[TILE_LIVE_STEPS + 1] as u64) << 32;
+                        self.tile_counts = (live, w[TILE_STEPS] as u64);
                     }
                     self.sums_at = Some((c.step, self.add_partials(&v[1])));
                     if let Some(t) = self.timing.as_mut() {
@@ -887,13 +903,13 @@ impl Backend for GpuBackend {
         self.failed()
     }
     fn live_tile_share(&self) -> Option<f64> {
-        let steps = self.ctrl.step.saturating_sub(self.tiles_from.0) as u64;
+        let (live, steps) = self.tile_counts;
         let tile_steps = steps * self.layout.ntiles() as u64;
         self.skip_tiles.then(|| {
             if tile_steps == 0 {
                 1.0
             } else {
-                self.tiles_from.1 as f64 / tile_steps as f64
+                live as f64 / tile_steps as f64
             }
         })
     }
@@ -962,7 +978,7 @@ impl Backend for GpuBackend {
             })
             .map(|(name, mut bytes)| {
                 // The control block without its tile words: a restart starts with every
-                // tile live (cpu/tiles.rs), and the checkpoint is the CPU path's.
+                // tile live (cpu/tiles.rs), as the CPU path's checkpoint does.
                 if name == Arr::Ctrl.name() {
                     bytes.truncate(std::mem::size_of::<Control>());
                 }
@@ -991,10 +1007,10 @@ impl Backend for GpuBackend {
             self.queue.write_buffer(buf, 0, &dst);
         }
         self.queue.submit([]);
-        // The cached control block and sums are the loaded state's; the tile count starts
-        // again (as the CPU path's does).
+        // The cached control block and sums are the loaded state's; the tile counts start
+        // again (as the CPU path's do).
         self.ctrl = self.read_ctrl();
-        self.tiles_from = (self.ctrl.step, 0);
+        self.tile_counts = (0, 0);
         self.sums_at = None;
         match self.failed() {
             Some(e) => Err(e),
@@ -1003,9 +1019,20 @@ impl Backend for GpuBackend {
     }
 }
 
-/// Buffers the scene alone defines (parameters, material table, geometry): not state.
+/// Buffers that are not state: what the scene alone defines (parameters, material table,
+/// geometry), and the reduction partials, written and read inside a step or a sum (their
+/// count follows the dispatch shape, which a checkpoint must not depend on).
 fn is_constant(a: Arr) -> bool {
-    matches!(a, Arr::Params | Arr::Mats | Arr::Geom)
+    matches!(
+        a,
+        Arr::Params
+            | Arr::Mats
+            | Arr::Geom
+            | Arr::PartDt
+            | Arr::PartCell
+            | Arr::PartNan
+            | Arr::PartSum
+    )
 }
 
 #[allow(dead_code)]
