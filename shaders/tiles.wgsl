@@ -1,5 +1,6 @@
 // Quiet-tile passes: twins of src/cpu/tiles.rs (docs/performance.md, "Quiet tiles"). The
-// tile words live in the control block's tail (layout.rs, TILE_OCC and TILE_LIVE_STEPS).
+// tile words live in the control block's tail (layout.rs: TILE_LIVE_STEPS, TILE_STEPS,
+// TILE_OCC, then the live flags).
 
 #ifdef TILE_OCCUPANCY
 var<workgroup> tile_set: atomic<u32>;

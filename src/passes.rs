@@ -328,17 +328,17 @@ impl Arr {
 /// stress, half-step pressures and Δε_p are dead before the remap's mass fluxes and node
 /// masses are born; the material pressures at tⁿ are dead after pdv_correct; the sound
 /// speed after pdv_predict (dt_finalize keeps the dt cell's in the control block), so the
-/// x velocity between the two sweeps lives in it; the viscosity is dead after pdv_correct
-/// (eos_q_dt writes it every step, zeros on a deck without q), so the y velocity between
-/// the sweeps lives in it.
-pub const ALIASES: [(Arr, Arr); 7] = [
+/// x velocity between the two sweeps lives in it. (The viscosity cannot take the y
+/// velocity: accelerate reads q of the cells around a live node, quiet ones included, and
+/// the halos write the y velocity's ghost frame every step, so a quiet ghost cell would
+/// read a mirrored velocity's −0 where the skipping invariant needs q's own +0.)
+pub const ALIASES: [(Arr, Arr); 6] = [
     (Arr::Dep, Arr::Sh),
     (Arr::Mflux, Arr::Sh),
     (Arr::Mpost, Arr::PHalf),
     (Arr::NmPost, Arr::Ph),
     (Arr::NmPre, Arr::Pm),
     (Arr::Ux(2), Arr::Cs),
-    (Arr::Uy(2), Arr::Q),
 ];
 
 /// Check that the arrays sharing a buffer (`ALIASES`) are never live at once in the

@@ -34,7 +34,15 @@ fn run_gpu(
         if k == steps / 2 {
             let ctl = c.control();
             let t_stop = ctl.t + 0.5 * ctl.dt;
-            assert_eq!(g.advance_to(t_stop, 5).step, c.advance_to(t_stop, 5).step);
+            let (gs, cs) = (g.advance_to(t_stop, 5), c.advance_to(t_stop, 5));
+            // One step cut short to t_stop, then one the clock stops in.
+            assert_eq!(gs.step, cs.step);
+            assert_eq!(
+                cs.step,
+                ctl.step + 1,
+                "{name}: the stop took more than one step"
+            );
+            assert!(!gs.running && !cs.running, "{name}: the clock did not stop");
         }
         g.advance_to(t_end, 1);
         c.advance_to(t_end, 1);
