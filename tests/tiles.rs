@@ -10,6 +10,14 @@ mod common;
 use ballista::solver::{Backend, CpuBackend};
 use common::*;
 
+/// The deck `name` with quiet-tile skipping on or off and the `sets`.
+fn skip_scene(name: &str, skip: bool, sets: &[&str]) -> ballista::scene::Scene {
+    let set = format!("hydro.skip_quiet_tiles={skip}");
+    let mut all = vec![set.as_str()];
+    all.extend_from_slice(sets);
+    scene(name, &all)
+}
+
 /// The arrays after `steps` and the share of live tiles, on the GPU adapter `adapter`.
 /// With skipping, the CPU path runs alongside, and after every step the GPU's live flags
 /// must be the CPU's; halfway, both stop at a time half a step ahead (a step cut short,
@@ -22,10 +30,7 @@ fn run_gpu(
     skip: bool,
     sets: &[&str],
 ) -> (ballista::checkpoint::Arrays, Option<f64>, f64, u64) {
-    let set = format!("hydro.skip_quiet_tiles={skip}");
-    let mut all = vec![set.as_str()];
-    all.extend_from_slice(sets);
-    let s = scene(name, &all);
+    let s = skip_scene(name, skip, sets);
     let t_end = s.deck.time.t_end_s;
     let mut g = ballista::gpu::GpuBackend::new(&s, Some(adapter)).unwrap();
     let mut c = CpuBackend::<f32>::new(&s);
@@ -83,10 +88,7 @@ fn run(
     skip: bool,
     sets: &[&str],
 ) -> (ballista::checkpoint::Arrays, f64, f64) {
-    let set = format!("hydro.skip_quiet_tiles={skip}");
-    let mut all = vec![set.as_str()];
-    all.extend_from_slice(sets);
-    let s = scene(name, &all);
+    let s = skip_scene(name, skip, sets);
     let mut b = CpuBackend::<f32>::new(&s);
     let t0 = std::time::Instant::now();
     b.advance_to(s.deck.time.t_end_s, steps);

@@ -115,9 +115,10 @@ impl Tiles {
         !self.enabled || self.row_live[self.tile_row(j)]
     }
 
-    /// The last step's live flags, by tile (all set when skipping is off).
+    /// The last step's live flags, by tile (all set when skipping is off: nothing updates
+    /// their start value then).
     pub fn live_flags(&self) -> Vec<bool> {
-        self.live.iter().map(|&x| x || !self.enabled).collect()
+        self.live.clone()
     }
 
     /// Share of the tiles live, over the run so far.
