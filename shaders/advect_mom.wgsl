@@ -7,34 +7,25 @@ fn node_flux(i: u32, j: u32) -> f32 {
     return 0.25 * (mflux[c - 1u] + mflux[c] + mflux[c - 1u + W] + mflux[c + W]);
 }
 
-#ifdef MOM_MASS
-@compute @workgroup_size(256)
-fn advect_mom_mass(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
-    if (ctrl.running == 0u) { return; }
-    let at = range_entry(gid, nwg);
-    if (!at.ok || !live(at.i, at.j)) { return; }
-    let i = at.i; let j = at.j;
-    let n = idx(i, j);
-    let m_post = 0.25 * (mpost[n - W - 1u] + mpost[n - W] + mpost[n - 1u] + mpost[n]);
-    var f_in: f32;
-    if (DIR == 0u) { f_in = node_flux(i - 1u, j); } else { f_in = node_flux(i, j - 1u); }
-    let f_out = node_flux(i, j);
-    nm_post[n] = m_post;
-    nm_pre[n] = m_post - f_in + f_out;
+// advect_mom.rs::node_masses: (pre, post) of node n = idx(i, j), whose low dual face
+// carries f_in and high one f_out.
+fn node_masses(n: u32, f_in: f32, f_out: f32) -> vec2<f32> {
+    let m_post = node_mass_post(n);
+    return vec2<f32>(m_post - f_in + f_out, m_post);
 }
-#else
-fn face_velocity_x(k: u32, nf: f32) -> f32 {
-    var d = k + STRIDE; var up = k + 2u * STRIDE; var w = k;
-    if (nf >= 0.0) { d = k; up = k - STRIDE; w = k + STRIDE; }
+
+fn face_velocity_x(k: u32, nf: f32, pre: vec2<f32>) -> f32 {
+    var d = k + STRIDE; var up = k + 2u * STRIDE; var w = k; var pre_d = pre.y;
+    if (nf >= 0.0) { d = k; up = k - STRIDE; w = k + STRIDE; pre_d = pre.x; }
     var sigma = 1.0;
-    if (nm_pre[d] > 0.0) { sigma = min(abs(nf) / nm_pre[d], 1.0); }
+    if (pre_d > 0.0) { sigma = min(abs(nf) / pre_d, 1.0); }
     return limited_face(ux_in[up], ux_in[d], ux_in[w], sigma);
 }
-fn face_velocity_y(k: u32, nf: f32) -> f32 {
-    var d = k + STRIDE; var up = k + 2u * STRIDE; var w = k;
-    if (nf >= 0.0) { d = k; up = k - STRIDE; w = k + STRIDE; }
+fn face_velocity_y(k: u32, nf: f32, pre: vec2<f32>) -> f32 {
+    var d = k + STRIDE; var up = k + 2u * STRIDE; var w = k; var pre_d = pre.y;
+    if (nf >= 0.0) { d = k; up = k - STRIDE; w = k + STRIDE; pre_d = pre.x; }
     var sigma = 1.0;
-    if (nm_pre[d] > 0.0) { sigma = min(abs(nf) / nm_pre[d], 1.0); }
+    if (pre_d > 0.0) { sigma = min(abs(nf) / pre_d, 1.0); }
     return limited_face(uy_in[up], uy_in[d], uy_in[w], sigma);
 }
 
@@ -112,15 +103,24 @@ fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     if (!at.ok || !live(at.i, at.j)) { return; }
     let i = at.i; let j = at.j;
     let n = idx(i, j);
-    var nf_lo: f32;
-    if (DIR == 0u) { nf_lo = node_flux(i - 1u, j); } else { nf_lo = node_flux(i, j - 1u); }
+    // The dual-face fluxes from node n − 2·STRIDE to n + 2·STRIDE, and the masses of the
+    // node and its sweep neighbours.
+    var nf_2lo: f32; var nf_lo: f32; var nf_hi1: f32;
+    if (DIR == 0u) {
+        nf_2lo = node_flux(i - 2u, j); nf_lo = node_flux(i - 1u, j); nf_hi1 = node_flux(i + 1u, j);
+    } else {
+        nf_2lo = node_flux(i, j - 2u); nf_lo = node_flux(i, j - 1u); nf_hi1 = node_flux(i, j + 1u);
+    }
     let nf_hi = node_flux(i, j);
-    let ulx = face_velocity_x(n - STRIDE, nf_lo);
-    let uly = face_velocity_y(n - STRIDE, nf_lo);
-    let uhx = face_velocity_x(n, nf_hi);
-    let uhy = face_velocity_y(n, nf_hi);
-    let m_pre = nm_pre[n];
-    let m_post = nm_post[n];
+    let mass_lo = node_masses(n - STRIDE, nf_2lo, nf_lo);
+    let mass = node_masses(n, nf_lo, nf_hi);
+    let mass_hi = node_masses(n + STRIDE, nf_hi, nf_hi1);
+    let ulx = face_velocity_x(n - STRIDE, nf_lo, vec2<f32>(mass_lo.x, mass.x));
+    let uly = face_velocity_y(n - STRIDE, nf_lo, vec2<f32>(mass_lo.x, mass.x));
+    let uhx = face_velocity_x(n, nf_hi, vec2<f32>(mass.x, mass_hi.x));
+    let uhy = face_velocity_y(n, nf_hi, vec2<f32>(mass.x, mass_hi.x));
+    let m_pre = mass.x;
+    let m_post = mass.y;
     var v = vec2<f32>(0.0, 0.0);
     if (m_post > params.node_mass_min) {
         v = vec2<f32>((ux_in[n] * m_pre + ulx * nf_lo - uhx * nf_hi) / m_post,
@@ -144,8 +144,8 @@ fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let a = ux_in[n];
     let b = uy_in[n];
     let u_n = vec2<f32>(a, b);
-    let k_lo = ke_flux(nf_lo, vec2<f32>(ulx, uly), vec2<f32>(ux_in[n - STRIDE], uy_in[n - STRIDE]), u_n, nm_pre[n - STRIDE], m_pre);
-    let k_hi = ke_flux(nf_hi, vec2<f32>(uhx, uhy), u_n, vec2<f32>(ux_in[n + STRIDE], uy_in[n + STRIDE]), m_pre, nm_pre[n + STRIDE]);
+    let k_lo = ke_flux(nf_lo, vec2<f32>(ulx, uly), vec2<f32>(ux_in[n - STRIDE], uy_in[n - STRIDE]), u_n, mass_lo.x, m_pre);
+    let k_hi = ke_flux(nf_hi, vec2<f32>(uhx, uhy), u_n, vec2<f32>(ux_in[n + STRIDE], uy_in[n + STRIDE]), m_pre, mass_hi.x);
     var e_in = 0.0;
     if (KE_FIX) {
         let defect = 0.5 * (m_pre * (a * a + b * b)) + k_lo - k_hi - 0.5 * (m_post * (v.x * v.x + v.y * v.y));
@@ -164,4 +164,3 @@ fn advect_mom(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         bnode[slot] = bnode[slot] + e_in;
     }
 }
-#endif

@@ -10,8 +10,8 @@ fn ke_fix(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
     var de = 0.0;
     var corners = array<u32, 4>(c, c + 1u, c + W, c + W + 1u);
     for (var k = 0u; k < 4u; k++) {
-        let n = corners[k];
-        if (nm_post[n] > params.node_mass_min) { de += 0.25 * dke[n] / nm_post[n]; }
+        let m_post = node_mass_post(corners[k]);
+        if (m_post > params.node_mass_min) { de += 0.25 * dke[corners[k]] / m_post; }
     }
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;

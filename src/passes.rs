@@ -87,10 +87,6 @@ pub enum Arr {
     Dep,
     /// Half-step stress deviator of the cell.
     Sh,
-    /// Node mass before the sweep.
-    NmPre,
-    /// Node mass after the sweep.
-    NmPost,
     /// Kinetic energy lost in the momentum remap (the KE fix's source).
     Dke,
     /// Booked discrete corrections (cut-off mass, energy, momentum) per cell.
@@ -142,8 +138,6 @@ impl Arr {
         Arr::Mpost,
         Arr::Dep,
         Arr::Sh,
-        Arr::NmPre,
-        Arr::NmPost,
         Arr::Dke,
         Arr::Disc,
         Arr::Bflux,
@@ -158,7 +152,7 @@ impl Arr {
     /// buffers of the same name): everything but the constant blocks, the control block and
     /// the GPU-only reduction partials.
     pub fn fields() -> impl Iterator<Item = Arr> {
-        Arr::ALL[5..36].iter().copied()
+        Arr::ALL[5..34].iter().copied()
     }
 
     /// Dense index of the handle (for tables of buffers).
@@ -186,21 +180,19 @@ impl Arr {
             Arr::Mpost => 27,
             Arr::Dep => 28,
             Arr::Sh => 29,
-            Arr::NmPre => 30,
-            Arr::NmPost => 31,
-            Arr::Dke => 32,
-            Arr::Disc => 33,
-            Arr::Bflux => 34,
-            Arr::Bnode => 35,
-            Arr::PartDt => 36,
-            Arr::PartCell => 37,
-            Arr::PartNan => 38,
-            Arr::PartSum => 39,
+            Arr::Dke => 30,
+            Arr::Disc => 31,
+            Arr::Bflux => 32,
+            Arr::Bnode => 33,
+            Arr::PartDt => 34,
+            Arr::PartCell => 35,
+            Arr::PartNan => 36,
+            Arr::PartSum => 37,
         }
     }
 
     /// Number of distinct handles (`index() < COUNT`).
-    pub const COUNT: usize = 40;
+    pub const COUNT: usize = 38;
 
     /// The buffer label and checkpoint key.
     pub fn name(self) -> &'static str {
@@ -233,8 +225,6 @@ impl Arr {
             Arr::Mpost => "mpost",
             Arr::Dep => "dep",
             Arr::Sh => "sh",
-            Arr::NmPre => "nm_pre",
-            Arr::NmPost => "nm_post",
             Arr::Dke => "dke",
             Arr::Disc => "disc",
             Arr::Bflux => "bflux",
@@ -261,7 +251,7 @@ impl Arr {
             Arr::Vf(_) | Arr::Rho(_) | Arr::E(_) | Arr::Pm | Arr::Ph => nm,
             Arr::Ux(_) | Arr::Uy(_) => n,
             Arr::Cs | Arr::Q | Arr::PHalf | Arr::VfluxX | Arr::VfluxY => n,
-            Arr::Mflux | Arr::Mpost | Arr::NmPre | Arr::NmPost | Arr::Dke => n,
+            Arr::Mflux | Arr::Mpost | Arr::Dke => n,
             Arr::Sv(_) => l.strength_len(),
             Arr::Dep => {
                 if l.strength {
@@ -325,19 +315,17 @@ impl Arr {
 /// its live range (first to last pass that touches it) never meets its owner's or a fellow
 /// borrower's, so one buffer serves both (`check_aliases` proves it on the schedule; the
 /// fingerprints show the results bitwise unchanged). The Lagrangian phase's half-step
-/// stress, half-step pressures and Δε_p are dead before the remap's mass fluxes and node
-/// masses are born; the material pressures at tⁿ are dead after pdv_correct; the sound
-/// speed after pdv_predict (dt_finalize keeps the dt cell's in the control block), so the
+/// stress, half-step pressure and Δε_p are dead before the remap's mass fluxes and cell
+/// masses are born (the node masses are formed from these where advect_mom and ke_fix need
+/// them, not stored); the sound speed after pdv_predict (dt_finalize keeps the dt cell's in the control block), so the
 /// x velocity between the two sweeps lives in it. (The viscosity cannot take the y
 /// velocity: accelerate reads q of the cells around a live node, quiet ones included, and
 /// the halos write the y velocity's ghost frame every step, so a quiet ghost cell would
 /// read a mirrored velocity's −0 where the skipping invariant needs q's own +0.)
-pub const ALIASES: [(Arr, Arr); 6] = [
+pub const ALIASES: [(Arr, Arr); 4] = [
     (Arr::Dep, Arr::Sh),
     (Arr::Mflux, Arr::Sh),
     (Arr::Mpost, Arr::PHalf),
-    (Arr::NmPost, Arr::Ph),
-    (Arr::NmPre, Arr::Pm),
     (Arr::Ux(2), Arr::Cs),
 ];
 
@@ -898,27 +886,6 @@ pub fn row(p: Pass, l: &Layout) -> Row {
             frame,
             vec![rw("mflux", Mflux), rw("mpost", Mpost)],
         ),
-        Pass::AdvectMomMass { dir } => {
-            let range = if dir == 0 {
-                Range::new(GHOST - 1, l.nx + 3, GHOST, l.ny + 1)
-            } else {
-                Range::new(GHOST, l.nx + 1, GHOST - 1, l.ny + 3)
-            };
-            (
-                "advect_mom",
-                "advect_mom_mass",
-                &["MOM_MASS"],
-                sweep_consts(l, dir, false),
-                Span::SweepNodes,
-                range,
-                vec![
-                    r("mflux", Mflux),
-                    r("mpost", Mpost),
-                    w("nm_pre", NmPre),
-                    w("nm_post", NmPost),
-                ],
-            )
-        }
         Pass::AdvectMom {
             dir,
             src,
@@ -934,8 +901,6 @@ pub fn row(p: Pass, l: &Layout) -> Row {
             vec![
                 r("mflux", Mflux),
                 r("mpost", Mpost),
-                r("nm_pre", NmPre),
-                r("nm_post", NmPost),
                 r("ux_in", Ux(k8(src))),
                 r("uy_in", Uy(k8(src))),
                 w("ux_out", Ux(k8(dst))),
@@ -1008,7 +973,6 @@ pub fn row(p: Pass, l: &Layout) -> Row {
             vec![
                 r("mpost", Mpost),
                 r("dke", Dke),
-                r("nm_post", NmPost),
                 r("vf", Vf(0)),
                 rw("e", E(0)),
             ],
@@ -1155,7 +1119,6 @@ pub fn markdown(passes: &[Pass], l: &Layout) -> String {
         let label = match p {
             Pass::AdvectCell { dir, .. }
             | Pass::HaloSweep { dir }
-            | Pass::AdvectMomMass { dir }
             | Pass::AdvectMom { dir, .. } => format!("{} ({})", row.entry, ["x", "y"][*dir]),
             _ => row.entry.to_string(),
         };

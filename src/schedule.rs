@@ -36,9 +36,6 @@ pub enum Pass {
     HaloSweep {
         dir: usize,
     },
-    AdvectMomMass {
-        dir: usize,
-    },
     AdvectMom {
         dir: usize,
         src: usize,
@@ -73,7 +70,6 @@ impl Pass {
             Pass::HaloState(_) => "halo_state",
             Pass::AdvectCell { .. } => "advect_cell",
             Pass::HaloSweep { .. } => "halo_sweep",
-            Pass::AdvectMomMass { .. } => "advect_mom_mass",
             Pass::AdvectMom { .. } => "advect_mom",
             Pass::CopyState => "copy_state",
             Pass::KeFix => "ke_fix",
@@ -155,7 +151,6 @@ impl Schedule {
                 p.push(Pass::HaloState(src));
                 p.push(Pass::AdvectCell { dir, first, src });
                 p.push(Pass::HaloSweep { dir });
-                p.push(Pass::AdvectMomMass { dir });
                 p.push(Pass::AdvectMom {
                     dir,
                     src: usrc,

@@ -275,9 +275,6 @@ impl<R: Real> CpuBackend<R> {
             Pass::HaloSweep { dir } => {
                 cpu::halo::halo_sweep(l, prm, dir, v::HaloSweep::take(row, s))
             }
-            Pass::AdvectMomMass { dir } => {
-                cpu::advect_mom::advect_mom_mass(l, tl, dir, v::AdvectMomMass::take(row, s))
-            }
             Pass::AdvectMom { dir, first, .. } => {
                 let fv = v::AdvectMom::take(row, s);
                 cpu::advect_mom::advect_mom(l, tl, prm, t, dir, first, self.ke_fix, fv)

@@ -1,14 +1,14 @@
-//! `advect_mom` passes (shaders/advect_mom.wgsl): momentum remap on the dual (node) mesh,
+//! `advect_mom` pass (shaders/advect_mom.wgsl): momentum remap on the dual (node) mesh,
 //! CloverLeaf advec_mom (method notes §2.4), with DeBar's kinetic-energy defect recorded
-//! per node for `ke_fix` (method notes §1.6).
-//! - `advect_mom_mass`: node mass after the sweep (¼ Σ post-sweep cell masses) and before it
-//!   (after − in + out through the dual faces).
-//! - `advect_mom`: limited donor velocity on each dual face, momentum update, boundary
-//!   conditions, KE defect.
+//! per node for `ke_fix` (method notes §1.6). Per node: the node mass after the sweep
+//! (¼ Σ post-sweep cell masses) and before it (after − in + out through the dual faces),
+//! formed from the cell masses and mass fluxes where they are needed rather than stored;
+//! the limited donor velocity on each dual face, the momentum update, the boundary
+//! conditions and the KE defect.
 
 use super::tiles::Tiles;
-use super::view::{AdvectMom, AdvectMomMass};
-use super::{par_row_chunks, par_rows, Buf};
+use super::view::AdvectMom;
+use super::{par_row_chunks, Buf};
 use crate::layout::{Layout, Params, GHOST};
 use crate::model::advection::{limited_face, DRAINED_NODE};
 use crate::model::boundary::apply_node_bc;
@@ -27,48 +27,36 @@ pub fn node_flux<R: Real>(l: &Layout, mflux: &Buf<R>, dir: usize, i: usize, j: u
     }
 }
 
-pub fn advect_mom_mass<R: Real>(l: &Layout, tiles: &Tiles, dir: usize, fv: AdvectMomMass<R>) {
-    let ff = &fv;
-    let (pre, post) = (ff.nm_pre.writer(), ff.nm_post.writer());
-    let (i0, i1, j0, j1) = if dir == 0 {
-        (GHOST - 1, GHOST + l.nx + 2, GHOST, GHOST + l.ny + 1)
-    } else {
-        (GHOST, GHOST + l.nx + 1, GHOST - 1, GHOST + l.ny + 2)
-    };
-    let s = if dir == 0 { 1 } else { l.w };
-    let q = R::of(0.25);
-    par_rows(j0, j1, |j| {
-        if !tiles.row_live(j) {
-            return;
-        }
-        for i in i0..i1 {
-            if !tiles.live(i, j) {
-                continue;
-            }
-            let n = l.idx(i, j);
-            let mp = ff.mpost;
-            let m_post = q * (mp[n - l.w - 1] + mp[n - l.w] + mp[n - 1] + mp[n]);
-            let (bi, bj) = if dir == 0 { (i - 1, j) } else { (i, j - 1) };
-            let f_in = node_flux(l, ff.mflux, dir, bi, bj);
-            let f_out = node_flux(l, ff.mflux, dir, i, j);
-            post.set(n, m_post);
-            pre.set(n, m_post - f_in + f_out);
-            let _ = s;
-        }
-    });
+/// Mass of node n after the sweep: ¼ Σ of the post-sweep masses of its 4 cells (ke_fix
+/// uses the last sweep's).
+#[inline(always)]
+pub fn node_mass_post<R: Real>(l: &Layout, mpost: &Buf<R>, n: usize) -> R {
+    R::of(0.25) * (mpost[n - l.w - 1] + mpost[n - l.w] + mpost[n - 1] + mpost[n])
+}
+
+/// Masses of node (i, j) before and after this sweep: (pre, post), the pre-sweep mass
+/// being the post-sweep one less what came in through the low dual face plus what left
+/// through the high one.
+#[inline(always)]
+fn node_masses<R: Real>(l: &Layout, f: &AdvectMom<R>, dir: usize, i: usize, j: usize) -> (R, R) {
+    let m_post = node_mass_post(l, f.mpost, l.idx(i, j));
+    let (bi, bj) = if dir == 0 { (i - 1, j) } else { (i, j - 1) };
+    let f_in = node_flux(l, f.mflux, dir, bi, bj);
+    let f_out = node_flux(l, f.mflux, dir, i, j);
+    (m_post - f_in + f_out, m_post)
 }
 
 /// Advected velocity component on the dual face between nodes k and k+s (flux nf ≥ 0 means
-/// mass moves towards k+s).
+/// mass moves towards k+s; `pre`: the pre-sweep masses of k and k+s).
 #[inline(always)]
-fn face_velocity<R: Real>(u: &Buf<R>, pre: &Buf<R>, k: usize, s: usize, nf: R) -> R {
-    let (d, up, w) = if nf >= R::ZERO {
-        (k, k - s, k + s)
+fn face_velocity<R: Real>(u: &Buf<R>, pre: (R, R), k: usize, s: usize, nf: R) -> R {
+    let (d, up, w, pre_d) = if nf >= R::ZERO {
+        (k, k - s, k + s, pre.0)
     } else {
-        (k + s, k + 2 * s, k)
+        (k + s, k + 2 * s, k, pre.1)
     };
-    let sigma = if pre[d] > R::ZERO {
-        (nf.abs() / pre[d]).min(R::ONE)
+    let sigma = if pre_d > R::ZERO {
+        (nf.abs() / pre_d).min(R::ONE)
     } else {
         R::ONE
     };
@@ -236,7 +224,9 @@ fn boundary_remap_energy<R: Real>(
     e
 }
 
-/// Dual face between node n = idx(i, j) and n + s (s = 1 along x, W along y).
+/// Dual face between node n = idx(i, j) and n + s (s = 1 along x, W along y), whose
+/// pre-sweep masses are `pre`.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn dual_face<R: Real>(
     l: &Layout,
@@ -246,12 +236,13 @@ fn dual_face<R: Real>(
     dir: usize,
     i: usize,
     j: usize,
+    pre: (R, R),
 ) -> DualFace<R> {
     let s = if dir == 0 { 1 } else { l.w };
     let n = l.idx(i, j);
     let nf = node_flux(l, f.mflux, dir, i, j);
-    let fx = face_velocity(ux, f.nm_pre, n, s, nf);
-    let fy = face_velocity(uy, f.nm_pre, n, s, nf);
+    let fx = face_velocity(ux, pre, n, s, nf);
+    let fy = face_velocity(uy, pre, n, s, nf);
     DualFace {
         nf,
         ux: fx,
@@ -261,8 +252,8 @@ fn dual_face<R: Real>(
             [fx, fy],
             [ux[n], uy[n]],
             [ux[n + s], uy[n + s]],
-            f.nm_pre[n],
-            f.nm_pre[n + s],
+            pre.0,
+            pre.1,
         ),
     }
 }
@@ -291,9 +282,8 @@ pub fn advect_mom<R: Real>(
     let (ux, uy) = (ff.ux_in, ff.uy_in);
     let m_min = R::of(prm.node_mass_min as f64);
     let half = R::of(0.5);
-    let node = |i: usize, j: usize, lo: &DualFace<R>, hi: &DualFace<R>| {
+    let node = |i: usize, j: usize, (m_pre, m_post): (R, R), lo: &DualFace<R>, hi: &DualFace<R>| {
         let n = l.idx(i, j);
-        let (m_pre, m_post) = (ff.nm_pre[n], ff.nm_post[n]);
         let (mut vx, mut vy) = (R::ZERO, R::ZERO);
         if m_post > m_min {
             vx = (ux[n] * m_pre + lo.ux * lo.nf - hi.ux * hi.nf) / m_post;
@@ -338,23 +328,34 @@ pub fn advect_mom<R: Real>(
         }
     };
     let nodes_x = l.nx + 1;
+    let unset = (R::ZERO, R::ZERO);
     if dir == 0 {
         par_row_chunks(GHOST, GHOST + l.ny + 1, |rows| {
-            // Dual faces GHOST−1 … GHOST+nx: face k sits between nodes k and k+1.
+            // Dual faces GHOST−1 … GHOST+nx: face k sits between nodes k and k+1; node
+            // masses of nodes GHOST−1 … GHOST+nx+1 (entry k: node GHOST−1+k).
             let mut faces = vec![DualFace::default(); nodes_x + 1];
+            let mut masses = vec![unset; nodes_x + 2];
             for j in rows {
                 if !tiles.row_live(j) {
                     continue;
                 }
+                for (k, m) in masses.iter_mut().enumerate() {
+                    // Needed by a face of a live node (its own or a neighbour's).
+                    let i = GHOST - 1 + k;
+                    if tiles.live(i - 1, j) || tiles.live(i, j) || tiles.live(i + 1, j) {
+                        *m = node_masses(l, ff, 0, i, j);
+                    }
+                }
                 for (k, face) in faces.iter_mut().enumerate() {
                     // A dual face is needed by a live node on either side.
                     if tiles.live(GHOST - 1 + k, j) || tiles.live(GHOST + k, j) {
-                        *face = dual_face(l, ff, ux, uy, 0, GHOST - 1 + k, j);
+                        let pre = (masses[k].0, masses[k + 1].0);
+                        *face = dual_face(l, ff, ux, uy, 0, GHOST - 1 + k, j, pre);
                     }
                 }
                 for k in 0..nodes_x {
                     if tiles.live(GHOST + k, j) {
-                        node(GHOST + k, j, &faces[k], &faces[k + 1]);
+                        node(GHOST + k, j, masses[k + 1], &faces[k], &faces[k + 1]);
                     }
                 }
             }
@@ -362,10 +363,26 @@ pub fn advect_mom<R: Real>(
     } else {
         par_row_chunks(GHOST, GHOST + l.ny + 1, |rows| {
             let j0 = rows.start;
+            // Node masses of row r at the nodes a face of rows r−1…r+1 needs (entry k:
+            // node GHOST+k).
+            let row_masses = |r: usize, m: &mut Vec<(R, R)>| {
+                for (k, x) in m.iter_mut().enumerate() {
+                    let i = GHOST + k;
+                    if tiles.live(i, r - 1) || tiles.live(i, r) || tiles.live(i, r + 1) {
+                        *x = node_masses(l, ff, 1, i, r);
+                    }
+                }
+            };
+            let mut below = vec![unset; nodes_x];
+            let mut here = vec![unset; nodes_x];
+            let mut above = vec![unset; nodes_x];
+            row_masses(j0 - 1, &mut below);
+            row_masses(j0, &mut here);
             let mut lo: Vec<DualFace<R>> = (0..nodes_x)
                 .map(|k| {
                     if tiles.live(GHOST + k, j0 - 1) || tiles.live(GHOST + k, j0) {
-                        dual_face(l, ff, ux, uy, 1, GHOST + k, j0 - 1)
+                        let pre = (below[k].0, here[k].0);
+                        dual_face(l, ff, ux, uy, 1, GHOST + k, j0 - 1, pre)
                     } else {
                         DualFace::default()
                     }
@@ -373,17 +390,20 @@ pub fn advect_mom<R: Real>(
                 .collect();
             let mut hi = lo.clone();
             for j in rows {
+                row_masses(j + 1, &mut above);
                 for (k, face) in hi.iter_mut().enumerate() {
                     if tiles.live(GHOST + k, j) || tiles.live(GHOST + k, j + 1) {
-                        *face = dual_face(l, ff, ux, uy, 1, GHOST + k, j);
+                        let pre = (here[k].0, above[k].0);
+                        *face = dual_face(l, ff, ux, uy, 1, GHOST + k, j, pre);
                     }
                 }
                 for k in 0..nodes_x {
                     if tiles.live(GHOST + k, j) {
-                        node(GHOST + k, j, &lo[k], &hi[k]);
+                        node(GHOST + k, j, here[k], &lo[k], &hi[k]);
                     }
                 }
                 std::mem::swap(&mut lo, &mut hi);
+                std::mem::swap(&mut here, &mut above);
             }
         });
     }

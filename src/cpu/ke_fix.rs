@@ -1,8 +1,10 @@
 //! `ke_fix` pass (shaders/ke_fix.wgsl): DeBar's correction (method notes §1.6). The kinetic
 //! energy that the momentum remap removed at each node goes back into the internal energy
 //! of the node's cells, by mass: cell c receives Σ_corners δKE_n (M_c/4)/m_n, so the
-//! shares of a node sum to its defect and a void cell receives nothing.
+//! shares of a node sum to its defect and a void cell receives nothing. m_n is the node
+//! mass after the last sweep, formed from its cells' post-sweep masses as advect_mom does.
 
+use super::advect_mom::node_mass_post;
 use super::par_rows;
 use super::tiles::Tiles;
 use super::view::KeFix;
@@ -28,8 +30,9 @@ pub fn ke_fix<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, v: KeFix<R>) {
             }
             let mut de = R::ZERO;
             for n in [c, c + 1, c + l.w, c + l.w + 1] {
-                if ff.nm_post[n] > m_min {
-                    de += quarter * ff.dke[n] / ff.nm_post[n];
+                let m_post = node_mass_post(l, ff.mpost, n);
+                if m_post > m_min {
+                    de += quarter * ff.dke[n] / m_post;
                 }
             }
             for m in 0..l.nmat {

@@ -161,8 +161,7 @@ macro_rules! named_arrays {
             ("cs", &$($m)? $f.cs), ("q", &$($m)? $f.q), ("p_half", &$($m)? $f.p_half),
             ("vflux_x", &$($m)? $f.vflux_x), ("vflux_y", &$($m)? $f.vflux_y),
             ("mflux", &$($m)? $f.mflux), ("mpost", &$($m)? $f.mpost), ("dep", &$($m)? $f.dep),
-            ("sh", &$($m)? $f.sh), ("nm_pre", &$($m)? $f.nm_pre),
-            ("nm_post", &$($m)? $f.nm_post), ("dke", &$($m)? $f.dke), ("disc", &$($m)? $f.disc),
+            ("sh", &$($m)? $f.sh), ("dke", &$($m)? $f.dke), ("disc", &$($m)? $f.disc),
             ("bflux", &$($m)? $f.bflux), ("bnode", &$($m)? $f.bnode),
         ]
     }};
@@ -276,9 +275,7 @@ pub struct Fields<R> {
     pub dep: Buf<R>,
     /// Cell half-step deviatoric stress Σ f s^{n+1/2} (3 components) for the forces.
     pub sh: Buf<R>,
-    /// Node masses before/after a momentum sweep, and the KE defect of the remap.
-    pub nm_pre: Buf<R>,
-    pub nm_post: Buf<R>,
+    /// The KE defect of the momentum remap.
     pub dke: Buf<R>,
     /// Accumulated per cell: mass and energy of discarded slivers (sliver.rs), and per node
     /// the KE defect kept out of the internal energy (advect_mom::defect_bound): [M; E; K].
@@ -338,8 +335,6 @@ impl<R: Real> Fields<R> {
             vflux_y: b(Arr::VfluxY),
             mflux: b(Arr::Mflux),
             mpost: b(Arr::Mpost),
-            nm_pre: b(Arr::NmPre),
-            nm_post: b(Arr::NmPost),
             dke: b(Arr::Dke),
             disc: b(Arr::Disc),
             bflux: b(Arr::Bflux),

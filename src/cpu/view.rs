@@ -72,8 +72,6 @@ impl<R> Fields<R> {
             sv: [sv0, sv1],
             dep,
             sh,
-            nm_pre,
-            nm_post,
             dke,
             disc,
             bflux,
@@ -107,8 +105,6 @@ impl<R> Fields<R> {
             (Arr::Sv(1), sv1),
             (Arr::Dep, dep),
             (Arr::Sh, sh),
-            (Arr::NmPre, nm_pre),
-            (Arr::NmPost, nm_post),
             (Arr::Dke, dke),
             (Arr::Disc, disc),
             (Arr::Bflux, bflux),
@@ -237,11 +233,9 @@ views! {
     }
     /// `halo_sweep`: ghost values of the sweep's mass fluxes.
     HaloSweep = "halo_sweep" { rw mflux, rw mpost }
-    /// `advect_mom_mass`: node masses before and after the sweep.
-    AdvectMomMass = "advect_mom_mass" { r mflux, r mpost, w nm_pre, w nm_post }
     /// `advect_mom`: one sweep of the momentum remap.
     AdvectMom = "advect_mom" {
-        r mflux, r mpost, r nm_pre, r nm_post, r ux_in, r uy_in, w ux_out, w uy_out,
+        r mflux, r mpost, r ux_in, r uy_in, w ux_out, w uy_out,
         rw dke, rw disc, rw bnode
     }
     /// `stress_predict`: the half-step stress deviator.
@@ -253,7 +247,7 @@ views! {
     /// `damage`: Johnson-Cook damage accumulation.
     Damage = "damage" { r vf, r e, r pm, rw sv, r dep }
     /// `ke_fix`: the remap's kinetic-energy defect back into internal energy.
-    KeFix = "ke_fix" { r mpost, r dke, r nm_post, r vf, rw e }
+    KeFix = "ke_fix" { r mpost, r dke, r vf, rw e }
     /// `sliver_target`: pick a receiving neighbour per sliver.
     SliverTarget = "sliver_target" { r vf, r rho, w mflux, w ph, r ux, r uy }
     /// `sliver_gather`: receivers take their slivers in.
