@@ -10,7 +10,7 @@ fn cell_load(i: u32, j: u32) -> Load {
     r.s = vec3<f32>(0.0);
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        rho_c += vf[k] * rho[k];
+        rho_c += vf_at(k) * rho[k];
     }
     if (HAS_STRENGTH) {
         r.s = vec3<f32>(sh[c], sh[N + c], sh[2u * N + c]);

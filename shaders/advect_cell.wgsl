@@ -41,8 +41,8 @@ fn face_flux(i: u32, j: u32) -> Flux {
         let kw = m * N + w;
         let dv = dvm[m];
         var vfd = 1.0;
-        if (!PURE1) { vfd = vf_in[kd]; }
-        let present = PURE1 || (vfd > params.vf_min && vf_in[ku] > params.vf_min && vf_in[kw] > params.vf_min);
+        if (!PURE1) { vfd = vf_in_at(kd); }
+        let present = PURE1 || (vfd > params.vf_min && vf_in_at(ku) > params.vf_min && vf_in_at(kw) > params.vf_min);
         var e_f: f32;
         var dm: f32;
         if (present && dv > 0.0) {
@@ -97,7 +97,7 @@ fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
     var vsum = 0.0;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        let v0 = vf_in[k] * pre;
+        let v0 = vf_in_at(k) * pre;
         let m0 = rho_in[k] * v0;
         vol[m] = max(v0 + lo.dv[m] - hi.dv[m], 0.0);
         mass[m] = m0 + lo.dm[m] - hi.dm[m];
@@ -113,17 +113,17 @@ fn advect_cell(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
         let alive = vol[m] > 0.0 && mass[m] > 0.0 && norm > 0.0;
         if (alive) {
             let frac = vol[m] / norm;
-            vf_out[k] = frac;
+            vf_out_set(k, frac);
             rho_out[k] = mass[m] / (frac * post);
             e_out[k] = en[m] / mass[m];
             mcell += mass[m];
         } else {
-            vf_out[k] = 0.0;
+            vf_out_set(k, 0.0);
             rho_out[k] = 0.0;
             e_out[k] = 0.0;
         }
         if (HAS_STRENGTH && solid(m)) {
-            let v0 = vf_in[k] * pre;
+            let v0 = vf_in_at(k) * pre;
             let m0 = rho_in[k] * v0;
             var s = vec3<f32>(0.0);
             var qq = vec2<f32>(0.0);

@@ -10,7 +10,7 @@ fn copy_state(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let c = at.i;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        vf_out[k] = vf_in[k];
+        vf_out_set(k, vf_in_at(k));
         rho_out[k] = rho_in[k];
         e_out[k] = e_in[k];
         if (HAS_STRENGTH && solid(m)) {

@@ -17,7 +17,7 @@ fn damage(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
     let dt = ctrl.dt;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        if (mats[m].damage_kind == DAMAGE_NONE || vf[k] <= params.vf_min) { continue; }
+        if (mats[m].damage_kind == DAMAGE_NONE || vf_at(k) <= params.vf_min) { continue; }
         let s = vec3<f32>(sv[sidx(S_XX, m, c)], sv[sidx(S_YY, m, c)], sv[sidx(S_XY, m, c)]);
         let d = damage_increment(m, s, sv[sidx(S_DMG, m, c)], dep[k], dt, pm[k], e[k]);
         sv[sidx(S_DMG, m, c)] = d;

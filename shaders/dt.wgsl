@@ -40,7 +40,7 @@ fn dt_cell(i: u32, j: u32, cs_c: f32, q_c: f32) -> DtCell {
     var ok = true;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        rho_c += vf[k] * rho[k];
+        rho_c += vf_at(k) * rho[k];
         ok = ok && finite(e[k]) && finite(rho[k]);
     }
     let u00 = vec2<f32>(ux[c], uy[c]);

@@ -6,7 +6,7 @@ fn eos_cell(c: u32) -> f32 {
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
         var pk = 0.0;
-        if (vf[k] > params.vf_min) {
+        if (vf_at(k) > params.vf_min) {
             pk = eos_pressure(m, rho[k], e[k]);
             var c2 = eos_sound_speed2(m, rho[k], e[k], pk);
             if (HAS_STRENGTH && mats[m].strength_kind != STRENGTH_NONE) {

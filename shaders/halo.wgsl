@@ -15,7 +15,7 @@ fn halo_state(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
     let c = idx(i, j);
     let s = idx(gs.si, gs.sj);
     for (var m = 0u; m < NMAT; m++) {
-        vf[m * N + c] = vf[m * N + s];
+        vf_set(m * N + c, vf_at(m * N + s));
         rho[m * N + c] = rho[m * N + s];
         e[m * N + c] = e[m * N + s];
         if (HAS_STRENGTH && solid(m)) {

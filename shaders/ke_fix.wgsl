@@ -15,6 +15,6 @@ fn ke_fix(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
     }
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        if (vf[k] > 0.0) { e[k] = e[k] + de; }
+        if (vf_at(k) > 0.0) { e[k] = e[k] + de; }
     }
 }

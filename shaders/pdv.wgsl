@@ -5,14 +5,14 @@ fn bulk_moduli(c: u32) -> array<f32, NMAT> {
     var km: array<f32, NMAT>;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        if (vf[k] > 0.0) { km[m] = rho[k] * eos_sound_speed2(m, rho[k], e[k], pm[k]); } else { km[m] = 0.0; }
+        if (vf_at(k) > 0.0) { km[m] = rho[k] * eos_sound_speed2(m, rho[k], e[k], pm[k]); } else { km[m] = 0.0; }
     }
     return km;
 }
 
 fn gather_vf(c: u32) -> array<f32, NMAT> {
     var a: array<f32, NMAT>;
-    for (var m = 0u; m < NMAT; m++) { a[m] = vf[m * N + c]; }
+    for (var m = 0u; m < NMAT; m++) { a[m] = vf_at(m * N + c); }
     return a;
 }
 
@@ -124,7 +124,7 @@ fn pdv_correct(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
                 e[k] = e[k] + de;
             }
             rho[k] = r0 / (1.0 + sp.r[m]);
-            vf[k] = vfa[m] * (1.0 + sp.r[m]) / (1.0 + dvr);
+            vf_set(k, vfa[m] * (1.0 + sp.r[m]) / (1.0 + dvr));
         }
     }
     if (!ok) {

@@ -37,7 +37,7 @@ fn radial_return(m: u32, s: vec3<f32>, eps: f32, dmg: f32, d: Deform, dt: f32, r
 // Half-step stress of material m in cell c from s^n and u^n (plasticity.rs::half_step_stress).
 fn half_step_stress(m: u32, c: u32, d_n: Deform) -> vec3<f32> {
     let k = m * N + c;
-    if (mats[m].strength_kind == STRENGTH_NONE || vf[k] <= params.vf_min) { return vec3<f32>(0.0); }
+    if (mats[m].strength_kind == STRENGTH_NONE || vf_at(k) <= params.vf_min) { return vec3<f32>(0.0); }
     let s = vec3<f32>(sv[sidx(S_XX, m, c)], sv[sidx(S_YY, m, c)], sv[sidx(S_XY, m, c)]);
     let r = radial_return(m, s, sv[sidx(S_EPS, m, c)], sv[sidx(S_DMG, m, c)], d_n, 0.5 * ctrl.dt, rho[k], e[k], pm[k]);
     return r.xyz;
@@ -67,7 +67,7 @@ fn stress_predict(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_wo
     let d = deformation_at(c, i);
     var acc = vec3<f32>(0.0);
     for (var m = 0u; m < NMAT; m++) {
-        acc += vf[m * N + c] * half_step_stress(m, c, d);
+        acc += vf_at(m * N + c) * half_step_stress(m, c, d);
     }
     sh[dst] = acc.x;
     sh[N + dst] = acc.y;
@@ -100,14 +100,14 @@ fn plasticity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         let k = m * N + c;
         let h = half_step_stress(m, c, d_n);
         dev[m] = dt * deviatoric_power(h.x, h.y, h.z, gr);
-        fmat += vf[k];
-        rho_c += vf[k] * rho[k];
-        dev_cell += vf[k] * dev[m];
+        fmat += vf_at(k);
+        rho_c += vf_at(k) * rho[k];
+        dev_cell += vf_at(k) * dev[m];
     }
     let void_cell = 1.0 - fmat > params.vf_min && fmat > 0.0;
     for (var m = 0u; m < NMAT; m++) {
         let k = m * N + c;
-        if (vf[k] > params.vf_min) {
+        if (vf_at(k) > params.vf_min) {
             var de = dev[m] / rho[k];
             if (void_cell) { de = dev_cell / rho_c; }
             e[k] = e[k] + de;
@@ -117,7 +117,7 @@ fn plasticity(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgr
         if (mats[m].strength_kind == STRENGTH_NONE) { continue; }
         let k = m * N + c;
         var r = vec4<f32>(0.0);
-        if (vf[k] > params.vf_min) {
+        if (vf_at(k) > params.vf_min) {
             let s = vec3<f32>(sv[sidx(S_XX, m, c)], sv[sidx(S_YY, m, c)], sv[sidx(S_XY, m, c)]);
             r = radial_return(m, s, sv[sidx(S_EPS, m, c)], sv[sidx(S_DMG, m, c)], d, dt, rho[k], e[k], pm[k]);
         }

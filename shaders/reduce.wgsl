@@ -17,7 +17,7 @@ fn reduce(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups
         var ie = 0.0;
         for (var m = 0u; m < NMAT; m++) {
             let k = m * N + c;
-            let mm = vf[k] * rho[k] * vol;
+            let mm = vf_at(k) * rho[k] * vol;
             mass += mm;
             ie += mm * e[k];
         }

@@ -10,7 +10,7 @@ fn q_cell(i0: u32, j0: u32, cs_own: f32) -> f32 {
     let div = divergence(i, vec2<f32>(ux[c], uy[c]), vec2<f32>(ux[c + 1u], uy[c + 1u]),
                          vec2<f32>(ux[c + W], uy[c + W]), vec2<f32>(ux[c + W + 1u], uy[c + W + 1u]));
     var rho_c = 0.0;
-    for (var m = 0u; m < NMAT; m++) { rho_c += vf[m * N + c] * rho[m * N + c]; }
+    for (var m = 0u; m < NMAT; m++) { rho_c += vf_at(m * N + c) * rho[m * N + c]; }
     var qc = 0.0;
     if (div < 0.0 && !open_ghost(i0, j0)) {
         let ld = QLEN * div;

@@ -533,6 +533,9 @@ pub struct Row {
     pub range: Range,
     /// Arrays in binding order (`params` and `mats` first in every pass).
     pub io: Vec<Io>,
+    /// Entries of the pass that this scene holds constant and no pass binds: the volume
+    /// fractions of one material without void, 1 in every cell (`constant_fractions`).
+    pub constant: Vec<Io>,
 }
 
 impl Row {
@@ -1046,15 +1049,36 @@ pub fn row(p: Pass, l: &Layout) -> Row {
         Access::Read
     });
     io.extend(own);
-    Row {
-        entry,
-        file,
-        defines,
-        consts,
-        span,
-        range,
-        io,
+    constant_fractions(
+        l,
+        Row {
+            entry,
+            file,
+            defines,
+            consts,
+            span,
+            range,
+            io,
+            constant: Vec::new(),
+        },
+    )
+}
+
+/// One material without void (`Layout::pure1`) has volume fraction 1 in every cell, ghosts
+/// included, in both state copies, from the initial fill on: no pass reads, writes or
+/// copies it. Its entries move from the row's bindings to `Row::constant`, where the GPU
+/// header turns each into an accessor returning 1 (`NAME_at`) and a no-op store
+/// (`NAME_set`), and the CPU path leaves the arrays unwritten.
+fn constant_fractions(l: &Layout, mut row: Row) -> Row {
+    if l.pure1 {
+        let (constant, io) = row
+            .io
+            .into_iter()
+            .partition(|io| matches!(io.arr, Arr::Vf(_)));
+        row.io = io;
+        row.constant = constant;
     }
+    row
 }
 
 /// The conservation-sum pass (`sums()`, outside the step schedule).
@@ -1069,15 +1093,19 @@ pub fn reduce_row(l: &Layout) -> Row {
         r("uy", Uy(0)),
         w("part_sum", PartSum),
     ]);
-    Row {
-        entry: "reduce",
-        file: "reduce",
-        defines: &[],
-        consts: String::new(),
-        span: Span::Interior,
-        range: Range::new(GHOST, l.nx, GHOST, l.ny),
-        io,
-    }
+    constant_fractions(
+        l,
+        Row {
+            entry: "reduce",
+            file: "reduce",
+            defines: &[],
+            consts: String::new(),
+            span: Span::Interior,
+            range: Range::new(GHOST, l.nx, GHOST, l.ny),
+            io,
+            constant: Vec::new(),
+        },
+    )
 }
 
 /// The passes of one step as a Markdown table (distinct rows: a pass that runs once per

@@ -279,7 +279,7 @@ impl<R: Real> CpuBackend<R> {
                 let fv = v::AdvectMom::take(row, s);
                 cpu::advect_mom::advect_mom(l, tl, prm, t, dir, first, self.ke_fix, fv)
             }
-            Pass::CopyState => cpu::copy_state::copy_state(v::CopyState::take(row, s)),
+            Pass::CopyState => cpu::copy_state::copy_state(l, v::CopyState::take(row, s)),
             Pass::KeFix => cpu::ke_fix::ke_fix(l, tl, prm, v::KeFix::take(row, s)),
             Pass::SliverTarget => {
                 cpu::sliver::sliver_target(l, tl, prm, v::SliverTarget::take(row, s))

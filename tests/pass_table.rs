@@ -70,6 +70,14 @@ fn rows_are_consistent_on_every_deck() {
         let s = Schedule::build(&scene);
         for p in s.steps.iter().flatten() {
             let row = passes::row(*p, l);
+            // Only the fractions of one material without void are held constant.
+            assert!(
+                row.constant
+                    .iter()
+                    .all(|io| l.pure1 && matches!(io.arr, Arr::Vf(_))),
+                "{}",
+                row.entry
+            );
             let names: Vec<_> = row.io.iter().map(|io| io.name).collect();
             assert_eq!(
                 &names[..4],
@@ -146,8 +154,8 @@ fn rows_are_consistent_on_every_deck() {
                 .find(|r| matches!(r.entry, "advect_cell" | "copy_state"))
                 .expect("a remap");
             assert_eq!(
-                last.get("vf_out").unwrap().arr,
-                Arr::Vf(0),
+                last.get("rho_out").unwrap().arr,
+                Arr::Rho(0),
                 "{}",
                 deck.display()
             );
@@ -166,11 +174,22 @@ fn traffic_of_a_hydro_step_by_hand() {
     assert_eq!(l.nmat, 1);
     let w = |p| passes::row(p, l).words_per_cell(l);
     use ballista::schedule::Pass;
-    // eos_q_dt: reads vf rho e sv(1 entry, not per cell) ux uy, writes pm cs q (and the
+    // One material without void: its volume fraction is constant, bound by no pass.
+    assert!(l.pure1);
+    for p in [
+        Pass::EosQDt { q: true },
+        Pass::PdvCorrect,
+        Pass::HaloState(0),
+    ] {
+        let row = passes::row(p, l);
+        assert!(row.io.iter().all(|io| !matches!(io.arr, Arr::Vf(_))));
+        assert_eq!(row.constant.len(), 1, "{}", row.entry);
+    }
+    // eos_q_dt: reads rho e sv(1 entry, not per cell) ux uy, writes pm cs q (and the
     // per-workgroup partials, not per cell).
-    assert_eq!(w(Pass::EosQDt { q: true }), 3 + 2 + 3);
-    // pdv_correct: vf rho e read and written, pm ph p_half q vflux_x vflux_y read.
-    assert_eq!(w(Pass::PdvCorrect), 3 * 2 + 6);
+    assert_eq!(w(Pass::EosQDt { q: true }), 2 + 2 + 3);
+    // pdv_correct: rho e read and written, pm ph p_half q vflux_x vflux_y read.
+    assert_eq!(w(Pass::PdvCorrect), 2 * 2 + 6);
     // Halo passes touch the frame only.
     assert_eq!(w(Pass::HaloState(0)), 0);
 }

@@ -65,7 +65,7 @@ fn material_volume_fluxes(d: u32, af: f32, avail: f32, high: bool, w: f32) -> ar
     let pure_lim = 1.0 - PURE_TOL;
     var mixed = true;
     for (var m = 0u; m < NMAT; m++) {
-        let f = vf_in[m * N + d];
+        let f = vf_in_at(m * N + d);
         out[m] = af * f;
         if (f > pure_lim) { mixed = false; }
     }
@@ -79,9 +79,9 @@ fn material_volume_fluxes(d: u32, af: f32, avail: f32, high: bool, w: f32) -> ar
     var used = 0.0;
     for (var k = 0u; k < lines; k++) {
         let base = k * N + d;
-        cum[0] += vf_in[base - W - 1u]; cum[1] += vf_in[base - W]; cum[2] += vf_in[base - W + 1u];
-        cum[3] += vf_in[base - 1u]; cum[4] += vf_in[base]; cum[5] += vf_in[base + 1u];
-        cum[6] += vf_in[base + W - 1u]; cum[7] += vf_in[base + W]; cum[8] += vf_in[base + W + 1u];
+        cum[0] += vf_in_at(base - W - 1u); cum[1] += vf_in_at(base - W); cum[2] += vf_in_at(base - W + 1u);
+        cum[3] += vf_in_at(base - 1u); cum[4] += vf_in_at(base); cum[5] += vf_in_at(base + 1u);
+        cum[6] += vf_in_at(base + W - 1u); cum[7] += vf_in_at(base + W); cum[8] += vf_in_at(base + W + 1u);
         let fk = cum[4];
         var flux_k: f32;
         if (fk <= tiny) { flux_k = 0.0; }
@@ -98,7 +98,7 @@ fn material_volume_fluxes(d: u32, af: f32, avail: f32, high: bool, w: f32) -> ar
                 flux_k = af * strip_area(n1, n2, line_constant(n1, n2, fk), high, w);
             }
         }
-        let have = vf_in[base] * avail;
+        let have = vf_in_at(base) * avail;
         let o = min(max(flux_k - prev, 0.0), have);
         out[k] = o;
         used += o;
@@ -106,7 +106,7 @@ fn material_volume_fluxes(d: u32, af: f32, avail: f32, high: bool, w: f32) -> ar
     }
     if (!HAS_VOID) {
         let last = NMAT - 1u;
-        out[last] = min(max(af - used, 0.0), vf_in[last * N + d] * avail);
+        out[last] = min(max(af - used, 0.0), vf_in_at(last * N + d) * avail);
     }
     return out;
 }

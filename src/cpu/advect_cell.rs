@@ -193,12 +193,17 @@ fn update_cell<R: Real>(
         let alive = vol[m] > R::ZERO && mass[m] > R::ZERO && norm > R::ZERO;
         if alive {
             let frac = vol[m] / norm;
-            vf_o.set(k, frac);
+            // (Constant fractions, passes::Row::constant, are not stored.)
+            if !l.pure1 {
+                vf_o.set(k, frac);
+            }
             rho_o.set(k, mass[m] / (frac * post));
             e_o.set(k, en[m] / mass[m]);
             mcell += mass[m];
         } else {
-            vf_o.set(k, R::ZERO);
+            if !l.pure1 {
+                vf_o.set(k, R::ZERO);
+            }
             rho_o.set(k, R::ZERO);
             e_o.set(k, R::ZERO);
         }

@@ -3,10 +3,14 @@
 //! control block like every pass). Only 1D steps have it, so the copy costs little.
 
 use super::view::CopyState;
+use crate::layout::Layout;
 use crate::real::Real;
 
-pub fn copy_state<R: Real>(mut v: CopyState<R>) {
-    v.vf_out.copy_from(v.vf_in);
+pub fn copy_state<R: Real>(l: &Layout, mut v: CopyState<R>) {
+    // Constant fractions (passes::Row::constant) are not copied.
+    if !l.pure1 {
+        v.vf_out.copy_from(v.vf_in);
+    }
     v.rho_out.copy_from(v.rho_in);
     v.e_out.copy_from(v.e_in);
     v.sv_out.copy_from(v.sv_in);

@@ -85,7 +85,9 @@ pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, dir: usize, fv: HaloSweep<R
 /// Ghosts of the cell state copy k (and its strength state: the shear stress s_xy is odd
 /// under a mirror in x or in y, even under both).
 pub fn halo_state<R: Real>(l: &Layout, prm: &Params, fv: HaloState<R>) {
-    let cells = [fv.vf.writer(), fv.rho.writer(), fv.e.writer()];
+    let all = [fv.vf.writer(), fv.rho.writer(), fv.e.writer()];
+    // Constant fractions (passes::Row::constant) are not copied.
+    let cells = if l.pure1 { &all[1..] } else { &all[..] };
     let sv = fv.sv.writer();
     // The strength state of the solids lies slot after slot (Layout::sidx): component q of
     // every solid, then q + 1.
@@ -93,7 +95,7 @@ pub fn halo_state<R: Real>(l: &Layout, prm: &Params, fv: HaloState<R>) {
     par_frame(l, |i, j| {
         if let Some((si, sj, mx, my)) = ghost_source(l, prm, false, false, i, j) {
             let (c, s) = (l.idx(i, j), l.idx(si, sj));
-            for o in &cells {
+            for o in cells {
                 for m in 0..l.nmat {
                     o.set(m * l.n + c, o.get(m * l.n + s));
                 }

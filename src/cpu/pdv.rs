@@ -241,7 +241,10 @@ pub fn pdv_correct<R: Real>(
                         e_o.set(k, ff.e[k] + de);
                     }
                     rho_o.set(k, rho / (R::ONE + r[m]));
-                    vf_o.set(k, vf[m] * (R::ONE + r[m]) / (R::ONE + dvr));
+                    // (Constant fractions, passes::Row::constant, are not stored.)
+                    if !l.pure1 {
+                        vf_o.set(k, vf[m] * (R::ONE + r[m]) / (R::ONE + dvr));
+                    }
                 }
             }
             if !ok {

@@ -138,8 +138,11 @@ pub fn host_side(a: Arr) -> bool {
 impl<'a, R> Slots<'a, R> {
     /// The array the row binds under `name`, checked against the access the view declares.
     pub fn take(&mut self, row: &Row, name: &str, access: Access) -> &'a mut Buf<R> {
+        // The volume fractions of a scene that holds them constant (passes::Row::constant):
+        // the CPU path reads them from the arrays, which hold 1 and which it never writes.
         let io = row
             .get(name)
+            .or_else(|| row.constant.iter().find(|io| io.name == name))
             .unwrap_or_else(|| panic!("pass {}: its row binds no array `{name}`", row.entry));
         assert_eq!(
             io.access, access,
@@ -155,7 +158,7 @@ impl<'a, R> Slots<'a, R> {
 
 /// Check that a view names every array-valued entry of its row.
 pub fn covers(row: &Row, names: &[&str]) {
-    let want = row.io.iter().filter(|io| !host_side(io.arr)).count();
+    let want = row.io.iter().filter(|io| !host_side(io.arr)).count() + row.constant.len();
     assert_eq!(
         want,
         names.len(),

@@ -381,6 +381,22 @@ impl GpuBackend {
                 io.ty.wgsl()
             );
         }
+        // Accessors of the volume fractions (`NAME_at`, `NAME_set`): the array where the
+        // row binds it, the constant 1 where the scene holds it constant (passes::Row).
+        for io in row.io.iter().filter(|io| matches!(io.arr, Arr::Vf(_))) {
+            let n = io.name;
+            decl += &format!("fn {n}_at(k: u32) -> f32 {{ return {n}[k]; }}\n");
+            if io.access.writes() {
+                decl += &format!("fn {n}_set(k: u32, v: f32) {{ {n}[k] = v; }}\n");
+            }
+        }
+        for io in &row.constant {
+            let n = io.name;
+            decl += &format!("fn {n}_at(k: u32) -> f32 {{ return 1.0; }}\n");
+            if io.access.writes() {
+                decl += &format!("fn {n}_set(k: u32, v: f32) {{ }}\n");
+            }
+        }
         let npart = passes::dt_partials(&self.layout);
         let range_consts = format!(
             "const R_I0: u32 = {}u;\nconst R_NI: u32 = {}u;\nconst R_J0: u32 = {}u;\nconst R_NJ: u32 = {}u;\nconst NPART: u32 = {npart}u;\n",

@@ -385,6 +385,17 @@ impl Scene {
         }
         let mut layout = layout;
         layout.pure1 = nm == 1 && !has_void;
+        if layout.pure1 {
+            // One material without void: fraction 1 in every cell, ghosts included, which
+            // no pass then writes (passes::Row::constant). A cell two regions share may sum
+            // to within round-off of 1; its density takes the difference, so its mass stays.
+            for (f, r) in vf.iter_mut().zip(rho.iter_mut()) {
+                if *f > 0.0 {
+                    *r = (*r as f64 * *f as f64) as f32;
+                }
+                *f = 1.0;
+            }
+        }
         let warnings = input_warnings(&deck);
         Ok(Scene {
             deck,
