@@ -157,14 +157,14 @@ mod tests {
         assert_eq!(l.nmat, 4);
         let e = estimate(&l, false, 4);
         // Per padded entry: per material (4 solids) 6 state copies, 2 pressures, 10
-        // strength components (4 × 18); 17 cell and node words (c, q, half-step p, 5
+        // strength components (4 × 18); 16 cell and node words (c, q, half-step p, 4
         // velocity copies, 2 volume fluxes, the KE defect, 3 booked, 3 half-step stress);
         // Δε_p (4 per cell) in the half-step stress' storage, grown by the one word it
-        // lacks; the mass flux, post-sweep mass, node masses and the x velocity between the
-        // sweeps in other arrays' storage (passes::ALIASES): 72 + 17 + 1 = 90 values, and
-        // the boundary tallies (0.2 here).
+        // lacks; the mass flux, post-sweep mass and the velocity between the sweeps in
+        // other arrays' storage (passes::ALIASES): 72 + 16 + 1 = 89 values, and the
+        // boundary tallies (0.2 here).
         let per_entry = field_entries(&l) as f64 / l.n as f64;
-        assert!((per_entry - 90.0).abs() < 0.5, "{per_entry}");
+        assert!((per_entry - 89.0).abs() < 0.5, "{per_entry}");
         assert_eq!(e.fields_bytes, 4 * field_entries(&l));
         let err =
             check_host_against(&e, l.cells(), "CPU f32", true, e.fields_bytes / 2).unwrap_err();

@@ -317,16 +317,22 @@ impl Arr {
 /// fingerprints show the results bitwise unchanged). The Lagrangian phase's half-step
 /// stress, half-step pressure and Δε_p are dead before the remap's mass fluxes and cell
 /// masses are born (the node masses are formed from these where advect_mom and ke_fix need
-/// them, not stored); the sound speed after pdv_predict (dt_finalize keeps the dt cell's in the control block), so the
-/// x velocity between the two sweeps lives in it. (The viscosity cannot take the y
-/// velocity: accelerate reads q of the cells around a live node, quiet ones included, and
-/// the halos write the y velocity's ghost frame every step, so a quiet ghost cell would
-/// read a mirrored velocity's −0 where the skipping invariant needs q's own +0.)
-pub const ALIASES: [(Arr, Arr); 4] = [
+/// them, not stored); the sound speed after pdv_predict (dt_finalize keeps the dt cell's
+/// in the control block), so the x velocity between the two sweeps lives in it; the
+/// material pressures at tⁿ after pdv_correct (plasticity and damage, which read them too,
+/// run before it), so the y velocity between the sweeps lives in them. Every pass reads pm
+/// of its own cell only, and eos_q_dt writes every entry of a cell it computes, so the
+/// y velocity's halo in pm's ghost frame reaches no reader. (The viscosity cannot take
+/// the y velocity: accelerate reads q of the cells around a live node, quiet ones
+/// included, and the halos write the y velocity's ghost frame every step, so a quiet
+/// ghost cell would read a mirrored velocity's −0 where the skipping invariant needs q's
+/// own +0.)
+pub const ALIASES: [(Arr, Arr); 5] = [
     (Arr::Dep, Arr::Sh),
     (Arr::Mflux, Arr::Sh),
     (Arr::Mpost, Arr::PHalf),
     (Arr::Ux(2), Arr::Cs),
+    (Arr::Uy(2), Arr::Pm),
 ];
 
 /// Check that the arrays sharing a buffer (`ALIASES`) are never live at once in the
