@@ -116,6 +116,18 @@ impl<R: Copy> Out<R> {
         // SAFETY: callers index within the field (checked in debug builds); distinct threads write distinct indices (see above).
         unsafe { *self.0.add(i) = v }
     }
+    /// Entries [start, start + len) as a slice, for loops the compiler can vectorise.
+    ///
+    /// # Safety
+    /// No other thread may touch those entries while the slice lives, and this thread
+    /// may not reach them through `set`/`get` meanwhile (the rule `set` follows, per range).
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn slice(&self, start: usize, len: usize) -> &mut [R] {
+        assert!(start + len <= self.1);
+        // SAFETY: in bounds (asserted); exclusive by the caller's contract.
+        unsafe { std::slice::from_raw_parts_mut(self.0.add(start), len) }
+    }
     #[inline(always)]
     pub fn get(&self, i: usize) -> R {
         debug_assert!(i < self.1);

@@ -115,6 +115,36 @@ impl Tiles {
         !self.enabled || self.row_live[self.tile_row(j)]
     }
 
+    /// The node columns [GHOST, GHOST + nx] of which some tile in the rows `rows` (cell or
+    /// node rows, clamped as `live` clamps them) is live, as maximal runs in `out`: the
+    /// ranges a row pass computes. The last tile of a row also holds node column
+    /// GHOST + nx.
+    pub fn live_runs(
+        &self,
+        rows: std::ops::RangeInclusive<usize>,
+        out: &mut Vec<std::ops::Range<usize>>,
+    ) {
+        out.clear();
+        let end = GHOST + self.nx + 1;
+        if !self.enabled {
+            out.push(GHOST..end);
+            return;
+        }
+        let (b0, b1) = (self.tile_row(*rows.start()), self.tile_row(*rows.end()));
+        for a in 0..self.tx {
+            let on = (b0..=b1).any(|b| self.live[a + self.tx * b]);
+            if !on {
+                continue;
+            }
+            let lo = GHOST + a * TILE;
+            let hi = if a + 1 == self.tx { end } else { lo + TILE };
+            match out.last_mut() {
+                Some(r) if r.end == lo => r.end = hi,
+                _ => out.push(lo..hi),
+            }
+        }
+    }
+
     /// The last step's live flags, by tile (all set when skipping is off: nothing updates
     /// their start value then).
     pub fn live_flags(&self) -> Vec<bool> {
