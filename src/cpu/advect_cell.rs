@@ -16,6 +16,7 @@ use crate::layout::{Layout, GHOST, S_DMG, S_EPS};
 use crate::model::advection::limited_face;
 use crate::model::interface::{material_volume_fluxes, strip_width, Strip};
 use crate::real::Real;
+use std::ops::Range;
 
 /// Volume of cell (i, j) entering this sweep: V + the divergences not yet remapped
 /// (first sweep: both directions; second: the current one). Ghosts keep their Eulerian V.
@@ -45,6 +46,48 @@ pub fn pre_volume<R: Real>(
         v + div_x
     } else {
         v + div_y
+    }
+}
+
+/// The mass and specific energy a material sends through a face of volume flux dv ≥ 0
+/// (method notes §10.5 step 2): second order (`second_order`: present in the donor,
+/// upwind and downwind cells, and moving) from the van Leer-limited face values of ρ and e
+/// at Courant numbers σ_m and dm/m_have, the mass capped at what the donor holds
+/// (m_have); the donor's values otherwise. `rho`, `e`: (upwind, donor, downwind). Written
+/// as a select of values computed either way (the kernel branches; the value is the same)
+/// so that the one-fluid row loop vectorises.
+#[inline(always)]
+fn material_face<R: Real>(
+    dv: R,
+    m_have: R,
+    sigma_m: R,
+    rho: [R; 3],
+    e: [R; 3],
+    second_order: bool,
+) -> (R, R) {
+    let rho_f = limited_face(rho[0], rho[1], rho[2], sigma_m);
+    let dm = (dv * rho_f).min(m_have);
+    let e_f = limited_face(e[0], e[1], e[2], dm / m_have);
+    if second_order {
+        (dm, e_f)
+    } else {
+        (dv * rho[1], e[1])
+    }
+}
+
+/// A material's state after the sweep from its volume, mass and energy in a cell of
+/// post-sweep volume `post` whose fractions are normalised by `norm`: (alive, fraction,
+/// density, specific energy), zeros for a material the sweep emptied.
+#[inline(always)]
+fn material_state<R: Real>(vol: R, mass: R, en: R, norm: R, post: R) -> (bool, R, R, R) {
+    let alive = vol > R::ZERO && mass > R::ZERO && norm > R::ZERO;
+    let frac = vol / norm;
+    let rho = mass / (frac * post);
+    let e = en / mass;
+    if alive {
+        (true, frac, rho, e)
+    } else {
+        (false, R::ZERO, R::ZERO, R::ZERO)
     }
 }
 
@@ -98,24 +141,21 @@ pub fn face_flux<R: Real>(
         // what the donor holds.
         let vfd = if l.pure1 { R::ONE } else { vf[kd] };
         let present = l.pure1 || (vfd > vf_min && vf[ku] > vf_min && vf[kw] > vf_min);
-        let (rho_f, e_f, dm);
-        if present && dv > R::ZERO {
-            let m_have = rho[kd] * vfd * pre_d;
-            // (One material: the face's own Courant number, no second division.)
-            let sigma_m = if l.pure1 {
-                sigma_v
-            } else {
-                (dv / (vfd * pre_d)).min(R::ONE)
-            };
-            rho_f = limited_face(rho[ku], rho[kd], rho[kw], sigma_m);
-            dm = (dv * rho_f).min(m_have);
-            let sigma_e = dm / m_have;
-            e_f = limited_face(e[ku], e[kd], e[kw], sigma_e);
+        let m_have = rho[kd] * vfd * pre_d;
+        // (One material: the face's own Courant number, no second division.)
+        let sigma_m = if l.pure1 {
+            sigma_v
         } else {
-            rho_f = rho[kd];
-            dm = dv * rho_f;
-            e_f = e[kd];
-        }
+            (dv / (vfd * pre_d)).min(R::ONE)
+        };
+        let (dm, e_f) = material_face(
+            dv,
+            m_have,
+            sigma_m,
+            [rho[ku], rho[kd], rho[kw]],
+            [e[ku], e[kd], e[kw]],
+            present && dv > R::ZERO,
+        );
         o[0] = sign * dv;
         o[1] = sign * dm;
         o[2] = sign * dm * e_f;
@@ -190,22 +230,15 @@ fn update_cell<R: Real>(
     let mut mcell = R::ZERO;
     for m in 0..l.nmat {
         let k = m * l.n + c;
-        let alive = vol[m] > R::ZERO && mass[m] > R::ZERO && norm > R::ZERO;
+        let (alive, frac, rho, e) = material_state(vol[m], mass[m], en[m], norm, post);
+        // (Constant fractions, passes::Row::constant, are not stored.)
+        if !l.pure1 {
+            vf_o.set(k, frac);
+        }
+        rho_o.set(k, rho);
+        e_o.set(k, e);
         if alive {
-            let frac = vol[m] / norm;
-            // (Constant fractions, passes::Row::constant, are not stored.)
-            if !l.pure1 {
-                vf_o.set(k, frac);
-            }
-            rho_o.set(k, mass[m] / (frac * post));
-            e_o.set(k, en[m] / mass[m]);
             mcell += mass[m];
-        } else {
-            if !l.pure1 {
-                vf_o.set(k, R::ZERO);
-            }
-            rho_o.set(k, R::ZERO);
-            e_o.set(k, R::ZERO);
         }
         if l.solid(m) {
             let sv = f.sv_in;
@@ -230,7 +263,21 @@ fn update_cell<R: Real>(
         }
     }
     mp.set(c, mcell);
-    // Book the mass and internal energy that crossed the domain boundary (positive: in).
+    book_boundary(l, dir, i, j, lo, hi, bf);
+}
+
+/// Book the mass and internal energy that crossed the domain boundary through the faces
+/// of cell (i, j) (positive: in).
+#[inline(always)]
+fn book_boundary<R: Real>(
+    l: &Layout,
+    dir: usize,
+    i: usize,
+    j: usize,
+    lo: &FaceFlux<R>,
+    hi: &FaceFlux<R>,
+    bf: Out<R>,
+) {
     let p = l.perimeter();
     let (s_lo, s_hi) = l.boundary_slots(dir, i, j);
     let ie = l.nmat * p;
@@ -242,6 +289,298 @@ fn update_cell<R: Real>(
         if let Some(s) = s_hi {
             bf.set(m * p + s, bf.get(m * p + s) - hi[m][1]);
             bf.set(ie + s, bf.get(ie + s) - hi[m][2]);
+        }
+    }
+}
+
+/// One fluid without void (`Layout::pure1`, no strength): the faces of a run of one row,
+/// face k between cells a = k − s and b = k, in a loop the compiler vectorises; the same
+/// arithmetic as `face_flux` with the fraction 1. `flux`: volume fluxes; `pre`: pre-sweep
+/// volumes of a and b; `rho`, `e`: the state at [a − s, a, b, b + s]. Not inlined, so the
+/// outputs are known to overlap nothing.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn pure_faces<R: Real>(
+    flux: &[R],
+    pre: (&[R], &[R]),
+    rho: [&[R]; 4],
+    e: [&[R]; 4],
+    fv: &mut [R],
+    fm: &mut [R],
+    fe: &mut [R],
+) {
+    let n = flux.len();
+    let (pa, pb) = (&pre.0[..n], &pre.1[..n]);
+    let (rho, e) = (rho.map(|x| &x[..n]), e.map(|x| &x[..n]));
+    let (fv, fm, fe) = (&mut fv[..n], &mut fm[..n], &mut fe[..n]);
+    for k in 0..n {
+        let f = flux[k];
+        let pos = f > R::ZERO;
+        // (upwind, donor, downwind) and the donor's volume, picked from values loaded
+        // either way (a load under the condition keeps the loop from vectorising).
+        let (r, ee, (p_a, p_b)) = (rho.map(|x| x[k]), e.map(|x| x[k]), (pa[k], pb[k]));
+        let pick = |x: [R; 4]| {
+            if pos {
+                [x[0], x[1], x[2]]
+            } else {
+                [x[3], x[2], x[1]]
+            }
+        };
+        let (r3, e3, pre_d) = (pick(r), pick(ee), if pos { p_a } else { p_b });
+        let af = f.abs();
+        let sigma_v = af / pre_d;
+        let sign = f.signum0();
+        // ρ_d · vf_d · V_d with vf_d = 1.
+        let m_have = r3[1] * R::ONE * pre_d;
+        let (dm, e_f) = material_face(af, m_have, sigma_v, r3, e3, af > R::ZERO);
+        fv[k] = sign * af;
+        fm[k] = sign * dm;
+        fe[k] = sign * dm * e_f;
+    }
+}
+
+/// One fluid without void: the cells of a run of one row from their low (`lo`) and high
+/// (`hi`) faces as (volume, mass, energy) fluxes, as `update_cell` does with the fraction 1
+/// (its boundary booking apart). `pre`: pre-sweep volumes; `div`: (low, high) volume
+/// fluxes of the sweep; `state`: ρ and e in. Writes ρ, e and the post-sweep cell mass.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+fn pure_cells<R: Real>(
+    pre: &[R],
+    div: (&[R], &[R]),
+    state: (&[R], &[R]),
+    lo: [&[R]; 3],
+    hi: [&[R]; 3],
+    rho_o: &mut [R],
+    e_o: &mut [R],
+    mp: &mut [R],
+) {
+    let n = pre.len();
+    let (d0, d1, rho, e) = (&div.0[..n], &div.1[..n], &state.0[..n], &state.1[..n]);
+    let (lo, hi) = (lo.map(|x| &x[..n]), hi.map(|x| &x[..n]));
+    let (rho_o, e_o, mp) = (&mut rho_o[..n], &mut e_o[..n], &mut mp[..n]);
+    for k in 0..n {
+        let post = pre[k] - (d1[k] - d0[k]);
+        // vf · V with vf = 1.
+        let v0 = R::ONE * pre[k];
+        let m0 = rho[k] * v0;
+        let vol = (v0 + lo[0][k] - hi[0][k]).max(R::ZERO);
+        let mass = m0 + lo[1][k] - hi[1][k];
+        let en = m0 * e[k] + lo[2][k] - hi[2][k];
+        // No void: the fractions are normalised by their sum.
+        let norm = R::ZERO + vol;
+        let (alive, _, r, ee) = material_state(vol, mass, en, norm, post);
+        rho_o[k] = r;
+        e_o[k] = ee;
+        mp[k] = if alive { R::ZERO + mass } else { R::ZERO };
+    }
+}
+
+/// The sweep for one fluid without void, by runs of live cells along rows (the faces of a
+/// run in one loop, its cells in another).
+fn advect_cell_pure<R: Real>(
+    l: &Layout,
+    tiles: &Tiles,
+    dir: usize,
+    first: bool,
+    ff: &AdvectCell<R>,
+) {
+    let (rho_w, e_w) = (ff.rho_out.writer(), ff.e_out.writer());
+    let (mf_w, mp_w, bf) = (ff.mflux.writer(), ff.mpost.writer(), ff.bflux.writer());
+    let (rho, e): (&[R], &[R]) = (ff.rho_in, ff.e_in);
+    let vflux: &[R] = if dir == 0 { ff.vflux_x } else { ff.vflux_y };
+    let (w, end) = (l.w, GHOST + l.nx);
+    let s = if dir == 0 { 1 } else { w };
+    // Pre-sweep volumes of row r over `cols` (`pre_volume`, a row at a time).
+    let volume: Vec<R> = (0..w).map(|i| R::of(l.volume(i).abs() as f64)).collect();
+    let (vx, vy): (&[R], &[R]) = (ff.vflux_x, ff.vflux_y);
+    let pre_row = |r: usize, cols: Range<usize>, out: &mut [R]| {
+        out[cols.clone()].copy_from_slice(&volume[cols.clone()]);
+        let (i0, i1) = (cols.start.max(GHOST), cols.end.min(end));
+        if r < GHOST || r >= GHOST + l.ny || i1 <= i0 {
+            return;
+        }
+        let c = l.idx(i0, r);
+        let o = &mut out[i0..i1];
+        let n = o.len();
+        // The low and high faces' volume fluxes of the n cells from c.
+        fn faces<R>(a: &[R], c: usize, s: usize, n: usize) -> (&[R], &[R]) {
+            (&a[c..c + n], &a[c + s..c + s + n])
+        }
+        let div = |a, s| faces(a, c, s, n);
+        if first && l.dim > 1 {
+            let ((x0, x1), (y0, y1)) = (div(vx, 1), div(vy, w));
+            for k in 0..n {
+                o[k] = o[k] + (x1[k] - x0[k]) + (y1[k] - y0[k]);
+            }
+        } else {
+            let (d0, d1) = if dir == 0 { div(vx, 1) } else { div(vy, w) };
+            for k in 0..n {
+                o[k] += d1[k] - d0[k];
+            }
+        }
+    };
+    // The edge cells of a run: the boundary booking, from the face buffers.
+    // (Faces by column: along x the low face of cell i is face i and its high face i + 1;
+    // along y both are column i of the two face rows.)
+    let book = |j: usize, cols: Range<usize>, lo: &FaceRow<R>, hi: &FaceRow<R>| {
+        let edge_row = dir == 1 && (j == GHOST || j + 1 == GHOST + l.ny);
+        for i in cols.filter(|&i| edge_row || (dir == 0 && (i == GHOST || i + 1 == end))) {
+            let mut a = [[R::ZERO; 8]; MAX_MATERIALS];
+            let mut b = a;
+            let k_hi = if dir == 0 { i + 1 } else { i };
+            (a[0][1], a[0][2]) = (lo.m[i], lo.e[i]);
+            (b[0][1], b[0][2]) = (hi.m[k_hi], hi.e[k_hi]);
+            book_boundary(l, dir, i, j, &a, &b, bf);
+        }
+    };
+    // Live node-column runs as cell runs.
+    let cells = |runs: &[Range<usize>], k: usize| runs[k].start..runs[k].end.min(end);
+    if dir == 0 {
+        par_row_chunks(GHOST, GHOST + l.ny, |rows| {
+            // By column: pre-sweep volumes, and the low face of each cell.
+            let mut pre = vec![R::ZERO; w];
+            let mut f = FaceRow::new(w);
+            let mut runs = Vec::new();
+            for j in rows {
+                if !tiles.row_live(j) {
+                    continue;
+                }
+                tiles.live_runs(j..=j, &mut runs);
+                let row = l.idx(0, j);
+                let (rho_r, e_r) = (&rho[row..], &e[row..]);
+                for k in 0..runs.len() {
+                    let (a, b) = (cells(&runs, k).start, cells(&runs, k).end);
+                    // Faces a … b (face k: the low face of cell k), donors a−1 … b.
+                    pre_row(j, a - 1..b + 1, &mut pre);
+                    let nf = b + 1 - a;
+                    pure_faces(
+                        &vflux[row + a..row + b + 1],
+                        (&pre[a - 1..], &pre[a..]),
+                        [a - 2, a - 1, a, a + 1].map(|k| &rho_r[k..]),
+                        [a - 2, a - 1, a, a + 1].map(|k| &e_r[k..]),
+                        &mut f.v[a..a + nf],
+                        &mut f.m[a..a + nf],
+                        &mut f.e[a..a + nf],
+                    );
+                    // SAFETY: each row belongs to one chunk; these ranges of row j are
+                    // touched only here while the slices live.
+                    let (mf, rho_o, e_o, mp) = unsafe {
+                        (
+                            mf_w.slice(row + a, nf),
+                            rho_w.slice(row + a, b - a),
+                            e_w.slice(row + a, b - a),
+                            mp_w.slice(row + a, b - a),
+                        )
+                    };
+                    for (o, m) in mf.iter_mut().zip(&f.m[a..a + nf]) {
+                        *o = R::ZERO + *m;
+                    }
+                    pure_cells(
+                        &pre[a..b],
+                        (&vflux[row + a..], &vflux[row + a + 1..]),
+                        (&rho[row + a..], &e[row + a..]),
+                        [&f.v[a..], &f.m[a..], &f.e[a..]],
+                        [&f.v[a + 1..], &f.m[a + 1..], &f.e[a + 1..]],
+                        rho_o,
+                        e_o,
+                        mp,
+                    );
+                    book(j, a..b, &f, &f);
+                }
+            }
+        });
+    } else {
+        par_row_chunks(GHOST, GHOST + l.ny, |rows| {
+            let j0 = rows.start;
+            // By column: pre-sweep volumes of the rows below and at the face row, the
+            // low faces of the cells of row j (lo) and of row j + 1 (hi).
+            let (mut p_lo, mut p_hi) = (vec![R::ZERO; w], vec![R::ZERO; w]);
+            let (mut lo, mut hi) = (FaceRow::new(w), FaceRow::new(w));
+            let mut runs = Vec::new();
+            // Faces between rows r − 1 and r over the runs live in either; `p_lo`, `p_hi`
+            // are filled with rows r − 1 and r there.
+            let faces = |r: usize,
+                         f: &mut FaceRow<R>,
+                         p: (&mut Vec<R>, &mut Vec<R>),
+                         runs: &mut Vec<Range<usize>>,
+                         store: bool| {
+                tiles.live_runs(r - 1..=r, runs);
+                let row = l.idx(0, r);
+                // The state rows r − 2 … r + 1 from column i.
+                let at = |d: usize, i: usize| row + i + d * w - 2 * w;
+                for k in 0..runs.len() {
+                    let (a, b) = (cells(runs, k).start, cells(runs, k).end);
+                    pre_row(r - 1, a..b, p.0);
+                    pre_row(r, a..b, p.1);
+                    pure_faces(
+                        &vflux[row + a..row + b],
+                        (&p.0[a..], &p.1[a..]),
+                        [0, 1, 2, 3].map(|d| &rho[at(d, a)..]),
+                        [0, 1, 2, 3].map(|d| &e[at(d, a)..]),
+                        &mut f.v[a..b],
+                        &mut f.m[a..b],
+                        &mut f.e[a..b],
+                    );
+                    if store {
+                        // SAFETY: face row r is stored by one chunk only (below).
+                        let mf = unsafe { mf_w.slice(row + a, b - a) };
+                        for (o, m) in mf.iter_mut().zip(&f.m[a..b]) {
+                            *o = R::ZERO + *m;
+                        }
+                    }
+                }
+            };
+            // The chunk below this one computed the same face row as its top: only the
+            // first chunk stores it, so every face row is written once.
+            faces(j0, &mut lo, (&mut p_lo, &mut p_hi), &mut runs, j0 == GHOST);
+            for j in rows {
+                // Row j's volumes (p_lo) come with the faces above it, over runs that
+                // cover the cells' own.
+                faces(j + 1, &mut hi, (&mut p_lo, &mut p_hi), &mut runs, true);
+                tiles.live_runs(j..=j, &mut runs);
+                let row = l.idx(0, j);
+                for k in 0..runs.len() {
+                    let (a, b) = (cells(&runs, k).start, cells(&runs, k).end);
+                    // SAFETY: row j belongs to this chunk; touched only here meanwhile.
+                    let (rho_o, e_o, mp) = unsafe {
+                        (
+                            rho_w.slice(row + a, b - a),
+                            e_w.slice(row + a, b - a),
+                            mp_w.slice(row + a, b - a),
+                        )
+                    };
+                    pure_cells(
+                        &p_lo[a..b],
+                        (&vflux[row + a..], &vflux[row + s + a..]),
+                        (&rho[row + a..], &e[row + a..]),
+                        [&lo.v[a..], &lo.m[a..], &lo.e[a..]],
+                        [&hi.v[a..], &hi.m[a..], &hi.e[a..]],
+                        rho_o,
+                        e_o,
+                        mp,
+                    );
+                    book(j, a..b, &lo, &hi);
+                }
+                std::mem::swap(&mut lo, &mut hi);
+            }
+        });
+    }
+}
+
+/// One row's faces (volume, mass, energy fluxes), by column.
+struct FaceRow<R> {
+    v: Vec<R>,
+    m: Vec<R>,
+    e: Vec<R>,
+}
+
+impl<R: Real> FaceRow<R> {
+    fn new(w: usize) -> Self {
+        FaceRow {
+            v: vec![R::ZERO; w],
+            m: vec![R::ZERO; w],
+            e: vec![R::ZERO; w],
         }
     }
 }
@@ -267,6 +606,10 @@ pub fn advect_cell<R: Real>(
     fv: AdvectCell<R>,
 ) {
     let ff = &fv;
+    if l.pure1 && !l.solid(0) {
+        advect_cell_pure(l, tiles, dir, first, ff);
+        return;
+    }
     let (vf_o, rho_o, e_o) = (ff.vf_out.writer(), ff.rho_out.writer(), ff.e_out.writer());
     let (mf, mp) = (ff.mflux.writer(), ff.mpost.writer());
     let out = (vf_o, rho_o, e_o, mp, ff.sv_out.writer(), ff.bflux.writer());
