@@ -15,7 +15,9 @@ use super::CpuControl;
 use crate::layout::{
     Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST,
 };
+use crate::materials::eos::{eos_pressure, eos_sound_speed2};
 use crate::materials::MaterialParams;
+use crate::materials::{EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN, EOS_POLYNOMIAL};
 use crate::model::kinematics::{advection_fluxes, divergence};
 use crate::real::Real;
 use rayon::prelude::*;
@@ -90,6 +92,235 @@ fn better<R: Real>(a: (R, u32, bool), b: (R, u32, bool)) -> bool {
     a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
 }
 
+/// One fluid without void or skipped tiles: `eos_q_dt` a row at a time, in loops the
+/// compiler vectorises (the EOS of every cell; q and the stable step of the interior
+/// cells; the ghosts' q per cell, `q_cell`), then the row's reduction. The same
+/// arithmetic as the per-cell path, its branches written as selects of values computed
+/// either way.
+fn eos_q_dt_pure<R: Real>(
+    l: &Layout,
+    prm: &Params,
+    mat: &MaterialParams,
+    with_q: bool,
+    ff: &EosQDt<R>,
+) -> (R, u32, bool) {
+    let (pm_w, cs_w, q_w) = (ff.pm.writer(), ff.cs.writer(), ff.q.writer());
+    let (vf, rho, e): (&[R], &[R], &[R]) = (ff.vf, ff.rho, ff.e);
+    let (ux, uy): (&[R], &[R]) = (ff.ux, ff.uy);
+    let w = l.w;
+    // By column: face areas, volume, the advective bound's numerator.
+    let ax: Vec<R> = (0..=w).map(|i| R::of(l.area_x(i) as f64)).collect();
+    let ay: Vec<R> = (0..w).map(|i| R::of(l.area_y(i) as f64)).collect();
+    let vol: Vec<R> = (0..w).map(|i| R::of(l.volume(i) as f64)).collect();
+    let adv: Vec<R> = (0..w)
+        .map(|i| R::of(prm.cfl_advection as f64) * R::of(l.volume(i) as f64).abs())
+        .collect();
+    let rule = CellRule {
+        vf_min: R::of(prm.vf_min as f64),
+        cq: R::of(prm.q_quad as f64),
+        cl: R::of(prm.q_lin as f64),
+        len: R::of(l.q_length() as f64),
+        cfl_h: R::of(prm.cfl as f64) * R::of(if l.dim > 1 { l.dx.min(l.dy) } else { l.dx } as f64),
+        two_d: l.dim > 1,
+    };
+    let none = (R::of(DT_NONE as f64), u32::MAX, false);
+    let (i0, i1) = (GHOST, GHOST + l.nx);
+    (0..l.h - 1)
+        .into_par_iter()
+        .map(|j| {
+            let row = l.idx(0, j);
+            let n = w - 1;
+            // SAFETY: one task per row; the row's entries are touched only here.
+            let (pm, cs, q) =
+                unsafe { (pm_w.slice(row, n), cs_w.slice(row, n), q_w.slice(row, n)) };
+            eos_row(
+                mat,
+                rule.vf_min,
+                (&vf[row..], &rho[row..], &e[row..]),
+                pm,
+                cs,
+            );
+            let interior_row = j >= GHOST && j < GHOST + l.ny;
+            let mut best = none;
+            if interior_row {
+                let c = row + i0;
+                let m = i1 - i0;
+                let mut dt = vec![R::ZERO; m];
+                let f = match (with_q, rule.two_d) {
+                    (true, true) => interior_cells::<R, true, true>,
+                    (true, false) => interior_cells::<R, true, false>,
+                    (false, true) => interior_cells::<R, false, true>,
+                    (false, false) => interior_cells::<R, false, false>,
+                };
+                f(
+                    &rule,
+                    (&ax[i0..], &ax[i0 + 1..], &ay[i0..], &vol[i0..], &adv[i0..]),
+                    (&vf[c..], &rho[c..], &e[c..]),
+                    [&ux[c..], &ux[c + 1..], &ux[c + w..], &ux[c + w + 1..]],
+                    [&uy[c..], &uy[c + 1..], &uy[c + w..], &uy[c + w + 1..]],
+                    &cs[i0..i1],
+                    &mut q[i0..i1],
+                    &mut dt,
+                );
+                for k in 0..m {
+                    let cand = if dt[k] < R::ZERO {
+                        (R::ZERO, (c + k) as u32, true)
+                    } else {
+                        (dt[k], (c + k) as u32, false)
+                    };
+                    if better(cand, best) {
+                        best = cand;
+                    }
+                }
+            }
+            // The ghosts' viscosity: their mirror/copy source's kinematics (q_cell).
+            for i in (0..n).filter(|&i| !interior_row || i < i0 || i >= i1) {
+                q[i] = if with_q {
+                    q_cell(l, prm, (ff.vf, ff.rho), (ff.ux, ff.uy), cs[i], i, j)
+                } else {
+                    R::ZERO
+                };
+            }
+            best
+        })
+        .reduce(|| none, |a, b| if better(b, a) { b } else { a })
+}
+
+/// What the cells of `eos_q_dt_pure` share.
+struct CellRule<R> {
+    vf_min: R,
+    cq: R,
+    cl: R,
+    len: R,
+    /// cfl · the smallest spacing.
+    cfl_h: R,
+    two_d: bool,
+}
+
+/// `eos_cell` of one fluid along a row: each cell's pressure and sound speed, with the
+/// EOS kind a constant of the loop (chosen per kind: inside the loop the chain of kinds
+/// keeps it from vectorising).
+fn eos_row<R: Real>(
+    mat: &MaterialParams,
+    vf_min: R,
+    state: (&[R], &[R], &[R]),
+    pm: &mut [R],
+    cs: &mut [R],
+) {
+    match mat.eos_kind {
+        EOS_IDEAL_GAS => eos_row_of::<R, EOS_IDEAL_GAS>(mat, vf_min, state, pm, cs),
+        EOS_MIE_GRUNEISEN => eos_row_of::<R, EOS_MIE_GRUNEISEN>(mat, vf_min, state, pm, cs),
+        _ => eos_row_of::<R, EOS_POLYNOMIAL>(mat, vf_min, state, pm, cs),
+    }
+}
+
+#[inline(never)]
+fn eos_row_of<R: Real, const KIND: u32>(
+    mat: &MaterialParams,
+    vf_min: R,
+    (vf, rho, e): (&[R], &[R], &[R]),
+    pm: &mut [R],
+    cs: &mut [R],
+) {
+    let m = &MaterialParams {
+        eos_kind: KIND,
+        ..*mat
+    };
+    let n = pm.len();
+    let (rho, e, cs) = (&rho[..n], &e[..n], &mut cs[..n]);
+    // The fraction is the constant 1 (passes::Row::constant), so the material is present
+    // in every cell or in none (a select per cell keeps the loop from vectorising).
+    if R::ONE <= vf_min {
+        pm.fill(R::ZERO);
+        cs.fill(R::ZERO);
+        return;
+    }
+    debug_assert!(vf[..n].iter().all(|&x| x == R::ONE));
+    for k in 0..n {
+        let p = eos_pressure(m, rho[k], e[k]);
+        let c2 = eos_sound_speed2(m, rho[k], e[k], p);
+        pm[k] = p;
+        cs[k] = R::ZERO.max(c2).sqrt();
+    }
+}
+
+/// The interior cells of a row: q (`q_cell` with the cell its own source) and the
+/// candidate step (`dt_cell`; −1 where its state is not finite). `geo`: area_x at the low
+/// and high faces, area_y, volume and cfl_advection·|V| from the first cell; `state`: vf,
+/// ρ, e; `ux`, `uy`: the corner nodes (i, j), (i+1, j), (i, j+1), (i+1, j+1).
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[inline(never)]
+fn interior_cells<R: Real, const WITH_Q: bool, const TWO_D: bool>(
+    k: &CellRule<R>,
+    geo: (&[R], &[R], &[R], &[R], &[R]),
+    state: (&[R], &[R], &[R]),
+    ux: [&[R]; 4],
+    uy: [&[R]; 4],
+    cs: &[R],
+    q: &mut [R],
+    dt: &mut [R],
+) {
+    let n = q.len();
+    let (ax_lo, ax_hi, ay, vol, adv) = (
+        &geo.0[..n],
+        &geo.1[..n],
+        &geo.2[..n],
+        &geo.3[..n],
+        &geo.4[..n],
+    );
+    let (vf, rho, e, cs) = (&state.0[..n], &state.1[..n], &state.2[..n], &cs[..n]);
+    let (ux, uy) = (ux.map(|x| &x[..n]), uy.map(|x| &x[..n]));
+    let dt = &mut dt[..n];
+    let half = R::of(0.5);
+    for c in 0..n {
+        // face_velocities, divergence, advection_fluxes.
+        let u_lo = half * (ux[0][c] + ux[2][c]);
+        let u_hi = half * (ux[1][c] + ux[3][c]);
+        let v_lo = half * (uy[0][c] + uy[1][c]);
+        let v_hi = half * (uy[2][c] + uy[3][c]);
+        let div = (ax_hi[c] * u_hi - ax_lo[c] * u_lo + ay[c] * (v_hi - v_lo)) / vol[c];
+        let rho_c = R::ZERO + vf[c] * rho[c];
+        // q_cell.
+        let ld = k.len * div;
+        let qv = rho_c * (k.cq * k.cq * ld * ld + k.cl * cs[c] * k.len * div.abs());
+        let q_c = if WITH_Q && div < R::ZERO { qv } else { R::ZERO };
+        q[c] = q_c;
+        // dt_cell.
+        let usum = (ux[0][c] + ux[1][c] + ux[2][c] + ux[3][c])
+            + (uy[0][c] + uy[1][c] + uy[2][c] + uy[3][c]);
+        // (`&`, not `&&`: no branch in the loop.)
+        let finite = e[c].is_finite()
+            & rho[c].is_finite()
+            & rho_c.is_finite()
+            & cs[c].is_finite()
+            & q_c.is_finite()
+            & usum.is_finite();
+        let mut d = R::of(DT_NONE as f64);
+        let ce = (cs[c] * cs[c] + R::of(2.0) * q_c / rho_c).sqrt();
+        d = if ce > R::ZERO { d.min(k.cfl_h / ce) } else { d };
+        let fx = (ax_lo[c] * u_lo).abs().max((ax_hi[c] * u_hi).abs());
+        let fy = ay[c].abs() * v_lo.abs().max(v_hi.abs());
+        d = if fx > R::ZERO { d.min(adv[c] / fx) } else { d };
+        d = if TWO_D && fy > R::ZERO {
+            d.min(adv[c] / fy)
+        } else {
+            d
+        };
+        d = if div < R::ZERO {
+            d.min(R::of(DT_DIV_SAFE as f64) / (-div))
+        } else {
+            d
+        };
+        let d = if rho_c > R::ZERO {
+            d
+        } else {
+            R::of(DT_NONE as f64)
+        };
+        // A state that is not finite is marked by a negative step (every step is ≥ 0).
+        dt[c] = if finite { d } else { -R::ONE };
+    }
+}
+
 /// Pass `eos_q_dt`: on every cell (ghosts too) of a live tile the material pressures and
 /// sound speed (`eos_cell`) and the artificial viscosity (`q_cell`, when the deck has one),
 /// then every interior cell's stable step from them, reduced to (dt_min, controlling cell,
@@ -105,6 +336,9 @@ pub fn eos_q_dt<R: Real>(
     fv: EosQDt<R>,
 ) -> (R, u32, bool) {
     let ff = &fv;
+    if l.pure1 && !l.strength && !tiles.enabled {
+        return eos_q_dt_pure(l, prm, &mats[0], with_q, ff);
+    }
     let (pm, cs, q) = (ff.pm.writer(), ff.cs.writer(), ff.q.writer());
     let none = (R::of(DT_NONE as f64), u32::MAX, false);
     (0..l.h - 1)
