@@ -117,65 +117,181 @@ pub fn pdv_predict<R: Real>(
     let vf_min = R::of(prm.vf_min as f64);
     let gas = gas_mask(mats);
     let len = R::of(l.q_length() as f64);
-    par_rows(0, l.h - 1, |j| {
-        if !tiles.row_live(j) {
-            return;
-        }
+    let cell = |i0: usize, j: usize| {
         let (mut vf, mut pm, mut km, mut r) = (
             [R::ZERO; MAX_MATERIALS],
             [R::ZERO; MAX_MATERIALS],
             [R::ZERO; MAX_MATERIALS],
             [R::ZERO; MAX_MATERIALS],
         );
-        for i0 in 0..l.w - 1 {
-            if !tiles.live(i0, j) {
+        // Ghost cells take the half-step state of their mirror/copy source.
+        let dst = l.idx(i0, j);
+        let (i, sj, _) = compute_source(l, prm, i0, j);
+        let c = l.idx(i, sj);
+        let dvr = R::of(0.5) * dt * divergence(l, ff.ux, ff.uy, i, sj);
+        gather(l, ff.vf, c, &mut vf);
+        gather(l, ff.pm, c, &mut pm);
+        if has_void || gas != 0 {
+            bulk_moduli(l, mats, (ff.vf, ff.rho, ff.e), ff.pm, c, &mut km);
+        }
+        let (_, f_void) = volume_split(l.nmat, &vf, &pm, &km, gas, dvr, vf_min, &mut r);
+        // A share facing void pushes on the nodes with its relaxed pressure
+        // (void_share_weight); the corrector books the same p^{n+1/2} as work.
+        let with_void = has_void && f_void > vf_min;
+        let mut p_cell = R::ZERO;
+        for (m, mat) in mats.iter().enumerate() {
+            let k = m * l.n + c;
+            let mut phm = R::ZERO;
+            if vf[m] > vf_min {
+                let rho = ff.rho[k];
+                let (e1, vf1) = half_step(mat, rho, ff.e[k], pm[m], ff.q[c], vf[m], r[m], dvr);
+                phm = eos_pressure(mat, rho / (R::ONE + r[m]), e1);
+                let w = if with_void {
+                    void_share_weight(vf[m], vf1, f_void, len, km[m], rho, dt)
+                } else {
+                    R::ONE
+                };
+                p_cell += w * vf1 * phm;
+            }
+            ph.set(m * l.n + dst, phm);
+        }
+        if open_ghost(l, prm, i0, j) {
+            let mut rho_c = R::ZERO;
+            for m in 0..l.nmat {
+                rho_c += vf[m] * ff.rho[m * l.n + c];
+            }
+            let z = rho_c * ff.cs[c];
+            p_cell = open_ghost_pressure(l, prm, ff.ux, ff.uy, i0, j, i, sj, p_cell, z);
+        }
+        p_half.set(dst, p_cell);
+    };
+    // One fluid without void: the interior cells of a row in a loop the compiler
+    // vectorises (`pure_predict`), the ghosts per cell.
+    let pure = l.pure1 && !l.strength && !tiles.enabled && R::ONE > vf_min;
+    let rule = PureRule {
+        half_dt: R::of(0.5) * dt,
+    };
+    let ax: Vec<R> = (0..=l.w).map(|i| R::of(l.area_x(i) as f64)).collect();
+    let ay: Vec<R> = (0..l.w).map(|i| R::of(l.area_y(i) as f64)).collect();
+    let vol: Vec<R> = (0..l.w).map(|i| R::of(l.volume(i) as f64)).collect();
+    let (ux, uy): (&[R], &[R]) = (ff.ux, ff.uy);
+    let (rho, e, pm, q): (&[R], &[R], &[R], &[R]) = (ff.rho, ff.e, ff.pm, ff.q);
+    let (i0, i1) = (GHOST, GHOST + l.nx);
+    par_rows(0, l.h - 1, |j| {
+        if !tiles.row_live(j) {
+            return;
+        }
+        let interior_row = j >= GHOST && j < GHOST + l.ny;
+        if pure && interior_row {
+            let c = l.idx(i0, j);
+            let n = i1 - i0;
+            // SAFETY: one task per row; these entries are touched only here.
+            let (o_ph, o_p) = unsafe { (ph.slice(c, n), p_half.slice(c, n)) };
+            pure_predict(
+                &mats[0],
+                &rule,
+                (&ax[i0..], &ax[i0 + 1..], &ay[i0..], &vol[i0..]),
+                [&ux[c..], &ux[c + 1..], &ux[c + l.w..], &ux[c + l.w + 1..]],
+                [&uy[c..], &uy[c + 1..], &uy[c + l.w..], &uy[c + l.w + 1..]],
+                (&rho[c..], &e[c..], &pm[c..], &q[c..]),
+                o_ph,
+                o_p,
+            );
+        }
+        for i in 0..l.w - 1 {
+            if (pure && interior_row && i >= i0 && i < i1) || !tiles.live(i, j) {
                 continue;
             }
-            // Ghost cells take the half-step state of their mirror/copy source.
-            let dst = l.idx(i0, j);
-            let (i, sj, _) = compute_source(l, prm, i0, j);
-            let c = l.idx(i, sj);
-            let dvr = R::of(0.5) * dt * divergence(l, ff.ux, ff.uy, i, sj);
-            gather(l, ff.vf, c, &mut vf);
-            gather(l, ff.pm, c, &mut pm);
-            if has_void || gas != 0 {
-                bulk_moduli(l, mats, (ff.vf, ff.rho, ff.e), ff.pm, c, &mut km);
-            }
-            let (_, f_void) = volume_split(l.nmat, &vf, &pm, &km, gas, dvr, vf_min, &mut r);
-            // A share facing void pushes on the nodes with its relaxed pressure
-            // (void_share_weight); the corrector books the same p^{n+1/2} as work.
-            let with_void = has_void && f_void > vf_min;
-            let mut p_cell = R::ZERO;
-            for (m, mat) in mats.iter().enumerate() {
-                let k = m * l.n + c;
-                let mut phm = R::ZERO;
-                if vf[m] > vf_min {
-                    let rho = ff.rho[k];
-                    let rho1 = rho / (R::ONE + r[m]);
-                    let dv = r[m] / rho;
-                    let e1 = eos_energy_update(mat, rho1, ff.e[k], pm[m], ff.q[c], dv, R::ZERO);
-                    phm = eos_pressure(mat, rho1, e1);
-                    let vf1 = vf[m] * (R::ONE + r[m]) / (R::ONE + dvr);
-                    let w = if with_void {
-                        void_share_weight(vf[m], vf1, f_void, len, km[m], rho, dt)
-                    } else {
-                        R::ONE
-                    };
-                    p_cell += w * vf1 * phm;
-                }
-                ph.set(m * l.n + dst, phm);
-            }
-            if open_ghost(l, prm, i0, j) {
-                let mut rho_c = R::ZERO;
-                for m in 0..l.nmat {
-                    rho_c += vf[m] * ff.rho[m * l.n + c];
-                }
-                let z = rho_c * ff.cs[c];
-                p_cell = open_ghost_pressure(l, prm, ff.ux, ff.uy, i0, j, i, sj, p_cell, z);
-            }
-            p_half.set(dst, p_cell);
+            cell(i, j);
         }
     });
+}
+
+/// The half-step energy and fraction of a material (seed eq 4.7): e^{n+1/2} from the
+/// volume change r of the material and the cell's dvr, and f^{n+1/2} = f (1 + r)/(1 + dvr).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn half_step<R: Real>(
+    mat: &MaterialParams,
+    rho: R,
+    e: R,
+    p: R,
+    q: R,
+    vf: R,
+    r: R,
+    dvr: R,
+) -> (R, R) {
+    let rho1 = rho / (R::ONE + r);
+    let dv = r / rho;
+    let e1 = eos_energy_update(mat, rho1, e, p, q, dv, R::ZERO);
+    (e1, vf * (R::ONE + r) / (R::ONE + dvr))
+}
+
+/// What `pure_predict` shares.
+struct PureRule<R> {
+    /// ½ dt.
+    half_dt: R,
+}
+
+/// `pdv_predict` of one fluid without void on the interior cells of a row: the cell is its
+/// own source, its one material takes the whole volume change (`volume_split`: r = dvr)
+/// with the fraction 1, no void weight and no open ghost; the EOS kind a constant of the
+/// loop.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn pure_predict<R: Real>(
+    mat: &MaterialParams,
+    k: &PureRule<R>,
+    geo: (&[R], &[R], &[R], &[R]),
+    ux: [&[R]; 4],
+    uy: [&[R]; 4],
+    state: (&[R], &[R], &[R], &[R]),
+    ph: &mut [R],
+    p_half: &mut [R],
+) {
+    use crate::materials::{EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN, EOS_POLYNOMIAL};
+    let f = match mat.eos_kind {
+        EOS_IDEAL_GAS => pure_predict_of::<R, EOS_IDEAL_GAS>,
+        EOS_MIE_GRUNEISEN => pure_predict_of::<R, EOS_MIE_GRUNEISEN>,
+        _ => pure_predict_of::<R, EOS_POLYNOMIAL>,
+    };
+    f(mat, k, geo, ux, uy, state, ph, p_half);
+}
+
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[inline(never)]
+fn pure_predict_of<R: Real, const KIND: u32>(
+    mat: &MaterialParams,
+    k: &PureRule<R>,
+    geo: (&[R], &[R], &[R], &[R]),
+    ux: [&[R]; 4],
+    uy: [&[R]; 4],
+    state: (&[R], &[R], &[R], &[R]),
+    ph: &mut [R],
+    p_half: &mut [R],
+) {
+    let m = &MaterialParams {
+        eos_kind: KIND,
+        ..*mat
+    };
+    let n = ph.len();
+    let (ax_lo, ax_hi, ay, vol) = (&geo.0[..n], &geo.1[..n], &geo.2[..n], &geo.3[..n]);
+    let (ux, uy) = (ux.map(|x| &x[..n]), uy.map(|x| &x[..n]));
+    let (rho, e, pm, q) = (&state.0[..n], &state.1[..n], &state.2[..n], &state.3[..n]);
+    let p_half = &mut p_half[..n];
+    let half = R::of(0.5);
+    for c in 0..n {
+        // `divergence` (kinematics.rs) of the cell.
+        let u_lo = half * (ux[0][c] + ux[2][c]);
+        let u_hi = half * (ux[1][c] + ux[3][c]);
+        let v_lo = half * (uy[0][c] + uy[1][c]);
+        let v_hi = half * (uy[2][c] + uy[3][c]);
+        let div = (ax_hi[c] * u_hi - ax_lo[c] * u_lo + ay[c] * (v_hi - v_lo)) / vol[c];
+        let dvr = k.half_dt * div;
+        let (e1, vf1) = half_step(m, rho[c], e[c], pm[c], q[c], R::ONE, dvr, dvr);
+        let phm = eos_pressure(m, rho[c] / (R::ONE + dvr), e1);
+        ph[c] = phm;
+        p_half[c] = R::ZERO + R::ONE * vf1 * phm;
+    }
 }
 
 /// Returns the first cell whose volume would turn non-positive (the step is too large).
@@ -192,6 +308,35 @@ pub fn pdv_correct<R: Real>(
     let vf_min = R::of(prm.vf_min as f64);
     let gas = gas_mask(mats);
     let bad = std::sync::atomic::AtomicU32::new(u32::MAX);
+    if l.pure1 && !l.strength && !tiles.enabled && R::ONE > vf_min {
+        // One fluid without void: a row at a time (`pure_correct`).
+        let vol: Vec<R> = (0..l.w).map(|i| R::of(l.volume(i) as f64)).collect();
+        let (vx, vy, ph, q): (&[R], &[R], &[R], &[R]) = (ff.vflux_x, ff.vflux_y, ff.ph, ff.q);
+        par_rows(GHOST, GHOST + l.ny, |j| {
+            let c = l.idx(GHOST, j);
+            let n = l.nx;
+            let mut dvr = vec![R::ZERO; n];
+            // SAFETY: one task per row; these entries (ρ and e are updated in place) are
+            // reached only through these slices meanwhile.
+            let (o_rho, o_e) = unsafe { (rho_o.slice(c, n), e_o.slice(c, n)) };
+            let y = (l.dim > 1).then(|| (&vy[c..], &vy[c + l.w..]));
+            pure_correct(
+                (&vx[c..], &vx[c + 1..], y, &vol[GHOST..]),
+                (&ph[c..], &q[c..]),
+                &mut dvr,
+                o_rho,
+                o_e,
+            );
+            // The first cell whose volume would turn non-positive.
+            // (NaN counts as non-positive, as in the per-cell test.)
+            let positive = |x: R| x > R::ZERO;
+            if let Some(k) = dvr.iter().position(|&d| !positive(R::ONE + d)) {
+                bad.fetch_min((c + k) as u32, std::sync::atomic::Ordering::Relaxed);
+            }
+        });
+        let b = bad.into_inner();
+        return (b != u32::MAX).then_some(b);
+    }
     par_rows(GHOST, GHOST + l.ny, |j| {
         if !tiles.row_live(j) {
             return;
@@ -254,4 +399,41 @@ pub fn pdv_correct<R: Real>(
     });
     let b = bad.into_inner();
     (b != u32::MAX).then_some(b)
+}
+
+/// `pdv_correct` of one fluid without void on the interior cells of a row: its material
+/// takes the whole volume change (r = dvr, `volume_split`) with its own p^{n+1/2} + q
+/// (closure A), the fraction the constant 1. `flux`: the low and high x faces' volume
+/// fluxes, the y faces' (2D), the volume; `load`: p^{n+1/2} and q; writes dvr and
+/// updates ρ and e in place.
+#[allow(clippy::type_complexity)]
+#[inline(never)]
+fn pure_correct<R: Real>(
+    flux: (&[R], &[R], Option<(&[R], &[R])>, &[R]),
+    load: (&[R], &[R]),
+    dvr: &mut [R],
+    rho: &mut [R],
+    e: &mut [R],
+) {
+    let n = dvr.len();
+    let (x0, x1, vol) = (&flux.0[..n], &flux.1[..n], &flux.3[..n]);
+    let (ph, q) = (&load.0[..n], &load.1[..n]);
+    let (rho, e) = (&mut rho[..n], &mut e[..n]);
+    // The volume change: x faces, then y faces added (the per-cell order).
+    for k in 0..n {
+        dvr[k] = x1[k] - x0[k];
+    }
+    if let Some((y0, y1)) = flux.2 {
+        let (y0, y1) = (&y0[..n], &y1[..n]);
+        for k in 0..n {
+            dvr[k] += y1[k] - y0[k];
+        }
+    }
+    for k in 0..n {
+        let r = dvr[k] / vol[k];
+        dvr[k] = r;
+        let de = -(ph[k] + q[k]) * r / rho[k];
+        e[k] += de;
+        rho[k] = rho[k] / (R::ONE + r);
+    }
 }
