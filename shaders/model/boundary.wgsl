@@ -41,15 +41,17 @@ fn ghost_axis(v: i32, n: i32, node: bool, lo: u32, hi: u32, force_mirror: bool) 
     let g = i32(G);
     var hi_edge = g + n - 1;
     if (node) { hi_edge = g + n; }
+    // Mirror images clamped into the interior [g, hi_edge] (boundary.rs: an axis with
+    // fewer entries than the ghost layers must not source a ghost from another ghost).
     if (v < g) {
         if (!force_mirror && bc_copies(params.bc_kind[lo])) { return vec3<i32>(g, 0, 1); }
-        if (node) { return vec3<i32>(2 * g - v, 1, 1); }
-        return vec3<i32>(2 * g - 1 - v, 1, 1);
+        if (node) { return vec3<i32>(clamp(2 * g - v, g, hi_edge), 1, 1); }
+        return vec3<i32>(clamp(2 * g - 1 - v, g, hi_edge), 1, 1);
     }
     if (v > hi_edge) {
         if (!force_mirror && bc_copies(params.bc_kind[hi])) { return vec3<i32>(hi_edge, 0, 1); }
-        if (node) { return vec3<i32>(2 * (g + n) - v, 1, 1); }
-        return vec3<i32>(2 * (g + n) - 1 - v, 1, 1);
+        if (node) { return vec3<i32>(clamp(2 * (g + n) - v, g, hi_edge), 1, 1); }
+        return vec3<i32>(clamp(2 * (g + n) - 1 - v, g, hi_edge), 1, 1);
     }
     return vec3<i32>(v, 0, 0);
 }

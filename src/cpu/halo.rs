@@ -12,7 +12,8 @@ use crate::real::Real;
 /// the WGSL's thread-to-entry map), walked row by row: the rows below and above the
 /// interior whole, the side columns of the others. Decoding each entry from its index took
 /// two 64-bit divisions per ghost entry. Every ghost's source is interior
-/// (`ghost_source`), so the order does not matter.
+/// (`ghost_source`; the test `every_ghost_source_is_interior`), so the order does not
+/// matter.
 fn par_frame(l: &Layout, f: impl Fn(usize, usize) + Sync + Send) {
     use rayon::prelude::*;
     // A few chunks per thread: the frame is small against a task's cost.
@@ -118,15 +119,49 @@ mod tests {
     use crate::model::boundary::{frame_entry, frame_len};
     use std::sync::Mutex;
 
-    fn layout(cells: &str, upper: &str) -> Layout {
+    fn deck(cells: &str, upper: &str) -> crate::deck::Deck {
         let lower = if upper.contains(',') {
             "[0.0, 0.0]"
         } else {
             "[0.0]"
         };
         let text = format!("[grid]\ncells = {cells}\nlower = {lower}\nupper = {upper}\n[time]\nt_end = 1.0\n[[material]]\nname = \"gas\"\nrho0 = 1.0\neos = {{ kind = \"ideal_gas\", gamma = 1.4 }}\n[[region]]\nmaterial = \"gas\"\nshape = \"all\"\ndensity = 1.0\nenergy = 1.0\n");
-        let (d, _) = crate::deck::parse("frame", text, None).unwrap();
-        Layout::new(&d)
+        crate::deck::parse("frame", text, None).unwrap().0
+    }
+
+    fn layout(cells: &str, upper: &str) -> Layout {
+        Layout::new(&deck(cells, upper))
+    }
+
+    /// Every ghost entry's source is an interior entry of its staggering, so a halo pass
+    /// reads nothing it writes (an axis with fewer entries than the ghost layers, a 1D
+    /// grid's y or one cell across, once sourced its outer ghosts from the inner ones, and
+    /// their values depended on the order of the threads).
+    #[test]
+    fn every_ghost_source_is_interior() {
+        for (cells, upper) in [
+            ("[7, 5]", "[7.0, 5.0]"),
+            ("[40, 1]", "[4.0, 0.1]"),
+            ("[1, 6]", "[0.1, 6.0]"),
+            ("[9]", "[1.0]"),
+        ] {
+            let d = deck(cells, upper);
+            let l = Layout::new(&d);
+            let prm = Params::new(&d, &l);
+            for (node_x, node_y) in [(false, false), (true, false), (false, true), (true, true)] {
+                let hi_x = GHOST + l.nx - 1 + node_x as usize;
+                let hi_y = GHOST + l.ny - 1 + node_y as usize;
+                for t in 0..frame_len(&l) {
+                    let (i, j) = frame_entry(&l, t);
+                    if let Some((si, sj, _, _)) = ghost_source(&l, &prm, node_x, node_y, i, j) {
+                        assert!(
+                            (GHOST..=hi_x).contains(&si) && (GHOST..=hi_y).contains(&sj),
+                            "grid {cells}, nodes ({node_x}, {node_y}): ghost ({i}, {j}) from ({si}, {sj})"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     /// The row walk visits exactly the entries of the GPU's enumeration, each once.

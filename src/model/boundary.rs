@@ -71,21 +71,26 @@ pub fn ghost_source(
     let axis = |v: i64, n: i64, node: bool, lo: usize, hi: usize, ny1: bool| -> (i64, bool, bool) {
         // returns (source, mirrored, is_ghost)
         let hi_edge = if node { g + n } else { g + n - 1 };
+        // A mirror image lies in the interior [g, hi_edge] unless the axis has fewer
+        // entries than the ghost layers (a 1D grid's y, one cell across): the outer ghosts
+        // then take the nearest interior entry, not another ghost, which the same halo
+        // pass is writing (the result would depend on the order of the threads).
+        let inside = |s: i64| s.clamp(g, hi_edge);
         if v < g {
             if !ny1 && bc_copies(prm.bc_kind[lo]) {
                 (g, false, true)
             } else if node {
-                (2 * g - v, true, true)
+                (inside(2 * g - v), true, true)
             } else {
-                (2 * g - 1 - v, true, true)
+                (inside(2 * g - 1 - v), true, true)
             }
         } else if v > hi_edge {
             if !ny1 && bc_copies(prm.bc_kind[hi]) {
                 (hi_edge, false, true)
             } else if node {
-                (2 * (g + n) - v, true, true)
+                (inside(2 * (g + n) - v), true, true)
             } else {
-                (2 * (g + n) - 1 - v, true, true)
+                (inside(2 * (g + n) - 1 - v), true, true)
             }
         } else {
             (v, false, false)
