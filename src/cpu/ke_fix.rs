@@ -15,32 +15,77 @@ pub fn ke_fix<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, v: KeFix<R>) {
     let e_o = v.e.writer();
     let ff = &v;
     let m_min = R::of(prm.node_mass_min as f64);
-    let quarter = R::of(0.25);
+    let (mpost, dke, vf): (&[R], &[R], &[R]) = (ff.mpost, ff.dke, ff.vf);
     par_rows(GHOST, GHOST + l.ny, |j| {
         if !tiles.row_live(j) {
             return;
         }
-        for i in GHOST..GHOST + l.nx {
-            if !tiles.live(i, j) {
-                continue;
-            }
-            let c = l.idx(i, j);
-            if ff.mpost[c] <= R::ZERO {
-                continue;
-            }
-            let mut de = R::ZERO;
-            for n in [c, c + 1, c + l.w, c + l.w + 1] {
-                let m_post = node_mass_post(l, ff.mpost, n);
-                if m_post > m_min {
-                    de += quarter * ff.dke[n] / m_post;
+        let mut runs = Vec::new();
+        tiles.live_runs(j..=j, &mut runs);
+        // Node masses of node rows j and j + 1 by column.
+        let (mut m_lo, mut m_hi) = (vec![R::ZERO; l.w], vec![R::ZERO; l.w]);
+        for r in runs {
+            let (a, b) = (r.start, r.end.min(GHOST + l.nx));
+            for (m, jn) in [(&mut m_lo, j), (&mut m_hi, j + 1)] {
+                for i in a..=b {
+                    m[i] = node_mass_post(l, ff.mpost, l.idx(i, jn));
                 }
             }
+            let c = l.idx(a, j);
+            let n = b - a;
+            let (d_lo, d_hi) = (&dke[c..], &dke[c + l.w..]);
+            let mut de = vec![R::ZERO; n];
+            cell_defects((&m_lo[a..], &m_hi[a..]), (d_lo, d_hi), m_min, &mut de);
             for m in 0..l.nmat {
                 let k = m * l.n + c;
-                if ff.vf[k] > R::ZERO {
-                    e_o.set(k, ff.e[k] + de);
-                }
+                // SAFETY: one task per row; e of these cells is reached only through this
+                // slice meanwhile (ke_fix updates it in place).
+                let e = unsafe { e_o.slice(k, n) };
+                heat(&vf[k..k + n], &mpost[c..c + n], &de, e);
             }
         }
     });
+}
+
+/// The energy each cell of a run receives: Σ over its 4 corner nodes of ¼ δKE_n / m_n, for
+/// nodes with mass (`m`: node masses of the rows below and above the cells, from the run's
+/// first column; `d`: the KE defects there). A skipped node adds +0, which leaves the sum
+/// as it is (the sum is never −0), so the select gives the per-node loop's value. Not
+/// inlined, so the output is known to overlap nothing.
+#[inline(never)]
+fn cell_defects<R: Real>(m: (&[R], &[R]), d: (&[R], &[R]), m_min: R, de: &mut [R]) {
+    let n = de.len();
+    let quarter = R::of(0.25);
+    let (m_lo, m_hi, d_lo, d_hi) = (&m.0[..n + 1], &m.1[..n + 1], &d.0[..n + 1], &d.1[..n + 1]);
+    for k in 0..n {
+        let mut s = R::ZERO;
+        // Corners in the per-node order: (i, j), (i+1, j), (i, j+1), (i+1, j+1).
+        for (mn, dn) in [
+            (m_lo[k], d_lo[k]),
+            (m_lo[k + 1], d_lo[k + 1]),
+            (m_hi[k], d_hi[k]),
+            (m_hi[k + 1], d_hi[k + 1]),
+        ] {
+            let x = quarter * dn / mn;
+            s += if mn > m_min { x } else { R::ZERO };
+        }
+        de[k] = s;
+    }
+}
+
+/// e += δe in the cells of a run where the material is present and the cell holds mass.
+#[inline(never)]
+fn heat<R: Real>(vf: &[R], mpost: &[R], de: &[R], e: &mut [R]) {
+    let n = e.len();
+    let (vf, mpost, de) = (&vf[..n], &mpost[..n], &de[..n]);
+    for k in 0..n {
+        let heated = e[k] + de[k];
+        // (`<=`, as the per-cell test: a NaN mass is heated.)
+        let skip = mpost[k] <= R::ZERO;
+        e[k] = if vf[k] > R::ZERO && !skip {
+            heated
+        } else {
+            e[k]
+        };
+    }
 }
