@@ -232,6 +232,7 @@ pub fn accelerate<R: Real>(
     let (ux, uy): (&[R], &[R]) = (ff.ux, ff.uy);
     let (vf, rho, p_half, q): (&[R], &[R], &[R], &[R]) = (ff.vf, ff.rho, ff.p_half, ff.q);
     let k = (dt, inv2dx, inv2dy, hoop, m_min, l.dim == 1);
+    let row_loops_on = super::row_loops();
     par_rows(GHOST, GHOST + l.ny + 1, |j| {
         if !tiles.row_live(j) {
             return;
@@ -245,7 +246,7 @@ pub fn accelerate<R: Real>(
         );
         let edge_row = l.dim > 1 && (j == GHOST || j == GHOST + l.ny);
         for r in runs {
-            let (ia, ib) = if l.strength || edge_row {
+            let (ia, ib) = if l.strength || edge_row || !row_loops_on {
                 (r.start, r.start)
             } else {
                 (r.start.max(GHOST + 1), r.end.min(GHOST + l.nx).max(r.start))

@@ -75,6 +75,20 @@ fn material_face<R: Real>(
     }
 }
 
+/// A material's volume, mass and energy in a cell after the sweep, from its state
+/// (fraction, ρ, e) in a cell of pre-sweep volume `pre` and the (volume, mass, energy)
+/// fluxes through the cell's low and high faces.
+#[inline(always)]
+fn material_budget<R: Real>(state: (R, R, R), pre: R, lo: (R, R, R), hi: (R, R, R)) -> (R, R, R) {
+    let v0 = state.0 * pre;
+    let m0 = state.1 * v0;
+    (
+        (v0 + lo.0 - hi.0).max(R::ZERO),
+        m0 + lo.1 - hi.1,
+        m0 * state.2 + lo.2 - hi.2,
+    )
+}
+
 /// A material's state after the sweep from its volume, mass and energy in a cell of
 /// post-sweep volume `post` whose fractions are normalised by `norm`: (alive, fraction,
 /// density, specific energy), zeros for a material the sweep emptied.
@@ -211,11 +225,10 @@ fn update_cell<R: Real>(
     let mut vsum = R::ZERO;
     for m in 0..l.nmat {
         let k = m * l.n + c;
-        let v0 = f.vf_in[k] * pre;
-        let m0 = f.rho_in[k] * v0;
-        vol[m] = (v0 + lo[m][0] - hi[m][0]).max(R::ZERO);
-        mass[m] = m0 + lo[m][1] - hi[m][1];
-        en[m] = m0 * f.e_in[k] + lo[m][2] - hi[m][2];
+        let lo3 = (lo[m][0], lo[m][1], lo[m][2]);
+        let hi3 = (hi[m][0], hi[m][1], hi[m][2]);
+        let state = (f.vf_in[k], f.rho_in[k], f.e_in[k]);
+        (vol[m], mass[m], en[m]) = material_budget(state, pre, lo3, hi3);
         vsum += vol[m];
     }
     // Without void the materials fill the cell exactly; with void they may not overfill
@@ -361,12 +374,13 @@ fn pure_cells<R: Real>(
     let (rho_o, e_o, mp) = (&mut rho_o[..n], &mut e_o[..n], &mut mp[..n]);
     for k in 0..n {
         let post = pre[k] - (d1[k] - d0[k]);
-        // vf · V with vf = 1.
-        let v0 = R::ONE * pre[k];
-        let m0 = rho[k] * v0;
-        let vol = (v0 + lo[0][k] - hi[0][k]).max(R::ZERO);
-        let mass = m0 + lo[1][k] - hi[1][k];
-        let en = m0 * e[k] + lo[2][k] - hi[2][k];
+        // (The fraction is 1.)
+        let (vol, mass, en) = material_budget(
+            (R::ONE, rho[k], e[k]),
+            pre[k],
+            (lo[0][k], lo[1][k], lo[2][k]),
+            (hi[0][k], hi[1][k], hi[2][k]),
+        );
         // No void: the fractions are normalised by their sum.
         let norm = R::ZERO + vol;
         let (alive, _, r, ee) = material_state(vol, mass, en, norm, post);
@@ -606,7 +620,7 @@ pub fn advect_cell<R: Real>(
     fv: AdvectCell<R>,
 ) {
     let ff = &fv;
-    if l.pure1 && !l.solid(0) {
+    if l.pure1 && !l.solid(0) && super::row_loops() {
         advect_cell_pure(l, tiles, dir, first, ff);
         return;
     }

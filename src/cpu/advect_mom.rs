@@ -468,6 +468,7 @@ pub fn advect_mom<R: Real>(
         one_d: l.dim == 1,
     };
     let m_min = rule.m_min;
+    let row_loops_on = super::row_loops();
     // A node on the domain boundary: its boundary condition and booking.
     let node = |i: usize, j: usize, m: (R, R), lo: &DualFace<R>, hi: &DualFace<R>| {
         let n = l.idx(i, j);
@@ -513,7 +514,7 @@ pub fn advect_mom<R: Real>(
         |j: usize, cols: Range<usize>, m: (&[R], &[R]), lo: &FaceRow<R>, hi: &FaceRow<R>| {
             let lo_shift = if dir == 0 { 1 } else { 0 };
             let edge_row = l.dim > 1 && (j == GHOST || j == GHOST + l.ny);
-            let (ia, ib) = if edge_row {
+            let (ia, ib) = if edge_row || !row_loops_on {
                 (cols.start, cols.start)
             } else {
                 (

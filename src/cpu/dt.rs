@@ -10,7 +10,7 @@
 use super::eos::eos_cell;
 use super::tiles::Tiles;
 use super::view::{DtFinalize, EosQDt};
-use super::viscosity::q_cell;
+use super::viscosity::{q_cell, q_value};
 use super::CpuControl;
 use crate::layout::{
     Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST,
@@ -18,7 +18,9 @@ use crate::layout::{
 use crate::materials::eos::{eos_pressure, eos_sound_speed2};
 use crate::materials::MaterialParams;
 use crate::materials::{EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN, EOS_POLYNOMIAL};
-use crate::model::kinematics::{advection_fluxes, divergence};
+use crate::model::kinematics::{
+    advection_fluxes, advection_fluxes_of, divergence, divergence_of, face_velocities_of,
+};
 use crate::real::Real;
 use rayon::prelude::*;
 
@@ -53,30 +55,65 @@ pub fn dt_cell<R: Real>(
     if !ok {
         return None;
     }
-    let mut dt = R::of(DT_NONE as f64);
+    let h = if l.dim > 1 { l.dx.min(l.dy) } else { l.dx };
+    let cfl_h = R::of(prm.cfl as f64) * R::of(h as f64);
+    let adv = R::of(prm.cfl_advection as f64) * R::of(l.volume(i) as f64).abs();
+    let flux = advection_fluxes(l, ux, uy, i, j);
+    let div = divergence(l, ux, uy, i, j);
+    Some(stable_step(
+        rho_c,
+        (cs_c, q_c),
+        cfl_h,
+        adv,
+        flux,
+        l.dim > 1,
+        div,
+    ))
+}
+
+/// The stable step of a cell of density ρ_c with sound speed and viscosity (c, q): the
+/// Lagrangian phase's sound speed with the viscous term on the smallest spacing
+/// (cfl_h = cfl · h), the remap's Courant number of each sweep on its own (adv =
+/// cfl_advection · |V| over the largest face flux of the sweep) and compression (the
+/// volume may not shrink by more than a fraction in a step); DT_NONE without mass.
+/// Written as selects of values computed either way, so the row loop vectorises.
+#[inline(always)]
+pub fn stable_step<R: Real>(
+    rho_c: R,
+    (cs_c, q_c): (R, R),
+    cfl_h: R,
+    adv: R,
+    flux: [R; 2],
+    two_d: bool,
+    div: R,
+) -> R {
+    let none = R::of(DT_NONE as f64);
+    let ce = (cs_c * cs_c + R::of(2.0) * q_c / rho_c).sqrt();
+    let mut dt = if ce > R::ZERO {
+        none.min(cfl_h / ce)
+    } else {
+        none
+    };
+    dt = if flux[0] > R::ZERO {
+        dt.min(adv / flux[0])
+    } else {
+        dt
+    };
+    dt = if two_d && flux[1] > R::ZERO {
+        dt.min(adv / flux[1])
+    } else {
+        dt
+    };
+    dt = if div < R::ZERO {
+        dt.min(R::of(DT_DIV_SAFE as f64) / (-div))
+    } else {
+        dt
+    };
     if rho_c > R::ZERO {
-        // Lagrangian phase: sound speed with the viscous term, on the smallest spacing.
-        let ce = (cs_c * cs_c + R::of(2.0) * q_c / rho_c).sqrt();
-        let h = if l.dim > 1 { l.dx.min(l.dy) } else { l.dx };
-        if ce > R::ZERO {
-            dt = dt.min(R::of(prm.cfl as f64) * R::of(h as f64) / ce);
-        }
-        // Remap: the Courant number of each sweep on its own.
-        let flux = advection_fluxes(l, ux, uy, i, j);
-        let adv = R::of(prm.cfl_advection as f64) * R::of(l.volume(i) as f64).abs();
-        if flux[0] > R::ZERO {
-            dt = dt.min(adv / flux[0]);
-        }
-        if l.dim > 1 && flux[1] > R::ZERO {
-            dt = dt.min(adv / flux[1]);
-        }
-        // Compression: the volume may not shrink by more than a fraction in a step.
-        let div = divergence(l, ux, uy, i, j);
-        if div < R::ZERO {
-            dt = dt.min(R::of(DT_DIV_SAFE as f64) / (-div));
-        }
+        dt
+    } else {
+        none
     }
-    Some(dt)
 }
 
 /// The reduction's order: a NaN cell wins over any dt, then the smaller dt, then the
@@ -271,18 +308,14 @@ fn interior_cells<R: Real, const WITH_Q: bool, const TWO_D: bool>(
     let (vf, rho, e, cs) = (&state.0[..n], &state.1[..n], &state.2[..n], &cs[..n]);
     let (ux, uy) = (ux.map(|x| &x[..n]), uy.map(|x| &x[..n]));
     let dt = &mut dt[..n];
-    let half = R::of(0.5);
     for c in 0..n {
-        // face_velocities, divergence, advection_fluxes.
-        let u_lo = half * (ux[0][c] + ux[2][c]);
-        let u_hi = half * (ux[1][c] + ux[3][c]);
-        let v_lo = half * (uy[0][c] + uy[1][c]);
-        let v_hi = half * (uy[2][c] + uy[3][c]);
-        let div = (ax_hi[c] * u_hi - ax_lo[c] * u_lo + ay[c] * (v_hi - v_lo)) / vol[c];
+        let (u4, v4) = (ux.map(|x| x[c]), uy.map(|x| x[c]));
+        let fv = face_velocities_of(u4, v4);
+        let g = [ax_lo[c], ax_hi[c], ay[c], vol[c]];
+        let div = divergence_of(g, fv);
         let rho_c = R::ZERO + vf[c] * rho[c];
-        // q_cell.
-        let ld = k.len * div;
-        let qv = rho_c * (k.cq * k.cq * ld * ld + k.cl * cs[c] * k.len * div.abs());
+        // q_cell: the cell is its own source, not an open ghost.
+        let qv = q_value(rho_c, div, cs[c], (k.cq, k.cl, k.len));
         let q_c = if WITH_Q && div < R::ZERO { qv } else { R::ZERO };
         q[c] = q_c;
         // dt_cell.
@@ -295,27 +328,8 @@ fn interior_cells<R: Real, const WITH_Q: bool, const TWO_D: bool>(
             & cs[c].is_finite()
             & q_c.is_finite()
             & usum.is_finite();
-        let mut d = R::of(DT_NONE as f64);
-        let ce = (cs[c] * cs[c] + R::of(2.0) * q_c / rho_c).sqrt();
-        d = if ce > R::ZERO { d.min(k.cfl_h / ce) } else { d };
-        let fx = (ax_lo[c] * u_lo).abs().max((ax_hi[c] * u_hi).abs());
-        let fy = ay[c].abs() * v_lo.abs().max(v_hi.abs());
-        d = if fx > R::ZERO { d.min(adv[c] / fx) } else { d };
-        d = if TWO_D && fy > R::ZERO {
-            d.min(adv[c] / fy)
-        } else {
-            d
-        };
-        d = if div < R::ZERO {
-            d.min(R::of(DT_DIV_SAFE as f64) / (-div))
-        } else {
-            d
-        };
-        let d = if rho_c > R::ZERO {
-            d
-        } else {
-            R::of(DT_NONE as f64)
-        };
+        let flux = advection_fluxes_of(g, fv);
+        let d = stable_step(rho_c, (cs[c], q_c), k.cfl_h, adv[c], flux, TWO_D, div);
         // A state that is not finite is marked by a negative step (every step is ≥ 0).
         dt[c] = if finite { d } else { -R::ONE };
     }
@@ -336,7 +350,7 @@ pub fn eos_q_dt<R: Real>(
     fv: EosQDt<R>,
 ) -> (R, u32, bool) {
     let ff = &fv;
-    if l.pure1 && !l.strength && !tiles.enabled {
+    if l.pure1 && !l.strength && !tiles.enabled && super::row_loops() {
         return eos_q_dt_pure(l, prm, &mats[0], with_q, ff);
     }
     let (pm, cs, q) = (ff.pm.writer(), ff.cs.writer(), ff.q.writer());

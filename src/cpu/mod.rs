@@ -136,6 +136,22 @@ impl<R: Copy> Out<R> {
     }
 }
 
+/// Whether the passes take their row loops (on unless a test switches them off). The row
+/// loops and the per-cell code they stand for do the same arithmetic, so switching them
+/// off changes no bit; `tests/row_loops.rs` checks that on decks of every kind, and
+/// nothing else switches it.
+static ROW_LOOPS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// Switch the row loops of the passes on or off (`ROW_LOOPS`).
+pub fn set_row_loops(on: bool) {
+    ROW_LOOPS.store(on, std::sync::atomic::Ordering::Relaxed);
+}
+
+#[inline]
+pub(crate) fn row_loops() -> bool {
+    ROW_LOOPS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// Run `f(j)` for rows j in [j0, j1) on the rayon pool.
 #[inline]
 pub fn par_rows(j0: usize, j1: usize, f: impl Fn(usize) + Sync + Send) {

@@ -15,7 +15,7 @@ use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
 use crate::materials::MaterialParams;
 use crate::model::boundary::{compute_source, open_ghost};
 use crate::model::closure::{gas_mask, void_share_weight, volume_split};
-use crate::model::kinematics::divergence;
+use crate::model::kinematics::{divergence, divergence_of, face_velocities_of};
 use crate::real::Real;
 
 /// Bulk moduli K_m = ρ_m c_m² of the materials of cell c (only needed where void is mixed in).
@@ -167,7 +167,7 @@ pub fn pdv_predict<R: Real>(
     };
     // One fluid without void: the interior cells of a row in a loop the compiler
     // vectorises (`pure_predict`), the ghosts per cell.
-    let pure = l.pure1 && !l.strength && !tiles.enabled && R::ONE > vf_min;
+    let pure = l.pure1 && !l.strength && !tiles.enabled && R::ONE > vf_min && super::row_loops();
     let rule = PureRule {
         half_dt: R::of(0.5) * dt,
     };
@@ -205,6 +205,13 @@ pub fn pdv_predict<R: Real>(
             cell(i, j);
         }
     });
+}
+
+/// Closure A: a material's specific energy change from its own p^{n+1/2} + q and its
+/// relative volume change r, Δe = −(p + q) r / ρ.
+#[inline(always)]
+fn own_work<R: Real>(p: R, q: R, r: R, rho: R) -> R {
+    -(p + q) * r / rho
 }
 
 /// The half-step energy and fraction of a material (seed eq 4.7): e^{n+1/2} from the
@@ -278,14 +285,9 @@ fn pure_predict_of<R: Real, const KIND: u32>(
     let (ux, uy) = (ux.map(|x| &x[..n]), uy.map(|x| &x[..n]));
     let (rho, e, pm, q) = (&state.0[..n], &state.1[..n], &state.2[..n], &state.3[..n]);
     let p_half = &mut p_half[..n];
-    let half = R::of(0.5);
     for c in 0..n {
-        // `divergence` (kinematics.rs) of the cell.
-        let u_lo = half * (ux[0][c] + ux[2][c]);
-        let u_hi = half * (ux[1][c] + ux[3][c]);
-        let v_lo = half * (uy[0][c] + uy[1][c]);
-        let v_hi = half * (uy[2][c] + uy[3][c]);
-        let div = (ax_hi[c] * u_hi - ax_lo[c] * u_lo + ay[c] * (v_hi - v_lo)) / vol[c];
+        let fv = face_velocities_of(ux.map(|x| x[c]), uy.map(|x| x[c]));
+        let div = divergence_of([ax_lo[c], ax_hi[c], ay[c], vol[c]], fv);
         let dvr = k.half_dt * div;
         let (e1, vf1) = half_step(m, rho[c], e[c], pm[c], q[c], R::ONE, dvr, dvr);
         let phm = eos_pressure(m, rho[c] / (R::ONE + dvr), e1);
@@ -308,7 +310,7 @@ pub fn pdv_correct<R: Real>(
     let vf_min = R::of(prm.vf_min as f64);
     let gas = gas_mask(mats);
     let bad = std::sync::atomic::AtomicU32::new(u32::MAX);
-    if l.pure1 && !l.strength && !tiles.enabled && R::ONE > vf_min {
+    if l.pure1 && !l.strength && !tiles.enabled && R::ONE > vf_min && super::row_loops() {
         // One fluid without void: a row at a time (`pure_correct`).
         let vol: Vec<R> = (0..l.w).map(|i| R::of(l.volume(i) as f64)).collect();
         let (vx, vy, ph, q): (&[R], &[R], &[R], &[R]) = (ff.vflux_x, ff.vflux_y, ff.ph, ff.q);
@@ -381,7 +383,7 @@ pub fn pdv_correct<R: Real>(
                         let de = if void_cell {
                             -pq * dvr / rho_c
                         } else {
-                            -(ff.ph[k] + ff.q[c]) * r[m] / rho
+                            own_work(ff.ph[k], ff.q[c], r[m], rho)
                         };
                         e_o.set(k, ff.e[k] + de);
                     }
@@ -432,8 +434,7 @@ fn pure_correct<R: Real>(
     for k in 0..n {
         let r = dvr[k] / vol[k];
         dvr[k] = r;
-        let de = -(ph[k] + q[k]) * r / rho[k];
-        e[k] += de;
+        e[k] += own_work(ph[k], q[k], r, rho[k]);
         rho[k] = rho[k] / (R::ONE + r);
     }
 }

@@ -36,8 +36,16 @@ pub fn q_cell<R: Real>(
     }
     let mut qc = R::ZERO;
     if div < R::ZERO && !open_ghost(l, prm, i0, j) {
-        let ld = len * div;
-        qc = rho_c * (cq * cq * ld * ld + cl * cs_own * len * div.abs());
+        qc = q_value(rho_c, div, cs_own, (cq, cl, len));
     }
     qc
+}
+
+/// Seed eqs 4.12–4.13 in compression (div < 0): q = ρ [c_Q² (ℓ div)² + c_L c ℓ |div|],
+/// `k` = (c_Q, c_L, ℓ).
+#[inline(always)]
+pub fn q_value<R: Real>(rho_c: R, div: R, cs: R, k: (R, R, R)) -> R {
+    let (cq, cl, len) = k;
+    let ld = len * div;
+    rho_c * (cq * cq * ld * ld + cl * cs * len * div.abs())
 }

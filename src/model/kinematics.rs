@@ -4,8 +4,52 @@ use super::Field;
 use crate::layout::Layout;
 use crate::real::Real;
 
-/// Face-average normal velocities of cell (i, j) from its 4 corner nodes: [u_lo, u_hi, v_lo,
-/// v_hi] on the low and high x faces and the low and high y faces.
+/// Face-average normal velocities of a cell from its 4 corner nodes' (u_x, u_y) in the
+/// order (i, j), (i+1, j), (i, j+1), (i+1, j+1): [u_lo, u_hi, v_lo, v_hi] on the low and
+/// high x faces and the low and high y faces.
+#[inline(always)]
+pub fn face_velocities_of<R: Real>(ux: [R; 4], uy: [R; 4]) -> [R; 4] {
+    let half = R::of(0.5);
+    [
+        half * (ux[0] + ux[2]),
+        half * (ux[1] + ux[3]),
+        half * (uy[0] + uy[1]),
+        half * (uy[2] + uy[3]),
+    ]
+}
+
+/// The column geometry a cell's kinematics use: area_x at its low and high faces, area_y
+/// and the volume.
+#[inline(always)]
+pub fn cell_geometry<R: Real>(l: &Layout, i: usize) -> [R; 4] {
+    [
+        R::of(l.area_x(i) as f64),
+        R::of(l.area_x(i + 1) as f64),
+        R::of(l.area_y(i) as f64),
+        R::of(l.volume(i) as f64),
+    ]
+}
+
+/// `divergence` from the face velocities and the column geometry.
+#[inline(always)]
+pub fn divergence_of<R: Real>(g: [R; 4], fv: [R; 4]) -> R {
+    let [ax_lo, ax_hi, ay, vol] = g;
+    let [u_lo, u_hi, v_lo, v_hi] = fv;
+    (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / vol
+}
+
+/// `advection_fluxes` from the face velocities and the column geometry.
+#[inline(always)]
+pub fn advection_fluxes_of<R: Real>(g: [R; 4], fv: [R; 4]) -> [R; 2] {
+    let [ax_lo, ax_hi, ay, _] = g;
+    let [u_lo, u_hi, v_lo, v_hi] = fv;
+    [
+        (ax_lo * u_lo).abs().max((ax_hi * u_hi).abs()),
+        ay.abs() * v_lo.abs().max(v_hi.abs()),
+    ]
+}
+
+/// Face-average normal velocities of cell (i, j) from its 4 corner nodes.
 #[inline(always)]
 fn face_velocities<R: Real, F: Field<R> + ?Sized>(
     l: &Layout,
@@ -14,17 +58,9 @@ fn face_velocities<R: Real, F: Field<R> + ?Sized>(
     i: usize,
     j: usize,
 ) -> [R; 4] {
-    let n00 = l.idx(i, j);
-    let n10 = n00 + 1;
-    let n01 = n00 + l.w;
-    let n11 = n01 + 1;
-    let half = R::of(0.5);
-    [
-        half * (ux[n00] + ux[n01]),
-        half * (ux[n10] + ux[n11]),
-        half * (uy[n00] + uy[n10]),
-        half * (uy[n01] + uy[n11]),
-    ]
+    let n = l.idx(i, j);
+    let c = [n, n + 1, n + l.w, n + l.w + 1];
+    face_velocities_of(c.map(|k| ux[k]), c.map(|k| uy[k]))
 }
 
 /// Cell volume change rate ΔV/(V dt) = Σ_faces ±A ū / V from node velocities: the flux form
@@ -37,11 +73,7 @@ pub fn divergence<R: Real, F: Field<R> + ?Sized>(
     i: usize,
     j: usize,
 ) -> R {
-    let ax_lo = R::of(l.area_x(i) as f64);
-    let ax_hi = R::of(l.area_x(i + 1) as f64);
-    let ay = R::of(l.area_y(i) as f64);
-    let [u_lo, u_hi, v_lo, v_hi] = face_velocities(l, ux, uy, i, j);
-    (ax_hi * u_hi - ax_lo * u_lo + ay * (v_hi - v_lo)) / R::of(l.volume(i) as f64)
+    divergence_of(cell_geometry(l, i), face_velocities(l, ux, uy, i, j))
 }
 
 /// Advective face fluxes of cell (i, j), one per sweep direction: the largest face
@@ -58,14 +90,7 @@ pub fn advection_fluxes<R: Real, F: Field<R> + ?Sized>(
     i: usize,
     j: usize,
 ) -> [R; 2] {
-    let ax_lo = R::of(l.area_x(i) as f64);
-    let ax_hi = R::of(l.area_x(i + 1) as f64);
-    let ay = R::of(l.area_y(i) as f64);
-    let [u_lo, u_hi, v_lo, v_hi] = face_velocities(l, ux, uy, i, j);
-    [
-        (ax_lo * u_lo).abs().max((ax_hi * u_hi).abs()),
-        ay.abs() * v_lo.abs().max(v_hi.abs()),
-    ]
+    advection_fluxes_of(cell_geometry(l, i), face_velocities(l, ux, uy, i, j))
 }
 
 /// Velocity gradient of cell (i, j) at the cell centre from its 4 corner velocities of

@@ -1,0 +1,43 @@
+//! The CPU path's row loops (docs/performance.md, "CPU: row loops the compiler
+//! vectorises") do the per-cell code's arithmetic in the same order: with them switched
+//! off every pass takes its per-cell code, and a run ends on the same bits, every array of
+//! the solver included, scratch too. The decks cover the row loops' conditions: one fluid
+//! without void in 1D, planar 2D with open sides and axisymmetric 2D (every row loop),
+//! void (advect_mom's, accelerate's), several gases in 1D, strength.
+
+mod common;
+use ballista::solver::{Backend, CpuBackend};
+use common::*;
+
+fn run(name: &str, steps: u64, row_loops: bool) -> ballista::checkpoint::Arrays {
+    ballista::cpu::set_row_loops(row_loops);
+    let s = scene(name, &[]);
+    let mut b = CpuBackend::<f32>::new(&s);
+    b.advance_to(s.deck.time.t_end_s, steps);
+    ballista::cpu::set_row_loops(true);
+    b.state_arrays()
+}
+
+// One test: the switch is global to this test binary.
+#[test]
+fn row_loops_change_no_bit() {
+    for (name, steps) in [
+        ("sod.toml", 60),
+        ("open_box_sod.toml", 30),
+        ("closed_box_axi.toml", 30),
+        ("void_block.toml", 30),
+        ("sod_two_gases.toml", 60),
+        ("taylor_4340.toml", 20),
+    ] {
+        let (a, b) = (run(name, steps, true), run(name, steps, false));
+        assert_eq!(a.len(), b.len());
+        for ((ka, va), (kb, vb)) in a.iter().zip(&b) {
+            assert_eq!(ka, kb);
+            let diff = va.iter().zip(vb).position(|(x, y)| x != y);
+            assert!(
+                diff.is_none(),
+                "{name}: array {ka} differs at byte {diff:?}"
+            );
+        }
+    }
+}
