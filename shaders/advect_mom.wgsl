@@ -7,7 +7,7 @@ fn node_flux(i: u32, j: u32) -> f32 {
     return 0.25 * (mflux[c - 1u] + mflux[c] + mflux[c - 1u + W] + mflux[c + W]);
 }
 
-// advect_mom.rs::node_masses: (pre, post) of node n = idx(i, j), whose low dual face
+// advect_mom.rs (quarter_sums, pre_masses): (pre, post) of node n = idx(i, j), whose low dual face
 // carries f_in and high one f_out.
 fn node_masses(n: u32, f_in: f32, f_out: f32) -> vec2<f32> {
     let m_post = node_mass_post(n);

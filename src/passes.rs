@@ -321,8 +321,9 @@ impl Arr {
 /// in the control block), so the x velocity between the two sweeps lives in it; the
 /// material pressures at tⁿ after pdv_correct (plasticity and damage, which read them too,
 /// run before it), so the y velocity between the sweeps lives in them. Every pass reads pm
-/// of its own cell only, and eos_q_dt writes every entry of a cell it computes, so the
-/// y velocity's halo in pm's ghost frame reaches no reader. (The viscosity cannot take
+/// of its own cell (pdv_predict's ghosts: of their mirror/copy source, an interior cell of
+/// the same live tile), which eos_q_dt wrote earlier in the step (every entry of a cell it
+/// computes), so the y velocity's values and its halo in pm's ghost frame reach no reader. (The viscosity cannot take
 /// the y velocity: accelerate reads q of the cells around a live node, quiet ones
 /// included, and the halos write the y velocity's ghost frame every step, so a quiet
 /// ghost cell would read a mirrored velocity's −0 where the skipping invariant needs q's
