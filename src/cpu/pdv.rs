@@ -187,7 +187,7 @@ pub fn pdv_predict<R: Real>(
             let n = i1 - i0;
             // SAFETY: one task per row; these entries are touched only here.
             let (o_ph, o_p) = unsafe { (ph.slice(c, n), p_half.slice(c, n)) };
-            pure_predict(
+            pure_predict_for::<R>(mats[0].eos_kind)(
                 &mats[0],
                 &rule,
                 (&ax[i0..], &ax[i0 + 1..], &ay[i0..], &vol[i0..]),
@@ -240,33 +240,35 @@ struct PureRule<R> {
     half_dt: R,
 }
 
-/// `pdv_predict` of one fluid without void on the interior cells of a row: the cell is its
-/// own source, its one material takes the whole volume change (`volume_split`: r = dvr)
-/// with the fraction 1, no void weight and no open ghost; the EOS kind a constant of the
-/// loop.
-#[allow(clippy::too_many_arguments, clippy::type_complexity)]
-fn pure_predict<R: Real>(
-    mat: &MaterialParams,
-    k: &PureRule<R>,
-    geo: (&[R], &[R], &[R], &[R]),
-    ux: [&[R]; 4],
-    uy: [&[R]; 4],
-    state: (&[R], &[R], &[R], &[R]),
-    ph: &mut [R],
-    p_half: &mut [R],
+/// `pure_predict` for an EOS kind (`MaterialParams::eos_kind`), which is then a constant
+/// of its loop.
+#[allow(clippy::type_complexity)]
+fn pure_predict_for<R: Real>(
+    kind: u32,
+) -> fn(
+    &MaterialParams,
+    &PureRule<R>,
+    (&[R], &[R], &[R], &[R]),
+    [&[R]; 4],
+    [&[R]; 4],
+    (&[R], &[R], &[R], &[R]),
+    &mut [R],
+    &mut [R],
 ) {
     use crate::materials::{EOS_IDEAL_GAS, EOS_MIE_GRUNEISEN, EOS_POLYNOMIAL};
-    let f = match mat.eos_kind {
-        EOS_IDEAL_GAS => pure_predict_of::<R, EOS_IDEAL_GAS>,
-        EOS_MIE_GRUNEISEN => pure_predict_of::<R, EOS_MIE_GRUNEISEN>,
-        _ => pure_predict_of::<R, EOS_POLYNOMIAL>,
-    };
-    f(mat, k, geo, ux, uy, state, ph, p_half);
+    match kind {
+        EOS_IDEAL_GAS => pure_predict::<R, EOS_IDEAL_GAS>,
+        EOS_MIE_GRUNEISEN => pure_predict::<R, EOS_MIE_GRUNEISEN>,
+        _ => pure_predict::<R, EOS_POLYNOMIAL>,
+    }
 }
 
+/// `pdv_predict` of one fluid without void on the interior cells of a row: the cell is its
+/// own source, its one material takes the whole volume change (`volume_split`: r = dvr)
+/// with the fraction 1, no void weight and no open ghost.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 #[inline(never)]
-fn pure_predict_of<R: Real, const KIND: u32>(
+fn pure_predict<R: Real, const KIND: u32>(
     mat: &MaterialParams,
     k: &PureRule<R>,
     geo: (&[R], &[R], &[R], &[R]),
