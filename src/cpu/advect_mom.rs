@@ -12,14 +12,9 @@ use super::{par_row_chunks, Buf};
 use crate::layout::{Layout, Params, GHOST};
 use crate::model::advection::{limited_face, DRAINED_NODE};
 use crate::model::boundary::apply_node_bc;
+use crate::model::node_mass::quarter_sum;
 use crate::real::Real;
 use std::ops::Range;
-
-/// ¼ (a + b + c + d), summed in that order: a node's share of four cell values.
-#[inline(always)]
-fn quarter_sum<R: Real>(a: R, b: R, c: R, d: R) -> R {
-    R::of(0.25) * (a + b + c + d)
-}
 
 /// Node mass flux through the dual face between node (i,j) and its +dir neighbour: the
 /// average of the 4 cell-face mass fluxes around it.
@@ -31,13 +26,6 @@ pub fn node_flux<R: Real>(l: &Layout, mflux: &Buf<R>, dir: usize, i: usize, j: u
     } else {
         quarter_sum(mflux[c - 1], mflux[c], mflux[c - 1 + l.w], mflux[c + l.w])
     }
-}
-
-/// Mass of node n after the sweep: ¼ Σ of the post-sweep masses of its 4 cells (ke_fix
-/// uses the last sweep's).
-#[inline(always)]
-pub fn node_mass_post<R: Real>(l: &Layout, mpost: &Buf<R>, n: usize) -> R {
-    quarter_sum(mpost[n - l.w - 1], mpost[n - l.w], mpost[n - 1], mpost[n])
 }
 
 /// `out[k] = quarter_sum(a[k], b[k], c[k], d[k])` over `out` (a loop the compiler

@@ -4,11 +4,11 @@
 //! shares of a node sum to its defect and a void cell receives nothing. m_n is the node
 //! mass after the last sweep, formed from its cells' post-sweep masses as advect_mom does.
 
-use super::advect_mom::node_mass_post;
 use super::par_rows;
 use super::tiles::Tiles;
 use super::view::KeFix;
 use crate::layout::{Layout, Params, GHOST};
+use crate::model::node_mass::node_mass_post;
 use crate::real::Real;
 
 pub fn ke_fix<R: Real>(l: &Layout, tiles: &Tiles, prm: &Params, v: KeFix<R>) {

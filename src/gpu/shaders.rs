@@ -33,12 +33,12 @@ pub fn source(file: &str) -> Option<&'static str> {
             include_str!("../../shaders/advect_cell.wgsl")
         ),
         "advect_mom" => concat!(
-            include_str!("../../shaders/node_mass.wgsl"),
+            include_str!("../../shaders/model/node_mass.wgsl"),
             include_str!("../../shaders/advect_mom.wgsl")
         ),
         "copy_state" => include_str!("../../shaders/copy_state.wgsl"),
         "ke_fix" => concat!(
-            include_str!("../../shaders/node_mass.wgsl"),
+            include_str!("../../shaders/model/node_mass.wgsl"),
             include_str!("../../shaders/ke_fix.wgsl")
         ),
         "sliver" => include_str!("../../shaders/sliver.wgsl"),

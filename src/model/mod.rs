@@ -11,6 +11,7 @@ pub mod boundary;
 pub mod closure;
 pub mod interface;
 pub mod kinematics;
+pub mod node_mass;
 
 /// [mass, internal energy, kinetic energy, x-momentum, y-momentum] per cell.
 pub const N_SUMS: usize = 5;
