@@ -6,27 +6,15 @@
 //! the limited donor velocity on each dual face, the momentum update, the boundary
 //! conditions and the KE defect.
 
+use super::par_row_chunks;
 use super::tiles::Tiles;
 use super::view::AdvectMom;
-use super::{par_row_chunks, Buf};
 use crate::layout::{Layout, Params, GHOST};
 use crate::model::advection::{limited_face, DRAINED_NODE};
 use crate::model::boundary::apply_node_bc;
 use crate::model::node_mass::quarter_sum;
 use crate::real::Real;
 use std::ops::Range;
-
-/// Node mass flux through the dual face between node (i,j) and its +dir neighbour: the
-/// average of the 4 cell-face mass fluxes around it.
-#[inline(always)]
-pub fn node_flux<R: Real>(l: &Layout, mflux: &Buf<R>, dir: usize, i: usize, j: usize) -> R {
-    let c = l.idx(i, j);
-    if dir == 0 {
-        quarter_sum(mflux[c - l.w], mflux[c], mflux[c - l.w + 1], mflux[c + 1])
-    } else {
-        quarter_sum(mflux[c - 1], mflux[c], mflux[c - 1 + l.w], mflux[c + l.w])
-    }
-}
 
 /// `out[k] = quarter_sum(a[k], b[k], c[k], d[k])` over `out` (a loop the compiler
 /// vectorises: every slice is cut to one length).
@@ -561,7 +549,9 @@ pub fn advect_mom<R: Real>(
                 tiles.live_runs(j..=j, &mut runs);
                 for r in &runs {
                     let (a, b) = (r.start, r.end);
-                    // Node fluxes of faces a−2 … b, masses of nodes a−1 … b, faces a−1 … b−1.
+                    // Node fluxes of faces a−2 … b (the kernel's node_flux: ¼ Σ of the 4
+                    // cell-face mass fluxes around the dual face), masses of nodes a−1 … b,
+                    // faces a−1 … b−1.
                     quarter_sums(
                         &mut faces.nf[a - 2..=b],
                         &mf_lo[a - 2..],
@@ -596,7 +586,8 @@ pub fn advect_mom<R: Real>(
         par_row_chunks(GHOST, GHOST + l.ny + 1, |rows| {
             let j0 = rows.start;
             let mut runs = Vec::new();
-            // Node fluxes of the dual faces between node rows r and r+1, by column.
+            // Node fluxes of the dual faces between node rows r and r+1, by column (the
+            // kernel's node_flux).
             let node_fluxes = |r: usize, out: &mut Vec<R>, runs: &mut Vec<Range<usize>>| {
                 let (lo, hi) = (l.idx(0, r), l.idx(0, r + 1));
                 let (a, b) = (&mflux[lo..lo + w], &mflux[hi..hi + w]);
