@@ -3,7 +3,7 @@
 //! velocity update uⁿ⁺¹ = uⁿ + dt ΣF/m_n, then the velocity boundary conditions.
 //! Nodal mass m_n = ¼ Σ M_c over the 4 cells around the node (ghosts by the boundary rule).
 
-use super::par_rows;
+use super::par_row_chunks;
 use super::tiles::Tiles;
 use super::view::Accelerate;
 use crate::layout::{Layout, Params, GHOST};
@@ -233,64 +233,67 @@ pub fn accelerate<R: Real>(
     let (vf, rho, p_half, q): (&[R], &[R], &[R], &[R]) = (ff.vf, ff.rho, ff.p_half, ff.q);
     let k = (dt, inv2dx, inv2dy, hoop, m_min, l.dim == 1);
     let row_loops_on = super::row_loops();
-    par_rows(GHOST, GHOST + l.ny + 1, |j| {
-        if !tiles.row_live(j) {
-            return;
-        }
-        let mut runs = Vec::new();
-        tiles.live_runs(j..=j, &mut runs);
-        // p + q and |mass| of the cell rows j − 1 and j over the columns a run's nodes need.
+    par_row_chunks(GHOST, GHOST + l.ny + 1, |rows| {
+        // p + q and |mass| of the cell rows j − 1 and j over the columns a run's nodes need
+        // (buffers of the chunk).
         let (mut pq, mut ms) = (
             [vec![R::ZERO; l.w], vec![R::ZERO; l.w]],
             [vec![R::ZERO; l.w], vec![R::ZERO; l.w]],
         );
-        let edge_row = l.dim > 1 && (j == GHOST || j == GHOST + l.ny);
-        for r in runs {
-            let (ia, ib) = if l.strength || edge_row || !row_loops_on {
-                (r.start, r.start)
-            } else {
-                (r.start.max(GHOST + 1), r.end.min(GHOST + l.nx).max(r.start))
-            };
-            if ib > ia {
-                // (`cell_load` a row at a time: p + q, and Σ f_m ρ_m times the mass volume.)
-                for (d, (pq_r, ms_r)) in pq.iter_mut().zip(ms.iter_mut()).enumerate() {
-                    let (i0, n) = (ia - 1, ib - ia + 1);
-                    let c = l.idx(i0, j - 1 + d);
-                    let (pq_r, ms_r) = (&mut pq_r[i0..i0 + n], &mut ms_r[i0..i0 + n]);
-                    let (ph, q) = (&p_half[c..c + n], &q[c..c + n]);
-                    for k in 0..n {
-                        pq_r[k] = ph[k] + q[k];
-                        ms_r[k] = R::ZERO;
-                    }
-                    for m in 0..l.nmat {
-                        let at = m * l.n + c;
-                        let (vf, rho) = (&vf[at..at + n], &rho[at..at + n]);
+        let mut runs = Vec::new();
+        for j in rows {
+            if !tiles.row_live(j) {
+                continue;
+            }
+            tiles.live_runs(j..=j, &mut runs);
+            let edge_row = l.dim > 1 && (j == GHOST || j == GHOST + l.ny);
+            for r in runs.iter().cloned() {
+                let (ia, ib) = if l.strength || edge_row || !row_loops_on {
+                    (r.start, r.start)
+                } else {
+                    (r.start.max(GHOST + 1), r.end.min(GHOST + l.nx).max(r.start))
+                };
+                if ib > ia {
+                    // (`cell_load` a row at a time: p + q, and Σ f_m ρ_m times the mass volume.)
+                    for (d, (pq_r, ms_r)) in pq.iter_mut().zip(ms.iter_mut()).enumerate() {
+                        let (i0, n) = (ia - 1, ib - ia + 1);
+                        let c = l.idx(i0, j - 1 + d);
+                        let (pq_r, ms_r) = (&mut pq_r[i0..i0 + n], &mut ms_r[i0..i0 + n]);
+                        let (ph, q) = (&p_half[c..c + n], &q[c..c + n]);
                         for k in 0..n {
-                            ms_r[k] += vf[k] * rho[k];
+                            pq_r[k] = ph[k] + q[k];
+                            ms_r[k] = R::ZERO;
+                        }
+                        for m in 0..l.nmat {
+                            let at = m * l.n + c;
+                            let (vf, rho) = (&vf[at..at + n], &rho[at..at + n]);
+                            for k in 0..n {
+                                ms_r[k] += vf[k] * rho[k];
+                            }
+                        }
+                        for (x, v) in ms_r.iter_mut().zip(&mvol[i0..i0 + n]) {
+                            *x = *x * *v;
                         }
                     }
-                    for (x, v) in ms_r.iter_mut().zip(&mvol[i0..i0 + n]) {
-                        *x = *x * *v;
-                    }
+                    let n = l.idx(ia, j);
+                    // SAFETY: row j belongs to this chunk; `node` reaches its other columns
+                    // only after these slices are gone.
+                    let (o_x, o_y) = unsafe { (ux1.slice(n, ib - ia), uy1.slice(n, ib - ia)) };
+                    pressure_nodes(
+                        ia..ib,
+                        (&pq[0], &pq[1]),
+                        (&ms[0], &ms[1]),
+                        &vol,
+                        &mvol,
+                        (&ux[n..], &uy[n..]),
+                        k,
+                        o_x,
+                        o_y,
+                    );
                 }
-                let n = l.idx(ia, j);
-                // SAFETY: row j belongs to this task; `node` reaches its other columns
-                // only after these slices are gone.
-                let (o_x, o_y) = unsafe { (ux1.slice(n, ib - ia), uy1.slice(n, ib - ia)) };
-                pressure_nodes(
-                    ia..ib,
-                    (&pq[0], &pq[1]),
-                    (&ms[0], &ms[1]),
-                    &vol,
-                    &mvol,
-                    (&ux[n..], &uy[n..]),
-                    k,
-                    o_x,
-                    o_y,
-                );
-            }
-            for i in r.filter(|i| *i < ia || *i >= ib) {
-                node(i, j);
+                for i in r.filter(|i| *i < ia || *i >= ib) {
+                    node(i, j);
+                }
             }
         }
     });
