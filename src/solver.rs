@@ -319,13 +319,14 @@ impl<R: Real> Backend for CpuBackend<R> {
     }
     fn adapter(&self) -> String {
         format!(
-            "CPU, {} threads, {}",
+            "CPU, {} threads, {}, {}",
             rayon::current_num_threads(),
             if std::mem::size_of::<R>() == 4 {
                 "f32"
             } else {
                 "f64"
-            }
+            },
+            crate::cpu::wide::describe()
         )
     }
     fn advance_to(&mut self, t_stop: f64, max_steps: u64) -> ControlHost {

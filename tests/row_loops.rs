@@ -4,17 +4,21 @@
 //! the solver included, scratch too. The decks cover the row loops' conditions: one fluid
 //! without void in 1D, planar 2D with open sides and axisymmetric 2D (every row loop),
 //! void (advect_mom's, accelerate's), several gases in 1D, strength.
+//! The row loops' wide (AVX2) copies change no bit either: a third run takes the
+//! baseline (SSE2) copies (`cpu::wide::set_wide(false)`).
 
 mod common;
 use ballista::solver::{Backend, CpuBackend};
 use common::*;
 
-fn run(name: &str, steps: u64, row_loops: bool) -> ballista::checkpoint::Arrays {
+fn run(name: &str, steps: u64, row_loops: bool, wide: bool) -> ballista::checkpoint::Arrays {
     ballista::cpu::set_row_loops(row_loops);
+    ballista::cpu::wide::set_wide(wide);
     let s = scene(name, &[]);
     let mut b = CpuBackend::<f32>::new(&s);
     b.advance_to(s.deck.time.t_end_s, steps);
     ballista::cpu::set_row_loops(true);
+    ballista::cpu::wide::set_wide(true);
     b.state_arrays()
 }
 
@@ -29,15 +33,21 @@ fn row_loops_change_no_bit() {
         ("sod_two_gases.toml", 60),
         ("taylor_4340.toml", 20),
     ] {
-        let (a, b) = (run(name, steps, true), run(name, steps, false));
-        assert_eq!(a.len(), b.len());
-        for ((ka, va), (kb, vb)) in a.iter().zip(&b) {
-            assert_eq!(ka, kb);
-            let diff = va.iter().zip(vb).position(|(x, y)| x != y);
-            assert!(
-                diff.is_none(),
-                "{name}: array {ka} differs at byte {diff:?}"
-            );
+        let a = run(name, steps, true, true);
+        let others = [
+            ("per-cell", run(name, steps, false, true)),
+            ("baseline width", run(name, steps, true, false)),
+        ];
+        for (what, b) in &others {
+            assert_eq!(a.len(), b.len());
+            for ((ka, va), (kb, vb)) in a.iter().zip(b) {
+                assert_eq!(ka, kb);
+                let diff = va.iter().zip(vb).position(|(x, y)| x != y);
+                assert!(
+                    diff.is_none(),
+                    "{name}, {what}: array {ka} differs at byte {diff:?}"
+                );
+            }
         }
     }
 }

@@ -6,6 +6,7 @@
 use super::par_row_chunks;
 use super::tiles::Tiles;
 use super::view::Accelerate;
+use super::wide::row_fn;
 use crate::layout::{Layout, Params, GHOST};
 use crate::model::boundary::apply_node_bc;
 use crate::real::Real;
@@ -73,6 +74,7 @@ pub fn boundary_work<R: Real>(m_int: R, f_int: (R, R), u0: (R, R), u1: (R, R), d
         + half * (u0.1 + u1.1) * (m_int * (u1.1 - u0.1) - dt * f_int.1)
 }
 
+row_fn! {
 /// Pure-pressure forces and the velocity update of the nodes [a, b) of a row off the
 /// domain boundary (the `accelerate` loop's arithmetic without its boundary condition and
 /// booking), in a loop the compiler vectorises. `pq`, `ms`: p + q and |mass| of the cell
@@ -80,8 +82,7 @@ pub fn boundary_work<R: Real>(m_int: R, f_int: (R, R), u0: (R, R), u1: (R, R), d
 /// `k`: (dt, inv2dx, inv2dy, hoop, m_min, 1D). Not inlined, so the outputs are known to
 /// overlap nothing.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-#[inline(never)]
-fn pressure_nodes<R: Real>(
+fn pressure_nodes[R: Real][R](
     cols: std::ops::Range<usize>,
     pq: (&[R], &[R]),
     ms: (&[R], &[R]),
@@ -124,6 +125,7 @@ fn pressure_nodes<R: Real>(
     if one_d {
         uy1.fill(R::ZERO);
     }
+}
 }
 
 /// The corner forces of σ = −(p+q) I on a node from its 4 cells' p + q (p00, p10, p01,

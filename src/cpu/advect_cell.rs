@@ -10,6 +10,7 @@
 
 use super::tiles::Tiles;
 use super::view::AdvectCell;
+use super::wide::row_fn;
 use super::{par_row_chunks, Out};
 use crate::deck::MAX_MATERIALS;
 use crate::layout::{Layout, GHOST, S_DMG, S_EPS};
@@ -306,14 +307,14 @@ fn book_boundary<R: Real>(
     }
 }
 
+row_fn! {
 /// One fluid without void (`Layout::pure1`, no strength): the faces of a run of one row,
 /// face k between cells a = k − s and b = k, in a loop the compiler vectorises; the same
 /// arithmetic as `face_flux` with the fraction 1. `flux`: volume fluxes; `pre`: pre-sweep
 /// volumes of a and b; `rho`, `e`: the state at [a − s, a, b, b + s]. Not inlined, so the
 /// outputs are known to overlap nothing.
 #[allow(clippy::too_many_arguments)]
-#[inline(never)]
-fn pure_faces<R: Real>(
+fn pure_faces[R: Real][R](
     flux: &[R],
     pre: (&[R], &[R]),
     rho: [&[R]; 4],
@@ -351,14 +352,15 @@ fn pure_faces<R: Real>(
         fe[k] = sign * dm * e_f;
     }
 }
+}
 
+row_fn! {
 /// One fluid without void: the cells of a run of one row from their low (`lo`) and high
 /// (`hi`) faces as (volume, mass, energy) fluxes, as `update_cell` does with the fraction 1
 /// (its boundary booking apart). `pre`: pre-sweep volumes; `div`: (low, high) volume
 /// fluxes of the sweep; `state`: ρ and e in. Writes ρ, e and the post-sweep cell mass.
 #[allow(clippy::too_many_arguments)]
-#[inline(never)]
-fn pure_cells<R: Real>(
+fn pure_cells[R: Real][R](
     pre: &[R],
     div: (&[R], &[R]),
     state: (&[R], &[R]),
@@ -388,6 +390,7 @@ fn pure_cells<R: Real>(
         e_o[k] = ee;
         mp[k] = if alive { R::ZERO + mass } else { R::ZERO };
     }
+}
 }
 
 /// The sweep for one fluid without void, by runs of live cells along rows (the faces of a

@@ -9,6 +9,7 @@
 use super::par_row_chunks;
 use super::tiles::Tiles;
 use super::view::AdvectMom;
+use super::wide::row_fn;
 use crate::layout::{Layout, Params, GHOST};
 use crate::model::advection::{limited_face, DRAINED_NODE};
 use crate::model::boundary::apply_node_bc;
@@ -280,32 +281,50 @@ impl<R: Real> FaceRow<R> {
     /// pre-sweep masses of each face's two nodes from the face's first column, `ux`/`uy`
     /// the velocities [u(a−s), u(a), u(b), u(b+s)] from it.
     fn compute(&mut self, cols: Range<usize>, pre: (&[R], &[R]), ux: [&[R]; 4], uy: [&[R]; 4]) {
-        let n = cols.len();
         let nf = &self.nf[cols.clone()];
         let (ofx, ofy, oke) = (
             &mut self.ux[cols.clone()],
             &mut self.uy[cols.clone()],
             &mut self.ke[cols],
         );
-        let (pa, pb) = (&pre.0[..n], &pre.1[..n]);
-        let ux = ux.map(|u| &u[..n]);
-        let uy = uy.map(|u| &u[..n]);
-        for k in 0..n {
-            let p = (pa[k], pb[k]);
-            let fx = face_value([ux[0][k], ux[1][k], ux[2][k], ux[3][k]], p, nf[k]);
-            let fy = face_value([uy[0][k], uy[1][k], uy[2][k], uy[3][k]], p, nf[k]);
-            ofx[k] = fx;
-            ofy[k] = fy;
-            oke[k] = ke_flux(
-                nf[k],
-                [fx, fy],
-                [ux[1][k], uy[1][k]],
-                [ux[2][k], uy[2][k]],
-                p.0,
-                p.1,
-            );
-        }
+        face_values(nf, pre, ux, uy, ofx, ofy, oke);
     }
+}
+
+row_fn! {
+/// `FaceRow::compute`'s loop: `nf` the faces' node mass fluxes; writes their velocities
+/// (`ofx`, `ofy`) and KE fluxes (`oke`).
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn face_values[R: Real][R](
+    nf: &[R],
+    pre: (&[R], &[R]),
+    ux: [&[R]; 4],
+    uy: [&[R]; 4],
+    ofx: &mut [R],
+    ofy: &mut [R],
+    oke: &mut [R],
+) {
+    let n = nf.len();
+    let (ofx, ofy, oke) = (&mut ofx[..n], &mut ofy[..n], &mut oke[..n]);
+    let (pa, pb) = (&pre.0[..n], &pre.1[..n]);
+    let ux = ux.map(|u| &u[..n]);
+    let uy = uy.map(|u| &u[..n]);
+    for k in 0..n {
+        let p = (pa[k], pb[k]);
+        let fx = face_value([ux[0][k], ux[1][k], ux[2][k], ux[3][k]], p, nf[k]);
+        let fy = face_value([uy[0][k], uy[1][k], uy[2][k], uy[3][k]], p, nf[k]);
+        ofx[k] = fx;
+        ofy[k] = fy;
+        oke[k] = ke_flux(
+            nf[k],
+            [fx, fy],
+            [ux[1][k], uy[1][k]],
+            [ux[2][k], uy[2][k]],
+            p.0,
+            p.1,
+        );
+    }
+}
 }
 
 /// What the nodes of a sweep share.
@@ -320,6 +339,7 @@ struct NodeRule<R> {
     one_d: bool,
 }
 
+row_fn! {
 /// The nodes of a run off the domain boundary (no boundary condition, no boundary
 /// booking): the per-node arithmetic of the sweep's `node` closure in a loop the compiler
 /// vectorises. `u`: [x, y] × [u(n−s), u(n), u(n+s)]; `m`: masses (before, after); `lo`,
@@ -329,8 +349,7 @@ struct NodeRule<R> {
 /// nothing else, which the vectoriser needs (it gives up on the run-time overlap checks
 /// of this many arrays).
 #[allow(clippy::too_many_arguments)]
-#[inline(never)]
-fn interior_nodes<R: Real>(
+fn interior_nodes[R: Real][R](
     u: [[&[R]; 3]; 2],
     m: (&[R], &[R]),
     lo: [&[R]; 4],
@@ -382,6 +401,7 @@ fn interior_nodes<R: Real>(
     } else {
         node_defects::<R, false>(u, m, ke, (ox, oy), rule.share, dke, kex);
     }
+}
 }
 
 /// The KE defects of `interior_nodes` (`FIRST`: the step's first sweep, whose defect

@@ -11,6 +11,7 @@ use super::eos::eos_cell;
 use super::tiles::Tiles;
 use super::view::{DtFinalize, EosQDt};
 use super::viscosity::{q_cell, q_value};
+use super::wide::row_fn;
 use super::CpuControl;
 use crate::layout::{
     Layout, Params, DT_DIV_SAFE, DT_FIRST_FRACTION, ERR_DT_MIN, ERR_NAN, ERR_VOLUME, GHOST,
@@ -251,14 +252,15 @@ fn eos_row<R: Real>(
     }
 }
 
-#[inline(never)]
-fn eos_row_of<R: Real, const KIND: u32>(
+row_fn! {
+fn eos_row_of[R: Real, const KIND: u32][R, KIND](
     mat: &MaterialParams,
     vf_min: R,
-    (vf, rho, e): (&[R], &[R], &[R]),
+    state: (&[R], &[R], &[R]),
     pm: &mut [R],
     cs: &mut [R],
 ) {
+    let (vf, rho, e) = state;
     let m = &MaterialParams {
         eos_kind: KIND,
         ..*mat
@@ -280,14 +282,15 @@ fn eos_row_of<R: Real, const KIND: u32>(
         cs[k] = R::ZERO.max(c2).sqrt();
     }
 }
+}
 
+row_fn! {
 /// The interior cells of a row: q (`q_cell` with the cell its own source) and the
 /// candidate step (`dt_cell`; −1 where its state is not finite). `geo`: area_x at the low
 /// and high faces, area_y, volume and cfl_advection·|V| from the first cell; `state`: vf,
 /// ρ, e; `ux`, `uy`: the corner nodes (i, j), (i+1, j), (i, j+1), (i+1, j+1).
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-#[inline(never)]
-fn interior_cells<R: Real, const WITH_Q: bool, const TWO_D: bool>(
+fn interior_cells[R: Real, const WITH_Q: bool, const TWO_D: bool][R, WITH_Q, TWO_D](
     k: &CellRule<R>,
     geo: (&[R], &[R], &[R], &[R], &[R]),
     state: (&[R], &[R], &[R]),
@@ -333,6 +336,7 @@ fn interior_cells<R: Real, const WITH_Q: bool, const TWO_D: bool>(
         // A state that is not finite is marked by a negative step (every step is ≥ 0).
         dt[c] = if finite { d } else { -R::ONE };
     }
+}
 }
 
 /// Pass `eos_q_dt`: on every cell (ghosts too) of a live tile the material pressures and

@@ -5,14 +5,15 @@
 use super::par_rows;
 use super::tiles::Tiles;
 use super::view::FluxCalc;
+use super::wide::row_fn;
 use crate::layout::{Layout, GHOST};
 use crate::real::Real;
 
+row_fn! {
 /// F = dt · A · ¼ (u0_a + u1_a + u0_b + u1_b) over a run of faces whose nodes are a and b,
 /// in a loop the compiler vectorises. Not inlined, so the output is known to overlap
 /// nothing.
-#[inline(never)]
-fn face_fluxes<R: Real>(dt: R, area: &[R], a: (&[R], &[R]), b: (&[R], &[R]), out: &mut [R]) {
+fn face_fluxes[R: Real][R](dt: R, area: &[R], a: (&[R], &[R]), b: (&[R], &[R]), out: &mut [R]) {
     let n = out.len();
     let quarter = R::of(0.25);
     let (area, a0, a1, b0, b1) = (&area[..n], &a.0[..n], &a.1[..n], &b.0[..n], &b.1[..n]);
@@ -20,6 +21,7 @@ fn face_fluxes<R: Real>(dt: R, area: &[R], a: (&[R], &[R]), b: (&[R], &[R]), out
         let s = a0[k] + a1[k] + b0[k] + b1[k];
         out[k] = dt * area[k] * quarter * s;
     }
+}
 }
 
 pub fn flux_calc<R: Real>(l: &Layout, tiles: &Tiles, dt: R, v: FluxCalc<R>) {

@@ -19,6 +19,7 @@ pub mod sliver;
 pub mod tiles;
 pub mod view;
 pub mod viscosity;
+pub mod wide;
 
 use std::ops::{Deref, DerefMut};
 

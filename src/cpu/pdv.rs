@@ -8,6 +8,7 @@
 
 use super::tiles::Tiles;
 use super::view::{PdvCorrect, PdvPredict};
+use super::wide::row_fn;
 use super::{par_rows, Buf};
 use crate::deck::MAX_MATERIALS;
 use crate::layout::{Layout, Params, BC_OPEN, GHOST};
@@ -263,12 +264,12 @@ fn pure_predict_for<R: Real>(
     }
 }
 
+row_fn! {
 /// `pdv_predict` of one fluid without void on the interior cells of a row: the cell is its
 /// own source, its one material takes the whole volume change (`volume_split`: r = dvr)
 /// with the fraction 1, no void weight and no open ghost.
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
-#[inline(never)]
-fn pure_predict<R: Real, const KIND: u32>(
+fn pure_predict[R: Real, const KIND: u32][R, KIND](
     mat: &MaterialParams,
     k: &PureRule<R>,
     geo: (&[R], &[R], &[R], &[R]),
@@ -296,6 +297,7 @@ fn pure_predict<R: Real, const KIND: u32>(
         ph[c] = phm;
         p_half[c] = R::ZERO + R::ONE * vf1 * phm;
     }
+}
 }
 
 /// Returns the first cell whose volume would turn non-positive (the step is too large).
@@ -405,14 +407,14 @@ pub fn pdv_correct<R: Real>(
     (b != u32::MAX).then_some(b)
 }
 
+row_fn! {
 /// `pdv_correct` of one fluid without void on the interior cells of a row: its material
 /// takes the whole volume change (r = dvr, `volume_split`) with its own p^{n+1/2} + q
 /// (closure A), the fraction the constant 1. `flux`: the low and high x faces' volume
 /// fluxes, the y faces' (2D), the volume; `load`: p^{n+1/2} and q; writes dvr and
 /// updates ρ and e in place.
 #[allow(clippy::type_complexity)]
-#[inline(never)]
-fn pure_correct<R: Real>(
+fn pure_correct[R: Real][R](
     flux: (&[R], &[R], Option<(&[R], &[R])>, &[R]),
     load: (&[R], &[R]),
     dvr: &mut [R],
@@ -439,4 +441,5 @@ fn pure_correct<R: Real>(
         e[k] += own_work(ph[k], q[k], r, rho[k]);
         rho[k] = rho[k] / (R::ONE + r);
     }
+}
 }
