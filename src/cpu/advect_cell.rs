@@ -393,6 +393,30 @@ fn pure_cells[R: Real][R](
 }
 }
 
+row_fn! {
+/// `o += (x1 − x0) + (y1 − y0)`: the pre-sweep volumes of the first of two sweeps from the
+/// cells' (low, high) volume fluxes along x and y (`pre_volume`).
+fn add_divergence_2[R: Real][R](o: &mut [R], x: (&[R], &[R]), y: (&[R], &[R])) {
+    let n = o.len();
+    let (x0, x1, y0, y1) = (&x.0[..n], &x.1[..n], &y.0[..n], &y.1[..n]);
+    for k in 0..n {
+        o[k] = o[k] + (x1[k] - x0[k]) + (y1[k] - y0[k]);
+    }
+}
+}
+
+row_fn! {
+/// `o += d1 − d0`: the pre-sweep volumes from the cells' (low, high) volume fluxes of the
+/// sweep (`pre_volume`).
+fn add_divergence[R: Real][R](o: &mut [R], d: (&[R], &[R])) {
+    let n = o.len();
+    let (d0, d1) = (&d.0[..n], &d.1[..n]);
+    for k in 0..n {
+        o[k] += d1[k] - d0[k];
+    }
+}
+}
+
 /// The sweep for one fluid without void, by runs of live cells along rows (the faces of a
 /// run in one loop, its cells in another).
 fn advect_cell_pure<R: Real>(
@@ -427,14 +451,10 @@ fn advect_cell_pure<R: Real>(
         let div = |a, s| faces(a, c, s, n);
         if first && l.dim > 1 {
             let ((x0, x1), (y0, y1)) = (div(vx, 1), div(vy, w));
-            for k in 0..n {
-                o[k] = o[k] + (x1[k] - x0[k]) + (y1[k] - y0[k]);
-            }
+            add_divergence_2(o, (x0, x1), (y0, y1));
         } else {
             let (d0, d1) = if dir == 0 { div(vx, 1) } else { div(vy, w) };
-            for k in 0..n {
-                o[k] += d1[k] - d0[k];
-            }
+            add_divergence(o, (d0, d1));
         }
     };
     // The edge cells of a run: the boundary booking, from the face buffers.

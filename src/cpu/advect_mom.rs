@@ -17,26 +17,28 @@ use crate::model::node_mass::quarter_sum;
 use crate::real::Real;
 use std::ops::Range;
 
+row_fn! {
 /// `out[k] = quarter_sum(a[k], b[k], c[k], d[k])` over `out` (a loop the compiler
 /// vectorises: every slice is cut to one length).
-#[inline(always)]
-fn quarter_sums<R: Real>(out: &mut [R], a: &[R], b: &[R], c: &[R], d: &[R]) {
+fn quarter_sums[R: Real][R](out: &mut [R], a: &[R], b: &[R], c: &[R], d: &[R]) {
     let n = out.len();
     let (a, b, c, d) = (&a[..n], &b[..n], &c[..n], &d[..n]);
     for k in 0..n {
         out[k] = quarter_sum(a[k], b[k], c[k], d[k]);
     }
 }
+}
 
+row_fn! {
 /// Pre-sweep node masses from the post-sweep ones: the post-sweep mass less what came in
 /// through the low dual face (`f_in`) plus what left through the high one (`f_out`).
-#[inline(always)]
-fn pre_masses<R: Real>(pre: &mut [R], post: &[R], f_in: &[R], f_out: &[R]) {
+fn pre_masses[R: Real][R](pre: &mut [R], post: &[R], f_in: &[R], f_out: &[R]) {
     let n = pre.len();
     let (post, f_in, f_out) = (&post[..n], &f_in[..n], &f_out[..n]);
     for k in 0..n {
         pre[k] = post[k] - f_in[k] + f_out[k];
     }
+}
 }
 
 /// Advected velocity component on the dual face between nodes a and b = a + s, from the

@@ -199,11 +199,12 @@ pub fn pdv_predict<R: Real>(
                 o_p,
             );
         }
-        for i in 0..l.w - 1 {
-            if (pure && interior_row && i >= i0 && i < i1) || !tiles.live(i, j) {
-                continue;
+        // The row loop took the interior columns of an interior row.
+        let cols = if pure && interior_row { i0..i1 } else { 0..0 };
+        for i in (0..cols.start).chain(cols.end.max(cols.start)..l.w - 1) {
+            if tiles.live(i, j) {
+                cell(i, j);
             }
-            cell(i, j);
         }
     });
 }
