@@ -90,12 +90,18 @@ fn material_budget<R: Real>(state: (R, R, R), pre: R, lo: (R, R, R), hi: (R, R, 
     )
 }
 
+/// Whether a material holds volume and mass after the sweep (`material_state`).
+#[inline(always)]
+fn material_alive<R: Real>(vol: R, mass: R, norm: R) -> bool {
+    vol > R::ZERO && mass > R::ZERO && norm > R::ZERO
+}
+
 /// A material's state after the sweep from its volume, mass and energy in a cell of
 /// post-sweep volume `post` whose fractions are normalised by `norm`: (alive, fraction,
 /// density, specific energy), zeros for a material the sweep emptied.
 #[inline(always)]
 fn material_state<R: Real>(vol: R, mass: R, en: R, norm: R, post: R) -> (bool, R, R, R) {
-    let alive = vol > R::ZERO && mass > R::ZERO && norm > R::ZERO;
+    let alive = material_alive(vol, mass, norm);
     let frac = vol / norm;
     let rho = mass / (frac * post);
     let e = en / mass;
@@ -150,6 +156,13 @@ pub fn face_flux<R: Real>(
     for (m, o) in out.iter_mut().enumerate().take(l.nmat) {
         let (kd, ku, kw) = (m * l.n + d, m * l.n + u, m * l.n + w);
         let dv = dvm[m];
+        if dv == R::ZERO {
+            // Nothing of this material crosses (absent from the donor, or no flux): every
+            // flux below is a zero (the kernel's zero-initialised `Flux`, which takes the
+            // first-order branch here). Zeros of either sign add alike where they are used.
+            *o = [R::ZERO; 8];
+            continue;
+        }
         // Second order where the material is present in the donor, upwind and downwind
         // cells (a mixture of a material with itself then advects like the pure one), donor
         // values at its interfaces (method notes §10.5 step 2). The mass sent is capped at
@@ -244,6 +257,21 @@ fn update_cell<R: Real>(
     let mut mcell = R::ZERO;
     for m in 0..l.nmat {
         let k = m * l.n + c;
+        if !material_alive(vol[m], mass[m], norm) {
+            // Emptied or absent: the zeros `material_state` and the strength update below
+            // would store, without their divisions (the kernel's `alive` branch).
+            if !l.pure1 {
+                vf_o.set(k, R::ZERO);
+            }
+            rho_o.set(k, R::ZERO);
+            e_o.set(k, R::ZERO);
+            if l.solid(m) {
+                for q in [0, 1, 2, S_EPS, S_DMG] {
+                    sv_o.set(l.sidx(q, m, c), R::ZERO);
+                }
+            }
+            continue;
+        }
         let (alive, frac, rho, e) = material_state(vol[m], mass[m], en[m], norm, post);
         // (Constant fractions, passes::Row::constant, are not stored.)
         if !l.pure1 {
