@@ -146,6 +146,7 @@ pub fn stress_predict<R: Real>(
     let ff = &fv;
     let state = (ff.vf, ff.rho, ff.e, ff.pm, ff.sv);
     let sh = ff.sh.writer();
+    let vf_min = R::of(prm.vf_min as f64);
     par_rows(0, l.h - 1, |j| {
         if !tiles.row_live(j) {
             return;
@@ -157,9 +158,16 @@ pub fn stress_predict<R: Real>(
             let dst = l.idx(i0, j);
             let (i, sj, flip) = crate::model::boundary::compute_source(l, prm, i0, j);
             let c = l.idx(i, sj);
-            let d = deformation_at(l, ff.ux, ff.uy, c, i);
             let mut acc = [R::ZERO; 3];
-            for (m, mat) in mats.iter().enumerate() {
+            // A cell with no material above vf_min has zero half-step stresses
+            // (`half_step_stress`): acc stays zero, without the kinematics.
+            let empty = (0..l.nmat).all(|m| ff.vf[m * l.n + c] <= vf_min);
+            let d = if empty {
+                [R::ZERO; 6]
+            } else {
+                deformation_at(l, ff.ux, ff.uy, c, i)
+            };
+            for (m, mat) in mats.iter().enumerate().filter(|_| !empty) {
                 let h = half_step_stress(l, prm, mat, state, dt, m, c, &d);
                 let v = ff.vf[m * l.n + c];
                 for q in 0..3 {
@@ -195,6 +203,22 @@ pub fn plasticity<R: Real>(
                 continue;
             }
             let c = l.idx(i, j);
+            if (0..l.nmat).all(|m| ff.vf[m * l.n + c] <= vf_min) {
+                // No material above vf_min (void, or its round-off): no work is added and
+                // every strength state returns zeros below, so store those without the
+                // kinematics (the kernel computes them; the stored values are the same).
+                for (m, mat) in mats.iter().enumerate() {
+                    if mat.strength_kind != STRENGTH_NONE {
+                        let ie = l.sidx(S_EPS, m, c);
+                        for q in [S_XX, S_YY, S_XY] {
+                            sv.set(l.sidx(q, m, c), R::ZERO);
+                        }
+                        sv.set(ie, sv.get(ie) + R::ZERO);
+                        dep.set(m * l.n + c, R::ZERO);
+                    }
+                }
+                continue;
+            }
             let cx = corners_mid(l, ff.ux, ff.ux1, c);
             let cy = corners_mid(l, ff.uy, ff.uy1, c);
             let grad = velocity_gradient(l, &cx, &cy, i);
