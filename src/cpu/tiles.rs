@@ -162,46 +162,63 @@ impl Tiles {
 
     /// Pass `tile_occupancy`: which tiles hold any state at the start of step `step`
     /// (copy 0 of the state and uⁿ), stored by the step's parity.
+    ///
+    /// By bands of one tile row, in parallel: each plane of each array is read row by row
+    /// across the band (so memory streams), and only over the tiles of the band not yet
+    /// found occupied. The flags are an OR over the same words as tile by tile, in another
+    /// order, so they are the same.
     pub fn tile_occupancy<R: Real>(&mut self, l: &Layout, v: TileOccupancy<R>, step: u32) {
         let cur = (step % 2) as usize;
         let (tx, nx, ny) = (self.tx, self.nx, self.ny);
         // The state of copy 0 as bytes, with its planes per array: any set byte in a
         // tile's row segment marks it (only +0 is all-zero bytes; -0 and NaN count).
-        let cell_arrays = [
-            (bytes(v.vf), l.nmat),
-            (bytes(v.rho), l.nmat),
-            (bytes(v.e), l.nmat),
-            (bytes(v.sv), l.strength_len() / l.n),
+        // Cell arrays, then node arrays (the last tile takes the last node column/row).
+        let arrays = [
+            (bytes(v.vf), l.nmat, false),
+            (bytes(v.rho), l.nmat, false),
+            (bytes(v.e), l.nmat, false),
+            (bytes(v.sv), l.strength_len() / l.n, false),
+            (bytes(v.ux), 1, true),
+            (bytes(v.uy), 1, true),
         ];
-        let node_arrays = [(bytes(v.ux), 1), (bytes(v.uy), 1)];
         let wr = std::mem::size_of::<R>();
-        let occupied = |t: usize| {
-            let (a, b) = (t % tx, t / tx);
-            let i0 = GHOST + a * TILE;
-            let j0 = GHOST + b * TILE;
-            // Cells of the tile, and its nodes (the last tile takes the last node column/row).
-            let i1 = (i0 + TILE).min(GHOST + nx);
-            let j1 = (j0 + TILE).min(GHOST + ny);
-            let ni1 = if i1 == GHOST + nx { i1 + 1 } else { i1 };
-            let nj1 = if j1 == GHOST + ny { j1 + 1 } else { j1 };
-            let any = |arrays: &[(&[u8], usize)], ie: usize, je: usize| {
-                arrays.iter().any(|&(arr, planes)| {
-                    (0..planes).any(|p| {
-                        (j0..je).any(|j| {
-                            let c = p * l.n + l.idx(i0, j);
-                            let seg = &arr[c * wr..(c + ie - i0) * wr];
-                            seg.iter().fold(0u8, |acc, &x| acc | x) != 0
-                        })
-                    })
-                })
-            };
-            any(&node_arrays, ni1, nj1) || any(&cell_arrays, i1, j1)
-        };
-        // In place: no allocation in the step loop.
         self.occ[cur]
-            .par_iter_mut()
+            .par_chunks_mut(tx)
             .enumerate()
-            .for_each(|(t, o)| *o = occupied(t));
+            .for_each(|(b, occ)| {
+                occ.fill(false);
+                let j0 = GHOST + b * TILE;
+                let j1 = (j0 + TILE).min(GHOST + ny);
+                for &(arr, planes, nodes) in &arrays {
+                    let je = if nodes && j1 == GHOST + ny {
+                        j1 + 1
+                    } else {
+                        j1
+                    };
+                    for p in 0..planes {
+                        for j in j0..je {
+                            let row = p * l.n + l.idx(0, j);
+                            for (a, o) in occ.iter_mut().enumerate() {
+                                if *o {
+                                    continue;
+                                }
+                                let i0 = GHOST + a * TILE;
+                                let i1 = (i0 + TILE).min(GHOST + nx);
+                                let ie = if nodes && i1 == GHOST + nx {
+                                    i1 + 1
+                                } else {
+                                    i1
+                                };
+                                let seg = &arr[(row + i0) * wr..(row + ie) * wr];
+                                *o = seg.iter().fold(0u8, |acc, &x| acc | x) != 0;
+                            }
+                        }
+                        if occ.iter().all(|&o| o) {
+                            return;
+                        }
+                    }
+                }
+            });
     }
 
     /// Pass `tile_live`: a tile is live when it or one of its 8 neighbours was occupied at
