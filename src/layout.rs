@@ -283,6 +283,14 @@ impl Layout {
         let slot = BITS_SET[(self.solid_mask & ((1u32 << m) - 1) & 0xff) as usize] as usize;
         (q * self.nsolid() + slot) * self.n + c
     }
+    /// The indices of all strength components [S_XX, S_YY, S_XY, S_EPS, S_DMG] of solid
+    /// material m in cell c: `sidx` of each, from one slot lookup.
+    #[inline(always)]
+    pub fn sidx_all(&self, m: usize, c: usize) -> [usize; 5] {
+        let first = self.sidx(0, m, c);
+        let stride = self.nsolid() * self.n;
+        std::array::from_fn(|q| first + q * stride)
+    }
     /// Quiet tiles along x and y (the last ones may be partial).
     pub fn tiles_xy(&self) -> (usize, usize) {
         (self.nx.div_ceil(TILE), self.ny.div_ceil(TILE))
@@ -602,3 +610,45 @@ pub fn wgsl_header(l: &Layout, ke_fix: bool, has_void: bool, gas_mask: u32) -> S
 /// a binding of its own would take advect_cell past the 16 storage buffers a stage has on
 /// GL adapters.
 pub const CONTROL_TAIL: &str = "tiles: array<u32>";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `sidx_all` is `sidx` of each component, for every solid mask of four materials.
+    #[test]
+    fn sidx_all_is_sidx() {
+        let (nx, ny) = (5, 3);
+        let (w, h) = (nx + 2 * GHOST + 1, ny + 2 * GHOST + 1);
+        let mut l = Layout {
+            dim: 2,
+            nx,
+            ny,
+            w,
+            h,
+            n: w * h,
+            nmat: 4,
+            axisymmetric: false,
+            strength: true,
+            damage: false,
+            solid_mask: 0,
+            pure1: false,
+            plic: true,
+            dx: 1.0,
+            dy: 1.0,
+            x0: 0.0,
+            y0: 0.0,
+        };
+        for mask in 1u32..16 {
+            l.solid_mask = mask;
+            for m in (0..4).filter(|&m| l.solid(m)) {
+                for c in [0, 7, l.n - 1] {
+                    let all = l.sidx_all(m, c);
+                    for (q, &ix) in all.iter().enumerate() {
+                        assert_eq!(ix, l.sidx(q, m, c), "mask {mask:b}, material {m}, q {q}");
+                    }
+                }
+            }
+        }
+    }
+}

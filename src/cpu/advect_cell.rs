@@ -190,12 +190,12 @@ pub fn face_flux<R: Real>(
         if l.solid(m) {
             // Stress by material volume, plastic strain and damage by mass; donor values
             // (method notes §2.5, 10.5).
-            let sv = f.sv_in;
+            let (sv, s) = (f.sv_in, l.sidx_all(m, d));
             for q in 0..3 {
-                o[3 + q] = sign * dv * sv[l.sidx(q, m, d)];
+                o[3 + q] = sign * dv * sv[s[q]];
             }
-            o[6] = sign * dm * sv[l.sidx(S_EPS, m, d)];
-            o[7] = sign * dm * sv[l.sidx(S_DMG, m, d)];
+            o[6] = sign * dm * sv[s[S_EPS]];
+            o[7] = sign * dm * sv[s[S_DMG]];
         }
     }
 }
@@ -266,8 +266,8 @@ fn update_cell<R: Real>(
             rho_o.set(k, R::ZERO);
             e_o.set(k, R::ZERO);
             if l.solid(m) {
-                for q in [0, 1, 2, S_EPS, S_DMG] {
-                    sv_o.set(l.sidx(q, m, c), R::ZERO);
+                for s in l.sidx_all(m, c) {
+                    sv_o.set(s, R::ZERO);
                 }
             }
             continue;
@@ -283,24 +283,24 @@ fn update_cell<R: Real>(
             mcell += mass[m];
         }
         if l.solid(m) {
-            let sv = f.sv_in;
+            let (sv, ix) = (f.sv_in, l.sidx_all(m, c));
             let v0 = f.vf_in[k] * pre;
             let m0 = f.rho_in[k] * v0;
             for q in 0..3 {
                 let s = if alive {
-                    (sv[l.sidx(q, m, c)] * v0 + lo[m][3 + q] - hi[m][3 + q]) / vol[m]
+                    (sv[ix[q]] * v0 + lo[m][3 + q] - hi[m][3 + q]) / vol[m]
                 } else {
                     R::ZERO
                 };
-                sv_o.set(l.sidx(q, m, c), s);
+                sv_o.set(ix[q], s);
             }
             for (q, slot) in [(S_EPS, 6), (S_DMG, 7)] {
                 let x = if alive {
-                    (sv[l.sidx(q, m, c)] * m0 + lo[m][slot] - hi[m][slot]) / mass[m]
+                    (sv[ix[q]] * m0 + lo[m][slot] - hi[m][slot]) / mass[m]
                 } else {
                     R::ZERO
                 };
-                sv_o.set(l.sidx(q, m, c), x);
+                sv_o.set(ix[q], x);
             }
         }
     }

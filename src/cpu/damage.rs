@@ -60,12 +60,8 @@ pub fn damage<R: Real>(
                 if mat.damage_kind == DAMAGE_NONE || ff.vf[k] <= vf_min {
                     continue;
                 }
-                let (ixx, iyy, ixy, idm) = (
-                    l.sidx(S_XX, m, c),
-                    l.sidx(S_YY, m, c),
-                    l.sidx(S_XY, m, c),
-                    l.sidx(S_DMG, m, c),
-                );
+                let ix = l.sidx_all(m, c);
+                let (ixx, iyy, ixy, idm) = (ix[S_XX], ix[S_YY], ix[S_XY], ix[S_DMG]);
                 let s = [sv.get(ixx), sv.get(iyy), sv.get(ixy)];
                 let d = damage_increment(mat, s, sv.get(idm), ff.dep[k], dt, ff.pm[k], ff.e[k]);
                 sv.set(idm, d);

@@ -100,16 +100,13 @@ pub fn half_step_stress<R: Real>(
     if mat.strength_kind == STRENGTH_NONE || vf[k] <= R::of(prm.vf_min as f64) {
         return [R::ZERO; 3];
     }
-    let s = [
-        sv[l.sidx(S_XX, m, c)],
-        sv[l.sidx(S_YY, m, c)],
-        sv[l.sidx(S_XY, m, c)],
-    ];
+    let ix = l.sidx_all(m, c);
+    let s = [sv[ix[S_XX]], sv[ix[S_YY]], sv[ix[S_XY]]];
     let r = radial_return(
         mat,
         s,
-        sv[l.sidx(S_EPS, m, c)],
-        sv[l.sidx(S_DMG, m, c)],
+        sv[ix[S_EPS]],
+        sv[ix[S_DMG]],
         d_n,
         R::of(0.5) * dt,
         rho[k],
@@ -209,11 +206,11 @@ pub fn plasticity<R: Real>(
                 // kinematics (the kernel computes them; the stored values are the same).
                 for (m, mat) in mats.iter().enumerate() {
                     if mat.strength_kind != STRENGTH_NONE {
-                        let ie = l.sidx(S_EPS, m, c);
+                        let ix = l.sidx_all(m, c);
                         for q in [S_XX, S_YY, S_XY] {
-                            sv.set(l.sidx(q, m, c), R::ZERO);
+                            sv.set(ix[q], R::ZERO);
                         }
-                        sv.set(ie, sv.get(ie) + R::ZERO);
+                        sv.set(ix[S_EPS], sv.get(ix[S_EPS]) + R::ZERO);
                         dep.set(m * l.n + c, R::ZERO);
                     }
                 }
@@ -253,13 +250,7 @@ pub fn plasticity<R: Real>(
                     continue;
                 }
                 let k = m * l.n + c;
-                let (ixx, iyy, ixy, ie, idm) = (
-                    l.sidx(S_XX, m, c),
-                    l.sidx(S_YY, m, c),
-                    l.sidx(S_XY, m, c),
-                    l.sidx(S_EPS, m, c),
-                    l.sidx(S_DMG, m, c),
-                );
+                let [ixx, iyy, ixy, ie, idm] = l.sidx_all(m, c);
                 let r = if ff.vf[k] > vf_min {
                     let s = [sv.get(ixx), sv.get(iyy), sv.get(ixy)];
                     radial_return(
