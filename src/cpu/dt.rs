@@ -343,8 +343,8 @@ fn interior_cells[R: Real, const WITH_Q: bool, const TWO_D: bool][R, WITH_Q, TWO
 /// sound speed (`eos_cell`) and the artificial viscosity (`q_cell`, when the deck has one),
 /// then every interior cell's stable step from them, reduced to (dt_min, controlling cell,
 /// NaN seen). One sweep reads each cell's state once for all three. A quiet tile's cells
-/// (cpu/tiles.rs) give the values of an all-zero state, cs = q = 0, without a read: what
-/// the arrays hold there.
+/// (cpu/tiles.rs) give the values of an all-zero state without a read: cs = q = 0, what
+/// the arrays hold there, and no stable step (DT_NONE: no mass).
 pub fn eos_q_dt<R: Real>(
     l: &Layout,
     tiles: &Tiles,
@@ -368,7 +368,8 @@ pub fn eos_q_dt<R: Real>(
             for i in 0..l.w - 1 {
                 let c = l.idx(i, j);
                 let mut cell = (R::ZERO, R::ZERO);
-                if row_live && tiles.live(i, j) {
+                let live = row_live && tiles.live(i, j);
+                if live {
                     let cs_c = eos_cell(l, prm, mats, (ff.vf, ff.rho, ff.e, ff.sv), pm, c);
                     cs.set(c, cs_c);
                     let mut q_c = R::ZERO;
@@ -379,9 +380,15 @@ pub fn eos_q_dt<R: Real>(
                     cell = (cs_c, q_c);
                 }
                 if interior_row && i >= GHOST && i < GHOST + l.nx {
-                    let cand = match dt_cell(l, prm, ff, cell, i, j) {
-                        None => (R::ZERO, c as u32, true),
-                        Some(dt) => (dt, c as u32, false),
+                    let cand = if !live {
+                        // A quiet cell and its corner nodes hold +0 (cpu/tiles.rs): no
+                        // mass, so `dt_cell` gives DT_NONE; without the reads.
+                        (R::of(DT_NONE as f64), c as u32, false)
+                    } else {
+                        match dt_cell(l, prm, ff, cell, i, j) {
+                            None => (R::ZERO, c as u32, true),
+                            Some(dt) => (dt, c as u32, false),
+                        }
                     };
                     if better(cand, best) {
                         best = cand;
