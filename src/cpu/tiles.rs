@@ -182,11 +182,21 @@ impl Tiles {
             (bytes(v.uy), 1, true),
         ];
         let wr = std::mem::size_of::<R>();
+        // A tile that was not live in the last step holds now what it held at that step's
+        // start, when it and its neighbours were unoccupied: +0 everywhere (no pass writes
+        // a quiet tile, module notes). It is unoccupied without a read. (At the first step
+        // and after a restart every tile counts as live.)
+        let live_last = &self.live;
         self.occ[cur]
             .par_chunks_mut(tx)
             .enumerate()
             .for_each(|(b, occ)| {
                 occ.fill(false);
+                // Settled: found occupied, or quiet in the last step.
+                let mut done: Vec<bool> = (0..tx).map(|a| !live_last[a + tx * b]).collect();
+                if done.iter().all(|&d| d) {
+                    return;
+                }
                 let j0 = GHOST + b * TILE;
                 let j1 = (j0 + TILE).min(GHOST + ny);
                 for &(arr, planes, nodes) in &arrays {
@@ -198,8 +208,8 @@ impl Tiles {
                     for p in 0..planes {
                         for j in j0..je {
                             let row = p * l.n + l.idx(0, j);
-                            for (a, o) in occ.iter_mut().enumerate() {
-                                if *o {
+                            for (a, (o, d)) in occ.iter_mut().zip(done.iter_mut()).enumerate() {
+                                if *d {
                                     continue;
                                 }
                                 let i0 = GHOST + a * TILE;
@@ -211,9 +221,10 @@ impl Tiles {
                                 };
                                 let seg = &arr[(row + i0) * wr..(row + ie) * wr];
                                 *o = seg.iter().fold(0u8, |acc, &x| acc | x) != 0;
+                                *d = *o;
                             }
                         }
-                        if occ.iter().all(|&o| o) {
+                        if done.iter().all(|&d| d) {
                             return;
                         }
                     }
