@@ -267,7 +267,7 @@ impl<R: Real> CpuBackend<R> {
                 cpu::plasticity::plasticity(l, tl, prm, mats, dt, v::Plasticity::take(row, s))
             }
             Pass::Damage => cpu::damage::damage(l, tl, prm, mats, dt, v::Damage::take(row, s)),
-            Pass::HaloState(_) => cpu::halo::halo_state(l, prm, v::HaloState::take(row, s)),
+            Pass::HaloState(_) => cpu::halo::halo_state(l, prm, tl, v::HaloState::take(row, s)),
             Pass::AdvectCell { dir, first, .. } => {
                 let fv = v::AdvectCell::take(row, s);
                 cpu::advect_cell::advect_cell(l, tl, vf_min, dir, first, self.has_void, fv)

@@ -3,6 +3,7 @@
 //! (normal velocity and normal fluxes odd, about the prescribed boundary velocity);
 //! transmitting sides copy the nearest interior value.
 
+use super::tiles::Tiles;
 use super::view::{HaloNodes, HaloState, HaloSweep};
 use crate::layout::{Layout, Params, BC_CLAMPED, GHOST, NS, S_XY};
 use crate::model::boundary::ghost_source;
@@ -85,7 +86,14 @@ pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, dir: usize, fv: HaloSweep<R
 
 /// Ghosts of the cell state copy k (and its strength state: the shear stress s_xy is odd
 /// under a mirror in x or in y, even under both).
-pub fn halo_state<R: Real>(l: &Layout, prm: &Params, fv: HaloState<R>) {
+///
+/// A ghost whose source lies in a quiet tile is left as it is: the source has held +0 in
+/// both copies since the last step the tile was live (which computed it from all-zero
+/// inputs, cpu/tiles.rs), and every halo since then copied that +0 (or its −0 for an odd
+/// s_xy), so the ghost already holds what the copy would write. (The kernel copies it
+/// anyway; the values are the same. The sweep and node halos fill scratch arrays that
+/// share storage with others, so they do not skip.)
+pub fn halo_state<R: Real>(l: &Layout, prm: &Params, tiles: &Tiles, fv: HaloState<R>) {
     let all = [fv.vf.writer(), fv.rho.writer(), fv.e.writer()];
     // Constant fractions (passes::Row::constant) are not copied.
     let cells = if l.pure1 { &all[1..] } else { &all[..] };
@@ -95,6 +103,9 @@ pub fn halo_state<R: Real>(l: &Layout, prm: &Params, fv: HaloState<R>) {
     let (nq, nsolid) = if l.strength { (NS, l.nsolid()) } else { (0, 0) };
     par_frame(l, |i, j| {
         if let Some((si, sj, mx, my)) = ghost_source(l, prm, false, false, i, j) {
+            if !tiles.live(si, sj) {
+                return;
+            }
             let (c, s) = (l.idx(i, j), l.idx(si, sj));
             for o in cells {
                 for m in 0..l.nmat {
