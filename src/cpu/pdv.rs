@@ -129,6 +129,16 @@ pub fn pdv_predict<R: Real>(
         let dst = l.idx(i0, j);
         let (i, sj, _) = compute_source(l, prm, i0, j);
         let c = l.idx(i, sj);
+        if (0..l.nmat).all(|m| ff.vf[m * l.n + c] <= vf_min) && !open_ghost(l, prm, i0, j) {
+            // No material above vf_min: every p_m^{n+1/2} and the cell's are the zeros
+            // below, without the volume split (an open side's ghost takes its far-field
+            // pressure, so it goes the whole way).
+            for m in 0..l.nmat {
+                ph.set(m * l.n + dst, R::ZERO);
+            }
+            p_half.set(dst, R::ZERO);
+            return;
+        }
         let dvr = R::of(0.5) * dt * divergence(l, ff.ux, ff.uy, i, sj);
         gather(l, ff.vf, c, &mut vf);
         gather(l, ff.pm, c, &mut pm);
@@ -365,6 +375,14 @@ pub fn pdv_correct<R: Real>(
             }
             let dvr = dvol / R::of(l.volume(i) as f64);
             gather(l, &ff.vf, c, &mut vf);
+            if vf[..l.nmat].iter().all(|&f| f <= R::ZERO) {
+                // No material: nothing to update, only the volume check below.
+                let ok = R::ONE + dvr > R::ZERO;
+                if !ok {
+                    bad.fetch_min(c as u32, std::sync::atomic::Ordering::Relaxed);
+                }
+                continue;
+            }
             gather(l, ff.pm, c, &mut pm);
             if has_void || gas != 0 {
                 bulk_moduli(l, mats, (&*ff.vf, &*ff.rho, &*ff.e), ff.pm, c, &mut km);
