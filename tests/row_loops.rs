@@ -39,15 +39,7 @@ fn row_loops_change_no_bit() {
             ("baseline width", run(name, steps, true, false)),
         ];
         for (what, b) in &others {
-            assert_eq!(a.len(), b.len());
-            for ((ka, va), (kb, vb)) in a.iter().zip(b) {
-                assert_eq!(ka, kb);
-                let diff = va.iter().zip(vb).position(|(x, y)| x != y);
-                assert!(
-                    diff.is_none(),
-                    "{name}, {what}: array {ka} differs at byte {diff:?}"
-                );
-            }
+            assert_bitwise(&format!("{name}, {what}"), &a, b);
         }
     }
 }

@@ -69,19 +69,6 @@ fn run_gpu(
     )
 }
 
-fn assert_bitwise(deck: &str, a: &ballista::checkpoint::Arrays, b: &ballista::checkpoint::Arrays) {
-    assert_eq!(a.len(), b.len());
-    for ((ka, va), (kb, vb)) in a.iter().zip(b) {
-        assert_eq!(ka, kb);
-        let diff = va.iter().zip(vb).position(|(x, y)| x != y);
-        assert!(
-            diff.is_none(),
-            "{deck}: array {ka} differs at byte {:?}",
-            diff
-        );
-    }
-}
-
 fn run(
     name: &str,
     steps: u64,

@@ -57,3 +57,21 @@ pub fn all_finite(f: &ballista::solver::HostFields) -> bool {
         .chain(&f.sv)
         .all(|x| x.is_finite())
 }
+
+/// Assert two sets of state arrays (`Backend::state_arrays`) bitwise equal, naming the
+/// first array and byte that differ.
+pub fn assert_bitwise(
+    what: &str,
+    a: &ballista::checkpoint::Arrays,
+    b: &ballista::checkpoint::Arrays,
+) {
+    assert_eq!(a.len(), b.len(), "{what}: array count");
+    for ((ka, va), (kb, vb)) in a.iter().zip(b) {
+        assert_eq!(ka, kb, "{what}: array names");
+        let diff = va.iter().zip(vb).position(|(x, y)| x != y);
+        assert!(
+            diff.is_none(),
+            "{what}: array {ka} differs at byte {diff:?}"
+        );
+    }
+}
