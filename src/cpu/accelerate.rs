@@ -186,7 +186,11 @@ pub fn accelerate<R: Real>(
             R::of(l.mass_volume(i) as f64),
         );
         let (one, mone) = (R::ONE, -R::ONE);
-        let (fx, fy) = if l.strength {
+        let mass = R::of(0.25) * (l00[1] + l10[1] + l01[1] + l11[1]);
+        // The forces move only a node with mass (a void node stays at rest).
+        let (fx, fy) = if mass <= m_min {
+            (R::ZERO, R::ZERO)
+        } else if l.strength {
             let f00 = corner_force(&l00, v_lo, a_lo, one, one, inv2dx, inv2dy, hoop);
             let f10 = corner_force(&l10, v_hi, a_hi, mone, one, inv2dx, inv2dy, hoop);
             let f01 = corner_force(&l01, v_lo, a_lo, one, mone, inv2dx, inv2dy, hoop);
@@ -201,7 +205,6 @@ pub fn accelerate<R: Real>(
                 hoop,
             )
         };
-        let mass = R::of(0.25) * (l00[1] + l10[1] + l01[1] + l11[1]);
         let (mut ux, mut uy) = (R::ZERO, R::ZERO);
         if mass > m_min {
             ux = ff.ux[n] + dt * fx / mass;
