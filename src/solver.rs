@@ -421,6 +421,9 @@ impl<R: Real> Backend for CpuBackend<R> {
         self.f.ctrl = cpu::CpuControl::from_bytes(c)
             .ok_or("the checkpoint's control block has another size")?;
         self.pending_dt = None;
+        // The occupancy scan trusts the last step's flags (a quiet tile still holds +0):
+        // not for a state loaded over them.
+        self.tiles.forget();
         Ok(())
     }
 }

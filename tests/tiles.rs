@@ -85,7 +85,8 @@ fn run(
 
 #[test]
 fn skipping_quiet_tiles_changes_no_bit() {
-    // (deck, steps, most live share: 1.5× the measured 54, 57, 82, 97 and – %, capped below 1)
+    // (deck, steps, most live share: 1.5× the measured 54, 57, 82, 97, –, – and 88 %, capped
+    // below 1)
     for (k, (deck, steps, most_live)) in [
         ("ballistic/ss109_on_5.0mm.toml", 400, 0.8),
         ("ballistic/ss109_sheet_1.0mm_gap16_5.0mm.toml", 300, 0.85),
@@ -93,19 +94,27 @@ fn skipping_quiet_tiles_changes_no_bit() {
         ("void_block.toml", 400, 0.99),
         ("translate_disc.toml", 106, 0.99),
         ("void_block.toml", 400, 0.99),
+        ("impact_cu_al.toml", 600, 0.99),
     ]
     .iter()
     .enumerate()
     {
         // The second void_block: a grid of no whole number of tiles, and a velocity side
         // that switches on during the run (its tiles and their neighbours stay live).
-        let sets: &[&str] = if k == 5 {
-            &[
+        // The 1D case: a copper slab that leaves the tiles it started in, through void, so
+        // their ghosts go quiet (a 1D step ends by copying state copy 1 whole, ghosts
+        // included, into copy 0; halo_state must not skip them there).
+        let sets: &[&str] = match k {
+            5 => &[
                 "grid.cells=[81, 41]",
                 "boundary.x_high={ velocity = -50.0, t_start = 1.0e-5 }",
-            ]
-        } else {
-            &[]
+            ],
+            6 => &[
+                "region.0.lower=[0.002]",
+                "region.0.upper=[0.006]",
+                "region.0.velocity=[2000.0]",
+            ],
+            _ => &[],
         };
         let (deck, steps, most_live) = (*deck, *steps, *most_live);
         let (a, share, wall_skip) = run(deck, steps, true, sets);

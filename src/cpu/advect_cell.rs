@@ -160,6 +160,8 @@ pub fn face_flux<R: Real>(
             // Nothing of this material crosses (absent from the donor, or no flux): every
             // flux below is a zero (the kernel's zero-initialised `Flux`, which takes the
             // first-order branch here). Zeros of either sign add alike where they are used.
+            // (Only a donor whose ρ, e or stress is already NaN differs: 0 here, NaN in the
+            // full product; the run stops at the next eos_q_dt either way.)
             *o = [R::ZERO; 8];
             continue;
         }

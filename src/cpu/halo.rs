@@ -90,9 +90,12 @@ pub fn halo_sweep<R: Real>(l: &Layout, prm: &Params, dir: usize, fv: HaloSweep<R
 /// A ghost whose source lies in a quiet tile is left as it is: the source has held +0 in
 /// both copies since the last step the tile was live (which computed it from all-zero
 /// inputs, cpu/tiles.rs), and every halo since then copied that +0 (or its −0 for an odd
-/// s_xy), so the ghost already holds what the copy would write. (The kernel copies it
-/// anyway; the values are the same. The sweep and node halos fill scratch arrays that
-/// share storage with others, so they do not skip.)
+/// s_xy), so the ghost already holds what the copy would write. Only in 2D: a 1D step's
+/// single sweep ends with `copy_state`, which copies state copy 1 whole, ghosts included,
+/// into copy 0, and copy 1's ghosts get no halo in 1D, so there the last halo is not the
+/// last writer (`tests/tiles.rs`, the 1D case, fails without this). (The kernel copies
+/// every ghost; the values are the same. The sweep and node halos fill scratch arrays
+/// that share storage with others, so they do not skip.)
 pub fn halo_state<R: Real>(l: &Layout, prm: &Params, tiles: &Tiles, fv: HaloState<R>) {
     let all = [fv.vf.writer(), fv.rho.writer(), fv.e.writer()];
     // Constant fractions (passes::Row::constant) are not copied.
@@ -103,7 +106,7 @@ pub fn halo_state<R: Real>(l: &Layout, prm: &Params, tiles: &Tiles, fv: HaloStat
     let (nq, nsolid) = if l.strength { (NS, l.nsolid()) } else { (0, 0) };
     par_frame(l, |i, j| {
         if let Some((si, sj, mx, my)) = ghost_source(l, prm, false, false, i, j) {
-            if !tiles.live(si, sj) {
+            if l.dim > 1 && !tiles.live(si, sj) {
                 return;
             }
             let (c, s) = (l.idx(i, j), l.idx(si, sj));

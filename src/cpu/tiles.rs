@@ -89,6 +89,16 @@ impl Tiles {
         }
     }
 
+    /// Forget what the flags know (a state was loaded that they do not describe): every
+    /// tile counts as occupied and live again, as before the first step.
+    pub fn forget(&mut self) {
+        for o in self.occ.iter_mut() {
+            o.fill(true);
+        }
+        self.live.fill(true);
+        self.row_live.fill(true);
+    }
+
     /// The tile of cell or node (i, j); ghosts and the last node row and column belong to
     /// the nearest interior tile.
     #[inline(always)]
