@@ -153,6 +153,14 @@ pub(crate) fn row_loops() -> bool {
     ROW_LOOPS.load(std::sync::atomic::Ordering::Relaxed)
 }
 
+/// Whether no material of cell c holds a fraction above `vf_min` (void, or its round-off):
+/// the passes that act only on such materials store their zeros there without the
+/// kinematics.
+#[inline(always)]
+pub(crate) fn no_material_above<R: Real>(l: &Layout, vf: &[R], c: usize, vf_min: R) -> bool {
+    (0..l.nmat).all(|m| vf[m * l.n + c] <= vf_min)
+}
+
 /// Run `f(j)` for rows j in [j0, j1) on the rayon pool.
 #[inline]
 pub fn par_rows(j0: usize, j1: usize, f: impl Fn(usize) + Sync + Send) {

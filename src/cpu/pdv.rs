@@ -9,7 +9,7 @@
 use super::tiles::Tiles;
 use super::view::{PdvCorrect, PdvPredict};
 use super::wide::row_fn;
-use super::{par_rows, Buf};
+use super::{no_material_above, par_rows, Buf};
 use crate::deck::MAX_MATERIALS;
 use crate::layout::{Layout, Params, BC_OPEN, GHOST};
 use crate::materials::eos::{eos_energy_update, eos_pressure, eos_sound_speed2};
@@ -129,7 +129,7 @@ pub fn pdv_predict<R: Real>(
         let dst = l.idx(i0, j);
         let (i, sj, _) = compute_source(l, prm, i0, j);
         let c = l.idx(i, sj);
-        if (0..l.nmat).all(|m| ff.vf[m * l.n + c] <= vf_min) && !open_ghost(l, prm, i0, j) {
+        if no_material_above(l, ff.vf, c, vf_min) && !open_ghost(l, prm, i0, j) {
             // No material above vf_min: every p_m^{n+1/2} and the cell's are the zeros
             // below, without the volume split (an open side's ghost takes its far-field
             // pressure, so it goes the whole way).

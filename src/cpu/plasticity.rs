@@ -11,7 +11,7 @@
 
 use super::tiles::Tiles;
 use super::view::{Plasticity, StressPredict};
-use super::{par_rows, Buf};
+use super::{no_material_above, par_rows, Buf};
 use crate::deck::MAX_MATERIALS;
 use crate::layout::{Layout, Params, GHOST, S_DMG, S_EPS, S_XX, S_XY, S_YY};
 use crate::materials::strength::{
@@ -158,7 +158,7 @@ pub fn stress_predict<R: Real>(
             let mut acc = [R::ZERO; 3];
             // A cell with no material above vf_min has zero half-step stresses
             // (`half_step_stress`): acc stays zero, without the kinematics.
-            let empty = (0..l.nmat).all(|m| ff.vf[m * l.n + c] <= vf_min);
+            let empty = no_material_above(l, ff.vf, c, vf_min);
             let d = if empty {
                 [R::ZERO; 6]
             } else {
@@ -200,7 +200,7 @@ pub fn plasticity<R: Real>(
                 continue;
             }
             let c = l.idx(i, j);
-            if (0..l.nmat).all(|m| ff.vf[m * l.n + c] <= vf_min) {
+            if no_material_above(l, ff.vf, c, vf_min) {
                 // No material above vf_min (void, or its round-off): no work is added and
                 // every strength state returns zeros below, so store those without the
                 // kinematics (the kernel computes them; the stored values are the same).

@@ -202,9 +202,10 @@ impl Tiles {
             .enumerate()
             .for_each(|(b, occ)| {
                 occ.fill(false);
-                // Settled: found occupied, or quiet in the last step.
-                let mut done: Vec<bool> = (0..tx).map(|a| !live_last[a + tx * b]).collect();
-                if done.iter().all(|&d| d) {
+                let live_row = &live_last[tx * b..tx * (b + 1)];
+                // Settled: found occupied, or quiet in the last step (no allocation).
+                let settled = |occ: &[bool]| occ.iter().zip(live_row).all(|(&o, &l)| o || !l);
+                if settled(occ) {
                     return;
                 }
                 let j0 = GHOST + b * TILE;
@@ -218,8 +219,8 @@ impl Tiles {
                     for p in 0..planes {
                         for j in j0..je {
                             let row = p * l.n + l.idx(0, j);
-                            for (a, (o, d)) in occ.iter_mut().zip(done.iter_mut()).enumerate() {
-                                if *d {
+                            for (a, (o, &was_live)) in occ.iter_mut().zip(live_row).enumerate() {
+                                if *o || !was_live {
                                     continue;
                                 }
                                 let i0 = GHOST + a * TILE;
@@ -231,10 +232,9 @@ impl Tiles {
                                 };
                                 let seg = &arr[(row + i0) * wr..(row + ie) * wr];
                                 *o = seg.iter().fold(0u8, |acc, &x| acc | x) != 0;
-                                *d = *o;
                             }
                         }
-                        if done.iter().all(|&d| d) {
+                        if settled(occ) {
                             return;
                         }
                     }
