@@ -274,34 +274,25 @@ fn update_cell<R: Real>(
             }
             continue;
         }
-        let (alive, frac, rho, e) = material_state(vol[m], mass[m], en[m], norm, post);
+        // Alive from here on.
+        let (_, frac, rho, e) = material_state(vol[m], mass[m], en[m], norm, post);
         // (Constant fractions, passes::Row::constant, are not stored.)
         if !l.pure1 {
             vf_o.set(k, frac);
         }
         rho_o.set(k, rho);
         e_o.set(k, e);
-        if alive {
-            mcell += mass[m];
-        }
+        mcell += mass[m];
         if l.solid(m) {
             let (sv, ix) = (f.sv_in, l.sidx_all(m, c));
             let v0 = f.vf_in[k] * pre;
             let m0 = f.rho_in[k] * v0;
             for q in 0..3 {
-                let s = if alive {
-                    (sv[ix[q]] * v0 + lo[m][3 + q] - hi[m][3 + q]) / vol[m]
-                } else {
-                    R::ZERO
-                };
+                let s = (sv[ix[q]] * v0 + lo[m][3 + q] - hi[m][3 + q]) / vol[m];
                 sv_o.set(ix[q], s);
             }
             for (q, slot) in [(S_EPS, 6), (S_DMG, 7)] {
-                let x = if alive {
-                    (sv[ix[q]] * m0 + lo[m][slot] - hi[m][slot]) / mass[m]
-                } else {
-                    R::ZERO
-                };
+                let x = (sv[ix[q]] * m0 + lo[m][slot] - hi[m][slot]) / mass[m];
                 sv_o.set(ix[q], x);
             }
         }
