@@ -802,6 +802,9 @@ pub fn run_resumed(
         // Quiet-tile skipping: the share of 16 × 16 tiles computed, over all steps (null:
         // every tile, every step).
         "live_tile_share": backend.live_tile_share(),
+        // Of the (material, tile) pairs, the share the remap sweep computed (CPU path; null
+        // where it computes every material of a live tile).
+        "live_material_share": backend.live_material_share(),
         // Stepping time per pass (CPU path; empty where the backend does not time passes).
         "pass_seconds": backend.pass_seconds().into_iter().map(|(k, v)| (k.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
         "stop_reason": stop_reason,

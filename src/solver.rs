@@ -67,6 +67,11 @@ pub trait Backend {
     fn live_tile_share(&self) -> Option<f64> {
         None
     }
+    /// Share of the (material, tile) pairs whose material the remap sweep computed over
+    /// the run so far (`cpu::tiles::Tiles::mats`); None where it computes every material.
+    fn live_material_share(&self) -> Option<f64> {
+        None
+    }
     /// A failure of the device the backend runs on (lost, a refused command, a failed
     /// readback), after which its results are not the state: the run stops and says so.
     fn failure(&self) -> Option<String> {
@@ -383,6 +388,9 @@ impl<R: Real> Backend for CpuBackend<R> {
     }
     fn live_tile_share(&self) -> Option<f64> {
         self.tiles.enabled.then(|| self.tiles.live_share())
+    }
+    fn live_material_share(&self) -> Option<f64> {
+        self.tiles.enabled.then(|| self.tiles.live_material_share())
     }
     fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
         self.pass_seconds.iter().map(|(k, v)| (*k, *v)).collect()

@@ -176,3 +176,66 @@ fn the_gpu_skips_the_cpu_paths_tiles_and_changes_no_bit() {
         }
     }
 }
+
+/// The invariant the remap sweep's per-material skip rests on (src/cpu/tiles.rs, "Per
+/// material"): after every step, a material that was not live in a tile holds +0 in every
+/// state word of the tile's cells in both copies (fraction, density, energy, strength
+/// state), whatever the other passes did there. And the sweep does skip: on the SS109 deck
+/// (jacket, core, penetrator, plate) most of the live tiles hold fewer than all four.
+#[test]
+fn a_material_not_live_holds_zeros() {
+    let s = skip_scene("ballistic/ss109_on_5.0mm.toml", true, &[]);
+    let mut b = CpuBackend::<f32>::new(&s);
+    let l = b.layout.clone();
+    let (tx, ty) = l.tiles_xy();
+    let steps = 400;
+    for k in 0..steps {
+        b.advance_to(s.deck.time.t_end_s, 1);
+        let flags = b.tiles.live_material_flags();
+        let live = b.tiles.live_flags();
+        let arrays: std::collections::BTreeMap<_, _> = b.state_arrays().into_iter().collect();
+        let word = |name: &str, i: usize| {
+            let a = &arrays[name];
+            u32::from_le_bytes(a[4 * i..4 * i + 4].try_into().unwrap())
+        };
+        for t in (0..tx * ty).filter(|&t| live[t]) {
+            let (a, bt) = (t % tx, t / tx);
+            for m in (0..l.nmat).filter(|m| flags[t] & (1 << m) == 0) {
+                let mut planes: Vec<(&str, usize)> = Vec::new();
+                for name in ["vf", "rho", "e"] {
+                    planes.push((name, m * l.n));
+                }
+                if l.solid(m) {
+                    for q in l.sidx_all(m, 0) {
+                        planes.push(("sv", q));
+                    }
+                }
+                for (name, base) in planes {
+                    for copy in 0..2 {
+                        let arr = format!("{name}{copy}");
+                        for j in 2 + bt * 16..(2 + bt * 16 + 16).min(2 + l.ny) {
+                            for i in 2 + a * 16..(2 + a * 16 + 16).min(2 + l.nx) {
+                                let w = word(&arr, base + l.idx(i, j));
+                                assert_eq!(
+                                    w, 0,
+                                    "step {k}: material {m} not live in tile {t} but {arr} of cell ({i}, {j}) holds {}",
+                                    f32::from_bits(w)
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let share = b.tiles.live_material_share();
+    let tiles = b.tiles.live_share();
+    println!(
+        "ss109_on_5.0mm: {steps} steps, {:.1} % of the tiles live, {:.1} % of (material, tile) pairs",
+        100.0 * tiles,
+        100.0 * share
+    );
+    // Measured: 54.4 % of the tiles and 27.3 % of the pairs, two of the four materials
+    // per live tile (at most 1.5× that; every material of every live tile would be 54 %).
+    assert!(share < 0.41, "live (material, tile) share {share}");
+}

@@ -124,6 +124,7 @@ pub fn face_flux<R: Real>(
     has_void: bool,
     i: usize,
     j: usize,
+    mats: u32,
     out: &mut FaceFlux<R>,
 ) {
     let s = if dir == 0 { 1 } else { l.w };
@@ -151,12 +152,13 @@ pub fn face_flux<R: Real>(
             high: flux > R::ZERO,
             width: strip_width(l, di, dir, flux > R::ZERO, sigma_v),
         };
-        material_volume_fluxes(l, vf, d, af, pre_d, strip, has_void, &mut dvm);
+        material_volume_fluxes(l, vf, d, af, pre_d, strip, has_void, mats, &mut dvm);
     }
     for (m, o) in out.iter_mut().enumerate().take(l.nmat) {
         let (kd, ku, kw) = (m * l.n + d, m * l.n + u, m * l.n + w);
         let dv = dvm[m];
-        if dv == R::ZERO {
+        // (A material not live on either side's tile is absent from the donor: dv = 0.)
+        if mats & (1 << m) == 0 || dv == R::ZERO {
             // Nothing of this material crosses (absent from the donor, or no flux): every
             // flux below is a zero (the kernel's zero-initialised `Flux`, which takes the
             // first-order branch here). Zeros of either sign add alike where they are used.
@@ -222,6 +224,7 @@ fn update_cell<R: Real>(
     has_void: bool,
     i: usize,
     j: usize,
+    mats: u32,
     lo: &FaceFlux<R>,
     hi: &FaceFlux<R>,
     out: CellOut<R>,
@@ -239,7 +242,11 @@ fn update_cell<R: Real>(
     let mut mass = [R::ZERO; MAX_MATERIALS];
     let mut en = [R::ZERO; MAX_MATERIALS];
     let mut vsum = R::ZERO;
-    for m in 0..l.nmat {
+    // A material that is not live in the cell's tile (`Tiles::mats`) has no state there
+    // and no flux through its faces: its budget is zeros, which leave the sums below as
+    // they are, and its outputs already hold the zeros an emptied material stores.
+    let live = |m: usize| mats & (1 << m) != 0;
+    for m in (0..l.nmat).filter(|&m| live(m)) {
         let k = m * l.n + c;
         let lo3 = (lo[m][0], lo[m][1], lo[m][2]);
         let hi3 = (hi[m][0], hi[m][1], hi[m][2]);
@@ -257,7 +264,7 @@ fn update_cell<R: Real>(
         post
     };
     let mut mcell = R::ZERO;
-    for m in 0..l.nmat {
+    for m in (0..l.nmat).filter(|&m| live(m)) {
         let k = m * l.n + c;
         if !material_alive(vol[m], mass[m], norm) {
             // Emptied or absent: the zeros `material_state` and the strength update below
@@ -685,7 +692,8 @@ pub fn advect_cell<R: Real>(
                     if !tiles.live(i, j) && !tiles.live(i - 1, j) {
                         continue;
                     }
-                    face_flux(l, ff, vf_min, 0, first, has_void, i, j, face);
+                    let mats = tiles.mats(i, j) | tiles.mats(i - 1, j);
+                    face_flux(l, ff, vf_min, 0, first, has_void, i, j, mats, face);
                     mf.set(l.idx(i, j), face_mass(l, face));
                 }
                 for k in 0..l.nx {
@@ -701,6 +709,7 @@ pub fn advect_cell<R: Real>(
                         has_void,
                         GHOST + k,
                         j,
+                        tiles.mats(GHOST + k, j),
                         &faces[k],
                         &faces[k + 1],
                         out,
@@ -717,7 +726,8 @@ pub fn advect_cell<R: Real>(
                 if !tiles.live(GHOST + k, j0) && !tiles.live(GHOST + k, j0 - 1) {
                     continue;
                 }
-                face_flux(l, ff, vf_min, 1, first, has_void, GHOST + k, j0, face);
+                let mats = tiles.mats(GHOST + k, j0) | tiles.mats(GHOST + k, j0 - 1);
+                face_flux(l, ff, vf_min, 1, first, has_void, GHOST + k, j0, mats, face);
                 // The chunk above this one computed the same face row as its top: only the
                 // first chunk stores it, so every face row is written once.
                 if j0 == GHOST {
@@ -729,7 +739,9 @@ pub fn advect_cell<R: Real>(
                     if !tiles.live(GHOST + k, j) && !tiles.live(GHOST + k, j + 1) {
                         continue;
                     }
-                    face_flux(l, ff, vf_min, 1, first, has_void, GHOST + k, j + 1, face);
+                    let i = GHOST + k;
+                    let mats = tiles.mats(i, j) | tiles.mats(i, j + 1);
+                    face_flux(l, ff, vf_min, 1, first, has_void, i, j + 1, mats, face);
                     mf.set(l.idx(GHOST + k, j + 1), face_mass(l, face));
                 }
                 for k in 0..l.nx {
@@ -745,6 +757,7 @@ pub fn advect_cell<R: Real>(
                         has_void,
                         GHOST + k,
                         j,
+                        tiles.mats(GHOST + k, j),
                         &lo[k],
                         &hi[k],
                         out,

@@ -150,7 +150,9 @@ pub fn strip_area<R: Real>(m1: R, m2: R, alpha: R, st: Strip<R>) -> R {
 
 /// Volume flux of each material through one face from donor cell d (the magnitude; the
 /// caller signs it). `af` is |face volume flux|, `avail` the donor's pre-sweep volume (a
-/// material cannot send more than f_m · avail).
+/// material cannot send more than f_m · avail). `live`: bit m unset for a material known
+/// to hold +0 around the donor (`cpu::tiles::Tiles::mats`; all bits: none known), whose
+/// flux is +0 and whose onion-skin line adds nothing, so it is not read.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub fn material_volume_fluxes<R: Real, F: Field<R> + ?Sized>(
@@ -161,11 +163,17 @@ pub fn material_volume_fluxes<R: Real, F: Field<R> + ?Sized>(
     avail: R,
     strip: Strip<R>,
     has_void: bool,
+    live: u32,
     out: &mut [R; MAX_MATERIALS],
 ) {
     let pure_lim = R::ONE - R::of(PURE_TOLERANCE as f64);
     let mut mixed = true;
+    let here = |m: usize| live & (1 << m) != 0;
     for (m, o) in out.iter_mut().enumerate().take(l.nmat) {
+        if !here(m) {
+            *o = R::ZERO;
+            continue;
+        }
         let f = vf[m * l.n + d];
         *o = af * f;
         if f > pure_lim {
@@ -186,6 +194,11 @@ pub fn material_volume_fluxes<R: Real, F: Field<R> + ?Sized>(
     let mut prev = R::ZERO;
     let mut used = R::ZERO;
     for (k, o) in out.iter_mut().enumerate().take(lines) {
+        // A material with +0 fractions leaves `cum`, hence the line and `prev`, as the
+        // material before it had them: its share is +0, as stored above.
+        if !here(k) {
+            continue;
+        }
         for (s, off) in offs.iter().enumerate() {
             cum[s] += vf[(k * l.n + d).wrapping_add_signed(*off)];
         }
