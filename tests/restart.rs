@@ -81,8 +81,9 @@ const PROCESS_KEYS: &[&str] = &[
     "adapter",
     "memory",
     // Quiet-tile skipping and pass timers: how this process got there (a restart starts
-    // with every tile live), not where it got.
+    // with every tile and material live), not where it got.
     "live_tile_share",
+    "live_material_share",
     "pass_seconds",
 ];
 
