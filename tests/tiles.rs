@@ -85,8 +85,8 @@ fn run(
 
 #[test]
 fn skipping_quiet_tiles_changes_no_bit() {
-    // (deck, steps, most live share: 1.5× the measured 54, 57, 82, 97, –, – and 88 %, capped
-    // below 1)
+    // (deck, steps, most live share: 1.5× the measured 54, 57, 82, 97, –, –, 88 and 89 %,
+    // capped below 1)
     for (k, (deck, steps, most_live)) in [
         ("ballistic/ss109_on_5.0mm.toml", 400, 0.8),
         ("ballistic/ss109_sheet_1.0mm_gap16_5.0mm.toml", 300, 0.85),
@@ -95,6 +95,7 @@ fn skipping_quiet_tiles_changes_no_bit() {
         ("translate_disc.toml", 106, 0.99),
         ("void_block.toml", 400, 0.99),
         ("impact_cu_al.toml", 600, 0.99),
+        ("ballistic/ss109_on_5.0mm.toml", 300, 0.99),
     ]
     .iter()
     .enumerate()
@@ -114,6 +115,9 @@ fn skipping_quiet_tiles_changes_no_bit() {
                 "region.0.upper=[0.006]",
                 "region.0.velocity=[2000.0]",
             ],
+            // Four materials with a velocity side through the plate's rim: its tiles
+            // count every material as live.
+            7 => &["boundary.x_high={ velocity = 0.0 }"],
             _ => &[],
         };
         let (deck, steps, most_live) = (*deck, *steps, *most_live);
@@ -180,24 +184,23 @@ fn the_gpu_skips_the_cpu_paths_tiles_and_changes_no_bit() {
 /// The invariant the remap sweep's per-material skip rests on (src/cpu/tiles.rs, "Per
 /// material"): after every step, a material that was not live in a tile holds +0 in every
 /// state word of the tile's cells in both copies (fraction, density, energy, strength
-/// state), whatever the other passes did there. And the sweep does skip: on the SS109 deck
-/// (jacket, core, penetrator, plate) most of the live tiles hold fewer than all four.
-#[test]
-fn a_material_not_live_holds_zeros() {
-    let s = skip_scene("ballistic/ss109_on_5.0mm.toml", true, &[]);
-    let mut b = CpuBackend::<f32>::new(&s);
+/// state), whatever the other passes did there. Returns the shares of live tiles and of
+/// live (material, tile) pairs.
+fn not_live_materials_hold_zeros<R: ballista::real::Real>(
+    deck: &str,
+    steps: u64,
+    sets: &[&str],
+) -> (f64, f64) {
+    let s = skip_scene(deck, true, sets);
+    let mut b = CpuBackend::<R>::new(&s);
     let l = b.layout.clone();
     let (tx, ty) = l.tiles_xy();
-    let steps = 400;
+    let wr = std::mem::size_of::<R>();
     for k in 0..steps {
         b.advance_to(s.deck.time.t_end_s, 1);
         let flags = b.tiles.live_material_flags();
         let live = b.tiles.live_flags();
         let arrays: std::collections::BTreeMap<_, _> = b.state_arrays().into_iter().collect();
-        let word = |name: &str, i: usize| {
-            let a = &arrays[name];
-            u32::from_le_bytes(a[4 * i..4 * i + 4].try_into().unwrap())
-        };
         for t in (0..tx * ty).filter(|&t| live[t]) {
             let (a, bt) = (t % tx, t / tx);
             for m in (0..l.nmat).filter(|m| flags[t] & (1 << m) == 0) {
@@ -215,11 +218,11 @@ fn a_material_not_live_holds_zeros() {
                         let arr = format!("{name}{copy}");
                         for j in 2 + bt * 16..(2 + bt * 16 + 16).min(2 + l.ny) {
                             for i in 2 + a * 16..(2 + a * 16 + 16).min(2 + l.nx) {
-                                let w = word(&arr, base + l.idx(i, j));
-                                assert_eq!(
-                                    w, 0,
-                                    "step {k}: material {m} not live in tile {t} but {arr} of cell ({i}, {j}) holds {}",
-                                    f32::from_bits(w)
+                                let at = wr * (base + l.idx(i, j));
+                                let word = &arrays[arr.as_str()][at..at + wr];
+                                assert!(
+                                    word.iter().all(|&x| x == 0),
+                                    "{deck}, step {k}: material {m} not live in tile {t} but {arr} of cell ({i}, {j}) holds {word:?}"
                                 );
                             }
                         }
@@ -228,14 +231,33 @@ fn a_material_not_live_holds_zeros() {
             }
         }
     }
-    let share = b.tiles.live_material_share();
-    let tiles = b.tiles.live_share();
-    println!(
-        "ss109_on_5.0mm: {steps} steps, {:.1} % of the tiles live, {:.1} % of (material, tile) pairs",
-        100.0 * tiles,
-        100.0 * share
-    );
-    // Measured: 54.4 % of the tiles and 27.3 % of the pairs, two of the four materials
-    // per live tile (at most 1.5× that; every material of every live tile would be 54 %).
-    assert!(share < 0.41, "live (material, tile) share {share}");
+    (b.tiles.live_share(), b.tiles.live_material_share())
+}
+
+/// The zeros of `not_live_materials_hold_zeros`, in f32 and f64, on the four-material SS109
+/// deck and on it with a velocity side through the plate's rim (its tiles count every
+/// material as live); and the sweep does skip: most live tiles hold fewer than all four.
+#[test]
+fn a_material_not_live_holds_zeros() {
+    let rim = ["boundary.x_high={ velocity = 0.0 }"];
+    for (deck, steps, sets, most) in [
+        // Measured: 54.4 % of the tiles and 27.3 % of the pairs, two of the four
+        // materials per live tile (at most 1.5× that; every material of every live tile
+        // would be 54 %).
+        ("ballistic/ss109_on_5.0mm.toml", 400, &[][..], 0.41),
+        // Measured: 89.2 % of the tiles (the rim's column and the next are live) and
+        // 73.8 % of the pairs (below the tiles' share: some still skip).
+        ("ballistic/ss109_on_5.0mm.toml", 200, &rim[..], 0.85),
+    ] {
+        let (tiles, share) = not_live_materials_hold_zeros::<f32>(deck, steps, sets);
+        println!(
+            "{deck} {sets:?}: {steps} steps, {:.1} % of the tiles live, {:.1} % of (material, tile) pairs",
+            100.0 * tiles,
+            100.0 * share
+        );
+        assert!(share < most, "{deck}: live (material, tile) share {share}");
+    }
+    let (_, share64) =
+        not_live_materials_hold_zeros::<f64>("ballistic/ss109_on_5.0mm.toml", 200, &[]);
+    println!("f64, 200 steps: {:.1} % of the pairs", 100.0 * share64);
 }

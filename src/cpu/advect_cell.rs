@@ -157,7 +157,9 @@ pub fn face_flux<R: Real>(
     for (m, o) in out.iter_mut().enumerate().take(l.nmat) {
         let (kd, ku, kw) = (m * l.n + d, m * l.n + u, m * l.n + w);
         let dv = dvm[m];
-        // (A material not live on either side's tile is absent from the donor: dv = 0.)
+        // (A material not live on either side's tile is absent from the donor: dv = 0.
+        // The full product differs only where the face's volume flux is already NaN or
+        // infinite, af·(+0) being NaN; the run stops at the next eos_q_dt either way.)
         if mats & (1 << m) == 0 || dv == R::ZERO {
             // Nothing of this material crosses (absent from the donor, or no flux): every
             // flux below is a zero (the kernel's zero-initialised `Flux`, which takes the

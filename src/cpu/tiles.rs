@@ -94,6 +94,7 @@ pub struct Tiles {
 impl Tiles {
     pub fn new(l: &Layout, prm: &Params, enabled: bool) -> Tiles {
         let (tx, ty) = l.tiles_xy();
+        let mat_bits = ((1u32 << l.nmat) - 1) as u16;
         let feeds = |k: usize| k < 2 * l.dim && matches!(prm.bc_kind[k], BC_VELOCITY | BC_OPEN);
         let mut forced = vec![false; tx * ty];
         for b in 0..ty {
@@ -113,12 +114,12 @@ impl Tiles {
             // Nothing is known before the first step: every tile counts as occupied.
             occ: [vec![ALL_BITS; tx * ty], vec![ALL_BITS; tx * ty]],
             live: vec![true; tx * ty],
-            live_mats: vec![ALL_BITS; tx * ty],
+            live_mats: vec![mat_bits; tx * ty],
             row_live: vec![true; ty],
             forced,
             live_tile_steps: 0,
             tile_steps: 0,
-            mat_bits: ((1u32 << l.nmat) - 1) as u16,
+            mat_bits,
             live_material_tile_steps: 0,
         }
     }
@@ -130,7 +131,7 @@ impl Tiles {
             o.fill(ALL_BITS);
         }
         self.live.fill(true);
-        self.live_mats.fill(ALL_BITS);
+        self.live_mats.fill(self.mat_bits);
         self.row_live.fill(true);
     }
 
@@ -274,17 +275,19 @@ impl Tiles {
             .par_chunks_mut(tx)
             .enumerate()
             .for_each(|(b, occ)| {
-                let sought: Vec<u16> = (tx * b..tx * (b + 1))
-                    .map(|t| {
-                        if live_last[t] {
-                            mats_last[t] | NODE_BIT
-                        } else {
-                            0
-                        }
-                    })
-                    .collect();
+                // The bits tile a of the band is sought for (only the deck's materials:
+                // a bit that cannot be found would keep the band from settling).
+                let sought = |a: usize| {
+                    let t = tx * b + a;
+                    if live_last[t] {
+                        mats_last[t] | NODE_BIT
+                    } else {
+                        0
+                    }
+                };
                 occ.fill(0);
-                let settled = |occ: &[u16]| occ.iter().zip(&sought).all(|(&o, &w)| w & !o == 0);
+                let settled =
+                    |occ: &[u16]| occ.iter().enumerate().all(|(a, &o)| sought(a) & !o == 0);
                 if settled(occ) {
                     return;
                 }
@@ -298,8 +301,8 @@ impl Tiles {
                     };
                     for j in j0..je {
                         let row = base + l.idx(0, j);
-                        for (a, (o, &w)) in occ.iter_mut().zip(&sought).enumerate() {
-                            if (w & !*o) & bit == 0 {
+                        for (a, o) in occ.iter_mut().enumerate() {
+                            if (sought(a) & !*o) & bit == 0 {
                                 continue;
                             }
                             let i0 = GHOST + a * TILE;
@@ -351,7 +354,7 @@ impl Tiles {
         for t in 0..tx * ty {
             let bits = near(t);
             self.live[t] = bits != 0;
-            self.live_mats[t] = bits & !NODE_BIT;
+            self.live_mats[t] = bits & self.mat_bits;
         }
         for b in 0..ty {
             self.row_live[b] = self.live[b * tx..(b + 1) * tx].iter().any(|&x| x);
