@@ -20,6 +20,23 @@ fn region_partly_outside_the_grid_is_reported() {
 }
 
 #[test]
+fn a_large_cfl_with_strength_is_reported() {
+    // SS109 on 5.0 mm at 0.2 mm stops at time.cfl = 0.3, 0.5 and 0.7 and perforates at 0.9
+    // (docs/ballistic_scenes.md, "Time step"): above 0.7 a deck with strength is warned.
+    let s = scene("ballistic/ss109_on_5.0mm.toml", &["time.cfl=0.9"]);
+    println!("{:?}", s.warnings);
+    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    assert!(s.warnings[0].contains("time.cfl = 0.9 with strength"));
+    for ok in ["time.cfl=0.7", "time.cfl=0.5"] {
+        let s = scene("ballistic/ss109_on_5.0mm.toml", &[ok]);
+        assert!(s.warnings.is_empty(), "{ok}: {:?}", s.warnings);
+    }
+    // A fluid deck at 0.9: no warning (the bound is a strength finding).
+    let s = scene("sod.toml", &["time.cfl=0.9"]);
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+}
+
+#[test]
 fn hugoniot_without_a_drive_says_why() {
     let sets = ["boundary.x_low=\"wall\""];
     let s = scene("piston_bronze.toml", &sets);

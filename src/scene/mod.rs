@@ -65,6 +65,11 @@ fn shape_bounds(shape: &Shape) -> Option<([f64; 2], [f64; 2])> {
     }
 }
 
+/// The largest `time.cfl` at which a ballistic outcome with strength was found to hold
+/// (docs/ballistic_scenes.md, "Time step"): SS109 on 5.0 mm at 0.2 mm cells stops with
+/// the same depth at 0.3 and 0.5, one cell deeper at 0.7, and perforates at 0.9.
+pub const CFL_STRENGTH_TESTED: f64 = 0.7;
+
 /// Warnings about input that is accepted but probably unintended.
 fn input_warnings(deck: &Deck) -> Vec<String> {
     let mut w = Vec::new();
@@ -88,6 +93,12 @@ fn input_warnings(deck: &Deck) -> Vec<String> {
                 }
             }
         }
+    }
+    if deck.materials.iter().any(|m| m.solid.is_some()) && deck.time.cfl > CFL_STRENGTH_TESTED {
+        w.push(format!(
+            "time.cfl = {} with strength: above {CFL_STRENGTH_TESTED}, where the SS109 deck at 0.2 mm turned from stopped to perforated (at 0.9; docs/ballistic_scenes.md, \"Time step\"); check the outcome at 0.5",
+            deck.time.cfl
+        ));
     }
     if deck.diagnostics.hugoniot.is_some() {
         let moving = deck
