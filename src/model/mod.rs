@@ -10,6 +10,7 @@ pub mod advection;
 pub mod boundary;
 pub mod closure;
 pub mod interface;
+pub mod interface3d;
 pub mod kinematics;
 pub mod node_mass;
 
