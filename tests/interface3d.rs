@@ -4,7 +4,7 @@
 //! WGSL functions on every software adapter against the CPU twin within what f32 costs
 //! the CPU twin itself.
 
-use ballista::model::interface::{cut_area, line_constant};
+use ballista::model::interface::{cut_area, line_constant, strip_area, Strip};
 use ballista::model::interface3d::{cut_volume, plane_constant, strip_volume, youngs_normal};
 
 /// A fixed pseudo-random sequence in [0, 1) (64-bit LCG, top 53 bits).
@@ -17,18 +17,22 @@ impl Lcg {
             .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
-    /// A normal with components in [−1, 1), one of them zeroed one time in four (the
-    /// planes through a cube's edges), and a second one in sixteen.
+    /// A normal with components in [−1, 1): one time in four one component is zeroed
+    /// (a plane through a cube's edges; now and then a second one), one in four it is
+    /// scaled by 1e-3 … 1e-9 (a normal near a coordinate plane, a → 0 but not 0).
     fn normal(&mut self) -> [f64; 3] {
         let mut m = [0.0; 3];
         for x in m.iter_mut() {
             *x = 2.0 * self.next() - 1.0;
         }
-        if self.next() < 0.25 {
+        let u = self.next();
+        if u < 0.25 {
             m[(3.0 * self.next()) as usize] = 0.0;
             if self.next() < 0.25 {
                 m[(3.0 * self.next()) as usize] = 0.0;
             }
+        } else if u < 0.5 {
+            m[(3.0 * self.next()) as usize] *= 10f64.powf(-3.0 - 6.0 * self.next());
         }
         if m.iter().all(|&x| x == 0.0) {
             m[2] = 1.0;
@@ -88,7 +92,7 @@ fn cut_volume_matches_slice_integration_and_known_values() {
         let d = (cut_volume(m, alpha) - volume_by_slices(m, alpha, 20000)).abs();
         worst = worst.max(d);
     }
-    // Measured: 4.5e-13 (the kinks of the integrand; the quadrature, not the formula).
+    // Measured: 4.9e-13 (the kinks of the integrand; the quadrature, not the formula).
     println!("cut_volume vs slices: {worst:.2e}");
     assert!(worst < 1.5e-12, "cut_volume vs slice integral: {worst}");
 }
@@ -106,16 +110,27 @@ fn with_no_third_component_the_3d_functions_are_the_2d_ones() {
         let f = 0.001 + 0.998 * rng.next();
         let scale = m1.abs() + m2.abs();
         da = da.max((plane_constant(m, f) - line_constant(m1, m2, f)).abs() / scale);
+        let (w, high) = (rng.next(), rng.next() < 0.5);
+        for dir in 0..2 {
+            let st = Strip {
+                dir,
+                high,
+                width: w,
+            };
+            let d = (strip_volume(m, alpha, dir, high, w) - strip_area(m1, m2, alpha, st)).abs();
+            dv = dv.max(d);
+        }
     }
-    // Measured: 2.2e-16 and 2.0e-16 (f64 round-off: the same branches).
+    // Measured: 3.3e-16 (volumes and strips) and 2.0e-16 (f64 round-off: the same
+    // branches).
     println!("3D vs 2D: volume {dv:.1e}, constant {da:.1e}");
-    assert!(dv < 7e-16 && da < 6e-16, "3D vs 2D: {dv}, {da}");
+    assert!(dv < 1e-15 && da < 6e-16, "3D vs 2D: {dv}, {da}");
 }
 
 #[test]
 fn plane_constant_inverts_cut_volume() {
     let mut rng = Lcg(3);
-    let (mut w64, mut w32): (f64, f64) = (0.0, 0.0);
+    let (mut w64, mut w32, mut w32_rel): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for _ in 0..20000 {
         let m = rng.normal();
         // Fractions across (0, 1), down to slivers at either end.
@@ -127,20 +142,39 @@ fn plane_constant_inverts_cut_volume() {
         } else {
             rng.next().clamp(1e-6, 1.0 - 1e-6)
         };
-        w64 = w64.max((cut_volume(m, plane_constant(m, f)) - f).abs());
+        // In f64 relative to the smaller of f and 1 − f: a sliver's volume comes back too.
+        let g = f.min(1.0 - f);
+        w64 = w64.max((cut_volume(m, plane_constant(m, f)) - f).abs() / g);
+        // In f32 the plane constant carries the cube's origin (the sum of the negative
+        // components), so a sliver's share of it is resolved to the f32 step of that sum,
+        // as in 2D: absolute, and relative only where f is not a sliver.
         let m32 = m.map(|x| x as f32);
         let f32_ = f as f32;
         let back = cut_volume(m32, plane_constant(m32, f32_));
-        w32 = w32.max((back - f32_).abs() as f64);
+        let d = (back - f32_).abs() as f64;
+        w32 = w32.max(d);
+        if g >= 1e-3 {
+            w32_rel = w32_rel.max(d / g);
+        }
     }
-    // Measured: 4.4e-16 (f64) and 3.6e-7 (f32).
-    println!("plane_constant round trip: f64 {w64:.1e}, f32 {w32:.1e}");
-    assert!(w64 < 1.3e-15, "f64 round trip {w64}");
-    assert!(w32 < 1.1e-6, "f32 round trip {w32}");
+    // Measured: 5.7e-11 (f64, relative; the same origin step, 1e-16 of a sum near 0.7
+    // against a sliver's 1e-4 of α), 3.0e-7 (f32, absolute) and 5.8e-5 (f32, relative,
+    // f ≥ 1e-3).
+    println!("plane_constant round trip: f64 {w64:.1e}, f32 {w32:.1e}, f32 relative {w32_rel:.1e}");
+    assert!(w64 < 1.7e-10, "f64 round trip {w64}");
+    assert!(w32 < 9e-7, "f32 round trip {w32}");
+    assert!(w32_rel < 1.8e-4, "f32 round trip, relative {w32_rel}");
 }
 
 #[test]
 fn the_flux_strips_partition_the_cell() {
+    // Which end each strip takes: the low half of a cell cut at x = 1/2 is full, the high
+    // half empty.
+    assert_eq!(strip_volume([1.0, 0.0, 0.0], 0.5, 0, false, 0.5), 1.0);
+    assert_eq!(strip_volume([1.0, 0.0, 0.0], 0.5, 0, true, 0.5), 0.0);
+    assert_eq!(strip_volume([0.0, 0.0, -1.0], -0.5, 2, true, 0.5), 1.0);
+    assert_eq!(strip_volume([0.0, 0.0, -1.0], -0.5, 2, false, 0.5), 0.0);
+    assert_eq!(strip_volume([0.0, 0.0, -1.0], -0.75, 2, true, 0.5), 0.5);
     // A cell cut at width w along each axis: the low strip of width w and the high strip
     // of width 1 − w hold together what the cell holds.
     let mut rng = Lcg(5);
@@ -157,9 +191,9 @@ fn the_flux_strips_partition_the_cell() {
             worst = worst.max((parts - whole).abs());
         }
     }
-    // Measured: 6.7e-16.
+    // Measured: 5.6e-16.
     println!("strips vs cell: {worst:.1e}");
-    assert!(worst < 2e-15, "strips vs cell {worst}");
+    assert!(worst < 1.7e-15, "strips vs cell {worst}");
 }
 
 #[test]
@@ -180,19 +214,32 @@ fn youngs_normal_of_a_linear_field_is_its_gradient() {
         for d in 0..3 {
             assert!((n[d] + p[d]).abs() < 1e-14, "normal {n:?}, gradient {p:?}");
         }
-        // A field uniform along z gives the 2D stencil's normal (interface.rs: −g/8).
+        // Any block uniform along z gives the 2D stencil's normal (interface.rs: −g/8),
+        // which pins the 1-2-1 weights.
+        let c: [f64; 9] = [0; 9].map(|_| rng.next());
         let mut f2 = [0.0; 27];
         for k in 0..3 {
             for q in 0..9 {
-                f2[9 * k + q] = f[q];
+                f2[9 * k + q] = c[q];
             }
         }
         let n2 = youngs_normal(&f2);
-        let c = &f[..9];
         let gx = (c[2] + 2.0 * c[5] + c[8]) - (c[0] + 2.0 * c[3] + c[6]);
         let gy = (c[6] + 2.0 * c[7] + c[8]) - (c[0] + 2.0 * c[1] + c[2]);
         assert!((n2[0] + gx / 8.0).abs() < 1e-14 && (n2[1] + gy / 8.0).abs() < 1e-14);
         assert_eq!(n2[2], 0.0);
+        // And uniform along x, the same 2D block in (y, z): the z weights too.
+        let mut f3 = [0.0; 27];
+        for k in 0..3 {
+            for j in 0..3 {
+                for i in 0..3 {
+                    f3[9 * k + 3 * j + i] = c[3 * k + j];
+                }
+            }
+        }
+        let n3 = youngs_normal(&f3);
+        assert!((n3[1] + gx / 8.0).abs() < 1e-14 && (n3[2] + gy / 8.0).abs() < 1e-14);
+        assert_eq!(n3[0], 0.0);
     }
 }
 
@@ -249,7 +296,7 @@ fn samples(n: usize) -> Vec<Sample> {
         .collect()
 }
 
-/// The CPU twin's seven outputs of a sample, in f32 or f64.
+/// The CPU twin's six outputs of a sample, in f32 or f64.
 fn cpu_outputs<R: ballista::real::Real>(s: &Sample) -> [f64; 6] {
     let m = s.m.map(|x| R::of(x));
     let v = cut_volume(m, R::of(s.alpha));

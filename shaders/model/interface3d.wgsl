@@ -62,6 +62,7 @@ fn plane_constant(m: vec3<f32>, f: f32) -> f32 {
         if (a3[k] < 0.0) { shift += a3[k]; a3[k] = -a3[k]; }
     }
     let sum = a3.x + a3.y + a3.z;
+    if (sum <= 0.0) { return 0.0; }
     let n = sorted3(vec3<f32>(a3.x / sum, a3.y / sum, a3.z / sum));
     let a = n.x; let b = n.y; let c = n.z;
     let upper = f > 0.5;

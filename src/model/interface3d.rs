@@ -14,7 +14,8 @@
 //!   component; Newton from the upper end of the branch where the volume is a cubic with
 //!   three corners cut (the trigonometric root of that cubic loses f32 precision as
 //!   a → 0, and the volume is convex there, so Newton from above converges monotonically;
-//!   only +, −, ×, ÷, so both backends round alike).
+//!   it needs only +, −, ×, ÷; the GPU's division and `pow` round differently from the
+//!   CPU's, which tests/interface3d.rs bounds by what f32 costs the CPU twin).
 //! - The flux strip next to a face is the cube rescaled along the sweep (`strip_volume`),
 //!   as `strip_area` does in 2D.
 //!
@@ -108,7 +109,9 @@ pub fn cut_volume<R: Real>(m: [R; 3], alpha: R) -> R {
     v.max(R::ZERO).min(R::ONE)
 }
 
-/// Plane constant α with cut_volume(m, α) = f, 0 < f < 1 (10.4).
+/// Plane constant α with cut_volume(m, α) = f, 0 < f < 1 (10.4); 0 for m = 0 (no plane:
+/// callers treat a normal below NORMAL_MIN as no orientation). In f32 a normal whose two
+/// smallest normalised components are both below ~1e-19 underflows in the corner branch.
 #[inline(always)]
 pub fn plane_constant<R: Real>(m: [R; 3], f: R) -> R {
     let mut shift = R::ZERO;
@@ -120,6 +123,9 @@ pub fn plane_constant<R: Real>(m: [R; 3], f: R) -> R {
         }
     }
     let sum = a[0] + a[1] + a[2];
+    if sum <= R::ZERO {
+        return R::ZERO;
+    }
     let n = sorted3([a[0] / sum, a[1] / sum, a[2] / sum]);
     let [a, b, c] = n;
     let (half, two, three, six) = (R::of(0.5), R::of(2.0), R::of(3.0), R::of(6.0));
