@@ -10,6 +10,7 @@ pub mod check;
 pub mod checkpoint;
 pub mod cpu;
 pub mod deck;
+pub mod decomp;
 pub mod derived;
 pub mod diagnostics;
 pub mod flops;

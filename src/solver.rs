@@ -122,7 +122,10 @@ pub struct CpuBackend<R: Real> {
     rows: std::collections::HashMap<Pass, passes::Row>,
     pub f: Fields<R>,
     /// eos_q_dt's reduction handed to dt_finalize (the GPU keeps it in a buffer).
-    pending_dt: Option<(R, u32, bool)>,
+    pub(crate) pending_dt: Option<(R, u32, bool)>,
+    /// The array rows whose cells may set dt (None: every interior row); a block of a
+    /// decomposed grid (`decomp`) gives its owned rows.
+    pub dt_rows: Option<std::ops::Range<usize>>,
     /// Seconds spent per pass name (`ballista bench` prints them).
     pub pass_seconds: std::collections::BTreeMap<&'static str, f64>,
     /// Arithmetic done per pass name, where R counts it (`crate::flops::Counted`) and the
@@ -193,6 +196,7 @@ impl<R: Real> CpuBackend<R> {
             rows,
             f,
             pending_dt: None,
+            dt_rows: None,
             pass_seconds: Default::default(),
             pass_ops: Default::default(),
         };
@@ -242,7 +246,9 @@ impl<R: Real> CpuBackend<R> {
         let vf_min = R::of(prm.vf_min as f64);
         match pass {
             Pass::EosQDt { q } => {
-                let r = cpu::dt::eos_q_dt(l, tl, prm, mats, q, v::EosQDt::take(row, s));
+                let rows = self.dt_rows.clone();
+                let fv = v::EosQDt::take(row, s);
+                let r = cpu::dt::eos_q_dt(l, tl, prm, mats, q, rows, fv);
                 self.pending_dt = Some(r);
             }
             Pass::DtFinalize => {

@@ -120,7 +120,7 @@ pub fn stable_step<R: Real>(
 /// The reduction's order: a NaN cell wins over any dt, then the smaller dt, then the
 /// smaller cell index (so the result does not depend on the order of the cells).
 #[inline(always)]
-fn better<R: Real>(a: (R, u32, bool), b: (R, u32, bool)) -> bool {
+pub(crate) fn better<R: Real>(a: (R, u32, bool), b: (R, u32, bool)) -> bool {
     if a.2 != b.2 {
         return a.2;
     }
@@ -351,10 +351,13 @@ pub fn eos_q_dt<R: Real>(
     prm: &Params,
     mats: &[MaterialParams],
     with_q: bool,
+    dt_rows: Option<std::ops::Range<usize>>,
     fv: EosQDt<R>,
 ) -> (R, u32, bool) {
     let ff = &fv;
-    if l.pure1 && !l.strength && !tiles.enabled && super::row_loops() {
+    let dt_rows = dt_rows.unwrap_or(GHOST..GHOST + l.ny);
+    let all_rows = dt_rows == (GHOST..GHOST + l.ny);
+    if l.pure1 && !l.strength && !tiles.enabled && all_rows && super::row_loops() {
         return eos_q_dt_pure(l, prm, &mats[0], with_q, ff);
     }
     let (pm, cs, q) = (ff.pm.writer(), ff.cs.writer(), ff.q.writer());
@@ -364,7 +367,8 @@ pub fn eos_q_dt<R: Real>(
         .map(|j| {
             let mut best = none;
             let row_live = tiles.row_live(j);
-            let interior_row = j >= GHOST && j < GHOST + l.ny;
+            // (Only the rows that may set dt: every interior row, or a block's own.)
+            let interior_row = dt_rows.contains(&j);
             for i in 0..l.w - 1 {
                 let c = l.idx(i, j);
                 let mut cell = (R::ZERO, R::ZERO);

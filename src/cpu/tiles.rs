@@ -135,6 +135,26 @@ impl Tiles {
         self.row_live.fill(true);
     }
 
+    /// Mark the tiles of interior rows `rows` (0 the first) occupied at the start of the
+    /// last two steps and live with every material, as before the first step: their state
+    /// was copied in from elsewhere (a decomposed grid's halo, `decomp`), so what the flags
+    /// know of them does not hold.
+    pub fn touch_rows(&mut self, rows: std::ops::Range<usize>) {
+        if rows.is_empty() {
+            return;
+        }
+        let (b0, b1) = (rows.start / TILE, (rows.end - 1).min(self.ny - 1) / TILE);
+        for b in b0..=b1 {
+            let ts = b * self.tx..(b + 1) * self.tx;
+            for o in self.occ.iter_mut() {
+                o[ts.clone()].fill(ALL_BITS);
+            }
+            self.live[ts.clone()].fill(true);
+            self.live_mats[ts].fill(self.mat_bits);
+            self.row_live[b] = true;
+        }
+    }
+
     /// The tile of cell or node (i, j); ghosts and the last node row and column belong to
     /// the nearest interior tile.
     #[inline(always)]
