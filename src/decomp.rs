@@ -12,10 +12,12 @@
 //! cell's outputs depend only on the state at the start of the step within the step's
 //! reach, under 12 cells along an axis (cpu/tiles.rs, module notes); the halo is 16 rows
 //! deep, so an owned cell's reach lies inside the block, where the start-of-step state is
-//! the undivided run's, every array of it (state, both ping-pong copies and the scratch
-//! arrays). What the cut side's ghosts do reaches at most 12 rows into the halo. After
-//! each step every block's halo rows, every array, are copied from the blocks that own
-//! them, so the next step starts exact again. The one value a step takes from outside its
+//! the undivided run's: every array a step reads before it writes it (`step_inputs`, from
+//! the pass table: the state's copy 0, uⁿ, and the per-cell accumulators), the others
+//! being overwritten before any pass reads them. What the cut side's ghosts do reaches at
+//! most 12 rows into the halo. After each step every block's halo rows of those arrays
+//! are copied from the blocks that own them (one message per neighbour and step), so the
+//! next step starts exact again. The one value a step takes from outside its
 //! reach is dt: every block's eos_q_dt reduces over its owned rows only, and the blocks'
 //! candidates are reduced in the order of `cpu::dt::better` with global cell indices, so
 //! the step is the undivided run's. A volume error counts only in owned rows, the same way.
@@ -193,7 +195,7 @@ impl<R: Real> Decomposed<R> {
         }
     }
 
-    /// Copy every grid array's halo rows from the blocks that own them.
+    /// Copy the step inputs' halo rows from the blocks that own them.
     fn copy_halos(&mut self) {
         let w = self.layout.w;
         for k in 0..self.blocks.len().saturating_sub(1) {
@@ -254,8 +256,36 @@ impl<R: Real> Decomposed<R> {
     }
 }
 
-/// Copy the global interior rows `rows` of every grid array from block `from` to `to`.
+/// The arrays (by storage) a step reads before it writes them, in either step parity:
+/// from the pass table, the first access of each storage buffer in the step's order. The
+/// rest a step overwrites before any pass reads them (`passes::Access::Write`: every
+/// entry a later pass reads; the entries near the cut side it does not reach the owned
+/// rows through), so a block's halo needs only these.
+pub fn step_inputs(schedule: &crate::schedule::Schedule, l: &Layout) -> Vec<&'static str> {
+    use crate::passes::Access;
+    let mut inputs = Vec::new();
+    for rows in schedule.rows(l) {
+        let mut seen = Vec::new();
+        for row in rows {
+            for io in &row.io {
+                let buf = io.arr.storage().name();
+                if io.access == Access::Uniform || seen.contains(&buf) {
+                    continue;
+                }
+                seen.push(buf);
+                if io.access != Access::Write && !inputs.contains(&buf) {
+                    inputs.push(buf);
+                }
+            }
+        }
+    }
+    inputs
+}
+
+/// Copy the global interior rows `rows` of the step's input arrays (`step_inputs`) from
+/// block `from` to `to`.
 fn copy_rows<R: Real>(from: &Block<R>, to: &mut Block<R>, rows: Range<usize>, w: usize) {
+    let inputs = step_inputs(&to.backend.schedule, &to.backend.layout);
     if rows.is_empty() {
         return;
     }
@@ -265,6 +295,9 @@ fn copy_rows<R: Real>(from: &Block<R>, to: &mut Block<R>, rows: Range<usize>, w:
     for ((name, s), (_, d)) in src.into_iter().zip(dst) {
         let (s, d): (&[R], &mut [R]) = (s, d);
         if NOT_ON_THE_GRID.contains(&name) || s.is_empty() || s.len() % nf != 0 {
+            continue;
+        }
+        if !inputs.contains(&name) {
             continue;
         }
         for p in 0..s.len() / nf {

@@ -88,3 +88,27 @@ fn blocks_of_rows_end_bitwise_as_the_whole_grid() {
     // The Taylor bar in air (axisymmetric, strength, two materials, no void).
     check::<f32>("taylor_4340_air.toml", &[], 200, &[3]);
 }
+
+#[test]
+fn a_halo_carries_the_state_a_step_reads_first() {
+    // From the pass table: the arrays whose first access in a step is a read.
+    for (deck, sets) in [
+        (
+            "ballistic/ss109_on_5.0mm.toml",
+            &["grid.cells=[30, 120]"][..],
+        ),
+        ("void_block.toml", &[][..]),
+        ("taylor_4340_air.toml", &[][..]),
+    ] {
+        let s = scene(deck, sets);
+        let b = CpuBackend::<f32>::new(&s);
+        let inputs = ballista::decomp::step_inputs(&b.schedule, &b.layout);
+        println!("{deck}: {inputs:?}");
+        for must in ["vf0", "rho0", "e0", "ux0", "uy0"] {
+            assert!(
+                inputs.contains(&must),
+                "{deck}: {must} not an input: {inputs:?}"
+            );
+        }
+    }
+}
