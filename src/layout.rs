@@ -127,6 +127,10 @@ pub struct Layout {
     pub dy: f32,
     pub x0: f32,
     pub y0: f32,
+    /// Interior column of the whole grid that this grid's first interior column is (0; a
+    /// block of a grid cut along x, `decomp`, starts further right): x and r are computed
+    /// from the whole grid's column, so a block's geometry is the whole grid's to the bit.
+    pub i0: usize,
 }
 
 impl Layout {
@@ -172,6 +176,7 @@ impl Layout {
             dy,
             x0: g.lower_m[0] as f32,
             y0: if g.dim > 1 { g.lower_m[1] as f32 } else { 0.0 },
+            i0: 0,
         }
     }
     #[inline(always)]
@@ -184,12 +189,12 @@ impl Layout {
     /// Signed radius (or x) of node column i.
     #[inline(always)]
     pub fn x_node(&self, i: usize) -> f32 {
-        self.x0 + (i as f32 - GHOST as f32) * self.dx
+        self.x0 + ((i + self.i0) as f32 - GHOST as f32) * self.dx
     }
     /// Signed centre of cell column i (negative for ghosts across the axis).
     #[inline(always)]
     pub fn x_cell(&self, i: usize) -> f32 {
-        self.x0 + (i as f32 - GHOST as f32 + 0.5) * self.dx
+        self.x0 + ((i + self.i0) as f32 - GHOST as f32 + 0.5) * self.dx
     }
     #[inline(always)]
     pub fn y_cell(&self, j: usize) -> f32 {
@@ -638,6 +643,7 @@ mod tests {
             dy: 1.0,
             x0: 0.0,
             y0: 0.0,
+            i0: 0,
         };
         for mask in 1u32..16 {
             l.solid_mask = mask;

@@ -123,9 +123,9 @@ pub struct CpuBackend<R: Real> {
     pub f: Fields<R>,
     /// eos_q_dt's reduction handed to dt_finalize (the GPU keeps it in a buffer).
     pub(crate) pending_dt: Option<(R, u32, bool)>,
-    /// The array rows whose cells may set dt (None: every interior row); a block of a
-    /// decomposed grid (`decomp`) gives its owned rows.
-    pub dt_rows: Option<std::ops::Range<usize>>,
+    /// The array columns and rows whose cells may set dt (None: every interior cell); a
+    /// block of a decomposed grid (`decomp`) gives its owned ones.
+    pub dt_cells: Option<[std::ops::Range<usize>; 2]>,
     /// Seconds spent per pass name (`ballista bench` prints them).
     pub pass_seconds: std::collections::BTreeMap<&'static str, f64>,
     /// Arithmetic done per pass name, where R counts it (`crate::flops::Counted`) and the
@@ -196,7 +196,7 @@ impl<R: Real> CpuBackend<R> {
             rows,
             f,
             pending_dt: None,
-            dt_rows: None,
+            dt_cells: None,
             pass_seconds: Default::default(),
             pass_ops: Default::default(),
         };
@@ -246,9 +246,9 @@ impl<R: Real> CpuBackend<R> {
         let vf_min = R::of(prm.vf_min as f64);
         match pass {
             Pass::EosQDt { q } => {
-                let rows = self.dt_rows.clone();
+                let cells = self.dt_cells.clone();
                 let fv = v::EosQDt::take(row, s);
-                let r = cpu::dt::eos_q_dt(l, tl, prm, mats, q, rows, fv);
+                let r = cpu::dt::eos_q_dt(l, tl, prm, mats, q, cells, fv);
                 self.pending_dt = Some(r);
             }
             Pass::DtFinalize => {

@@ -1,8 +1,8 @@
-//! Domain decomposition (src/decomp.rs): a grid cut along y into blocks of rows with deep
-//! halos, stepping in lockstep in one process, ends every step with the owned rows of every
-//! grid array, scratch included, bitwise the undivided run's: in f32 and f64, planar and
-//! axisymmetric, one to four materials with void, strength and damage, quiet-tile
-//! skipping on, for 2, 3 and 5 blocks (one of them a partial tile row).
+//! Domain decomposition (src/decomp.rs): a grid cut along x or y into blocks with deep
+//! halos, stepping in lockstep in one process, ends every step with the owned cells of
+//! every grid array, scratch included, bitwise the undivided run's: in f32 and f64, 1D,
+//! planar and axisymmetric 2D, one to four materials with void, strength and damage,
+//! quiet-tile skipping on, for 2 to 6 blocks (some ending in a partial tile).
 
 mod common;
 use ballista::decomp::Decomposed;
@@ -10,7 +10,7 @@ use ballista::real::Real;
 use ballista::solver::{Backend, CpuBackend};
 use common::*;
 
-fn check<R: Real>(deck: &str, sets: &[&str], steps: u64, blocks: &[usize]) {
+fn check<R: Real>(deck: &str, sets: &[&str], steps: u64, blocks: &[usize], axis: usize) {
     let s = scene(deck, sets);
     let t_end = s.deck.time.t_end_s;
     let mut whole = CpuBackend::<R>::new(&s);
@@ -23,7 +23,7 @@ fn check<R: Real>(deck: &str, sets: &[&str], steps: u64, blocks: &[usize]) {
         .map(|(n, b)| (n.to_string(), b.to_vec()))
         .collect();
     for &n in blocks {
-        let mut d = Decomposed::<R>::new(&s, n).unwrap_or_else(|e| panic!("{deck}: {e}"));
+        let mut d = Decomposed::<R>::new(&s, n, axis).unwrap_or_else(|e| panic!("{deck}: {e}"));
         d.advance_to(t_end, steps);
         assert_eq!(d.blocks[0].backend.control().step, step, "{deck}: steps");
         let got = d.owned_arrays();
@@ -43,11 +43,12 @@ fn check<R: Real>(deck: &str, sets: &[&str], steps: u64, blocks: &[usize]) {
                 .position(|(a, b)| a.to_bits64() != b.to_bits64());
             assert!(
                 bad.is_none(),
-                "{deck}, {n} blocks, {steps} steps: {name} differs at entry {bad:?}"
+                "{deck}, {n} blocks along axis {axis}, {steps} steps: {name} differs at entry {bad:?}"
             );
         }
         println!(
-            "{deck} {sets:?}: {n} blocks, {step} steps, {} arrays bitwise equal",
+            "{deck} {sets:?}: {n} blocks along {}, {step} steps, {} arrays bitwise equal",
+            ["x", "y"][axis],
             got.len()
         );
     }
@@ -66,27 +67,29 @@ impl<R: Real> Bits for R {
 }
 
 #[test]
-fn blocks_of_rows_end_bitwise_as_the_whole_grid() {
+fn blocks_end_bitwise_as_the_whole_grid() {
     // SS109 on 5.0 mm (axisymmetric, four materials with strength and damage, void,
-    // clamped rim, transmitting ends), coarse: the bullet crosses the cuts.
-    check::<f32>(
-        "ballistic/ss109_on_5.0mm.toml",
-        &["grid.cells=[30, 120]"],
-        300,
-        &[2, 3, 5],
-    );
-    check::<f64>(
-        "ballistic/ss109_on_5.0mm.toml",
-        &["grid.cells=[30, 120]"],
-        150,
-        &[3],
-    );
-    // Planar, one material in void, a velocity side.
-    check::<f32>("void_block.toml", &["grid.cells=[81, 41]"], 200, &[2, 3]);
+    // clamped rim, transmitting ends): the bullet crosses the cuts along y; along x the
+    // cuts run through the plate and the bullet's radius, the axis in the first block.
+    let coarse = ["grid.cells=[30, 120]"];
+    check::<f32>("ballistic/ss109_on_5.0mm.toml", &coarse, 300, &[2, 3, 5], 1);
+    check::<f64>("ballistic/ss109_on_5.0mm.toml", &coarse, 150, &[3], 1);
+    check::<f32>("ballistic/ss109_on_5.0mm.toml", &[], 200, &[2, 4], 0);
+    check::<f64>("ballistic/ss109_on_5.0mm.toml", &[], 100, &[3], 0);
+    // Planar, one material in void, a velocity side (a partial last tile both ways).
+    let grid = ["grid.cells=[81, 41]"];
+    check::<f32>("void_block.toml", &grid, 200, &[2, 3], 1);
+    check::<f32>("void_block.toml", &grid, 200, &[2, 6], 0);
     // A disc carried through void (planar, transport across the cuts).
-    check::<f32>("translate_disc.toml", &[], 106, &[2, 4]);
+    check::<f32>("translate_disc.toml", &[], 106, &[2, 4], 1);
+    check::<f32>("translate_disc.toml", &[], 106, &[3], 0);
     // The Taylor bar in air (axisymmetric, strength, two materials, no void).
-    check::<f32>("taylor_4340_air.toml", &[], 200, &[3]);
+    check::<f32>("taylor_4340_air.toml", &[], 200, &[3], 1);
+    check::<f32>("taylor_4340_air.toml", &[], 200, &[2], 0);
+    // 1D: copper onto aluminium (two materials, strength), and Sod (one gas, the row
+    // loops), cut along x.
+    check::<f32>("impact_cu_al.toml", &[], 300, &[2, 3], 0);
+    check::<f64>("sod.toml", &[], 200, &[2, 4], 0);
 }
 
 #[test]

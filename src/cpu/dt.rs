@@ -351,12 +351,13 @@ pub fn eos_q_dt<R: Real>(
     prm: &Params,
     mats: &[MaterialParams],
     with_q: bool,
-    dt_rows: Option<std::ops::Range<usize>>,
+    dt_cells: Option<[std::ops::Range<usize>; 2]>,
     fv: EosQDt<R>,
 ) -> (R, u32, bool) {
     let ff = &fv;
-    let dt_rows = dt_rows.unwrap_or(GHOST..GHOST + l.ny);
-    let all_rows = dt_rows == (GHOST..GHOST + l.ny);
+    let every = [GHOST..GHOST + l.nx, GHOST..GHOST + l.ny];
+    let [dt_cols, dt_rows] = dt_cells.unwrap_or(every.clone());
+    let all_rows = [dt_cols.clone(), dt_rows.clone()] == every;
     if l.pure1 && !l.strength && !tiles.enabled && all_rows && super::row_loops() {
         return eos_q_dt_pure(l, prm, &mats[0], with_q, ff);
     }
@@ -383,7 +384,7 @@ pub fn eos_q_dt<R: Real>(
                     q.set(c, q_c);
                     cell = (cs_c, q_c);
                 }
-                if interior_row && i >= GHOST && i < GHOST + l.nx {
+                if interior_row && dt_cols.contains(&i) {
                     let cand = if !live {
                         // A quiet cell and its corner nodes hold +0 (cpu/tiles.rs): no
                         // mass, so `dt_cell` gives DT_NONE; without the reads.

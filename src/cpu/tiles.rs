@@ -155,6 +155,24 @@ impl Tiles {
         }
     }
 
+    /// `touch_rows` for the interior columns `cols` (0 the first), every row.
+    pub fn touch_cols(&mut self, cols: std::ops::Range<usize>) {
+        if cols.is_empty() {
+            return;
+        }
+        let (a0, a1) = (cols.start / TILE, (cols.end - 1).min(self.nx - 1) / TILE);
+        for b in 0..self.ty {
+            for t in b * self.tx + a0..=b * self.tx + a1 {
+                for o in self.occ.iter_mut() {
+                    o[t] = ALL_BITS;
+                }
+                self.live[t] = true;
+                self.live_mats[t] = self.mat_bits;
+            }
+            self.row_live[b] = true;
+        }
+    }
+
     /// The tile of cell or node (i, j); ghosts and the last node row and column belong to
     /// the nearest interior tile.
     #[inline(always)]
