@@ -10,19 +10,19 @@
 //! `Layout::i0`), and a transmitting side where it was cut. It runs the whole schedule,
 //! every pass, on all its cells.
 //!
-//! Why the owned rows end every step bitwise as in the undivided run: within one step a
+//! Why the owned cells end every step bitwise as in the undivided run: within one step a
 //! cell's outputs depend only on the state at the start of the step within the step's
 //! reach, under 12 cells along an axis (cpu/tiles.rs, module notes); the halo is 16 rows
 //! deep, so an owned cell's reach lies inside the block, where the start-of-step state is
 //! the undivided run's: every array a step reads before it writes it (`step_inputs`, from
 //! the pass table: the state's copy 0, uⁿ, and the per-cell accumulators), the others
 //! being overwritten before any pass reads them. What the cut side's ghosts do reaches at
-//! most 12 rows into the halo. After each step every block's halo rows of those arrays
+//! most 12 cells into the halo. After each step every block's halo cells of those arrays
 //! are copied from the blocks that own them (one message per neighbour and step), so the
 //! next step starts exact again. The one value a step takes from outside its
-//! reach is dt: every block's eos_q_dt reduces over its owned rows only, and the blocks'
+//! reach is dt: every block's eos_q_dt reduces over its owned cells only, and the blocks'
 //! candidates are reduced in the order of `cpu::dt::better` with global cell indices, so
-//! the step is the undivided run's. A volume error counts only in owned rows, the same way.
+//! the step is the undivided run's. A volume error counts only in owned cells, the same way.
 //! The halo tiles are marked occupied and live after each copy (`Tiles::touch_rows`): their
 //! state came from outside, so the skipping flags' history does not describe it.
 //!
