@@ -55,6 +55,8 @@ pub struct Decomposed<R: Real> {
     /// The whole grid's layout, and the axis cut (0: x, blocks of columns; 1: y, of rows).
     pub layout: Layout,
     pub axis: usize,
+    /// The arrays a halo carries (`step_inputs`), found once.
+    inputs: Vec<&'static str>,
 }
 
 /// Arrays that are not fields on the grid (per-block books and the control block).
@@ -185,11 +187,14 @@ impl<R: Real> Decomposed<R> {
                 });
                 Block { backend, own, span }
             })
-            .collect();
+            .collect::<Vec<Block<R>>>();
+        let b0 = &blocks[0].backend;
+        let inputs = step_inputs(&b0.schedule, &b0.layout);
         Ok(Decomposed {
             blocks,
             layout: g.clone(),
             axis,
+            inputs,
         })
     }
 
@@ -270,13 +275,13 @@ impl<R: Real> Decomposed<R> {
 
     /// Copy the step inputs' halo cells from the blocks that own them.
     fn copy_halos(&mut self) {
-        let (g, axis) = (self.layout.clone(), self.axis);
+        let (g, axis, inputs) = (&self.layout, self.axis, &self.inputs);
         for k in 0..self.blocks.len().saturating_sub(1) {
             let (lo, hi) = self.blocks.split_at_mut(k + 1);
             let (a, b) = (&mut lo[k], &mut hi[0]);
             // a's high halo from b's cells, b's low halo from a's.
-            copy_cells(&g, axis, b, a, a.own.end..a.span.end);
-            copy_cells(&g, axis, a, b, b.span.start..b.own.start);
+            copy_cells(g, axis, inputs, b, a, a.own.end..a.span.end);
+            copy_cells(g, axis, inputs, a, b, b.span.start..b.own.start);
         }
     }
 
@@ -342,10 +347,12 @@ pub fn step_inputs(schedule: &crate::schedule::Schedule, l: &Layout) -> Vec<&'st
 }
 
 /// Copy the whole grid's interior cells `along` (along the cut axis) of the step's input
-/// arrays (`step_inputs`) from block `from` to `to`, and mark their tiles as unknown.
+/// arrays (`inputs`, `step_inputs`) from block `from` to `to`, and mark their tiles as
+/// unknown.
 fn copy_cells<R: Real>(
     g: &Layout,
     axis: usize,
+    inputs: &[&str],
     from: &Block<R>,
     to: &mut Block<R>,
     along: Range<usize>,
@@ -353,7 +360,6 @@ fn copy_cells<R: Real>(
     if along.is_empty() {
         return;
     }
-    let inputs = step_inputs(&to.backend.schedule, &to.backend.layout);
     let (lf, lt) = (from.backend.layout.clone(), to.backend.layout.clone());
     let src = from.backend.f.arrays();
     let dst = to.backend.f.arrays_mut();

@@ -260,7 +260,7 @@ impl Tiles {
 
     /// This step's live materials by tile (`mats`), as bits of the deck's materials.
     pub fn live_material_flags(&self) -> Vec<u16> {
-        self.live_mats.iter().map(|&b| b & self.mat_bits).collect()
+        self.live_mats.clone()
     }
 
     /// Share of the tiles live, over the run so far.
