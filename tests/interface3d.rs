@@ -39,6 +39,12 @@ impl Lcg {
         }
         m
     }
+    /// A `normal` and a plane constant uniform over the cube's range for it.
+    fn plane(&mut self) -> ([f64; 3], f64) {
+        let m = self.normal();
+        let (lo, hi) = alpha_range(m);
+        (m, lo + (hi - lo) * self.next())
+    }
 }
 
 /// Range of α over the cube for the normal m: [Σ min(m_i, 0), Σ max(m_i, 0)].
@@ -86,9 +92,7 @@ fn cut_volume_matches_slice_integration_and_known_values() {
     let mut rng = Lcg(7);
     let mut worst: f64 = 0.0;
     for _ in 0..400 {
-        let m = rng.normal();
-        let (lo, hi) = alpha_range(m);
-        let alpha = lo + (hi - lo) * rng.next();
+        let (m, alpha) = rng.plane();
         let d = (cut_volume(m, alpha) - volume_by_slices(m, alpha, 20000)).abs();
         worst = worst.max(d);
     }
@@ -180,9 +184,7 @@ fn the_flux_strips_partition_the_cell() {
     let mut rng = Lcg(5);
     let mut worst: f64 = 0.0;
     for _ in 0..3000 {
-        let m = rng.normal();
-        let (lo, hi) = alpha_range(m);
-        let alpha = lo + (hi - lo) * rng.next();
+        let (m, alpha) = rng.plane();
         let w = rng.next();
         let whole = cut_volume(m, alpha);
         for dir in 0..3 {
@@ -279,9 +281,7 @@ fn samples(n: usize) -> Vec<Sample> {
     let mut rng = Lcg(13);
     (0..n)
         .map(|_| {
-            let m = rng.normal();
-            let (lo, hi) = alpha_range(m);
-            let alpha = lo + (hi - lo) * rng.next();
+            let (m, alpha) = rng.plane();
             let block = [0; 27].map(|_| rng.next());
             Sample {
                 m,

@@ -140,36 +140,31 @@ impl Tiles {
     /// was copied in from elsewhere (a decomposed grid's halo, `decomp`), so what the flags
     /// know of them does not hold.
     pub fn touch_rows(&mut self, rows: std::ops::Range<usize>) {
-        if rows.is_empty() {
-            return;
-        }
-        let (b0, b1) = (rows.start / TILE, (rows.end - 1).min(self.ny - 1) / TILE);
-        for b in b0..=b1 {
-            let ts = b * self.tx..(b + 1) * self.tx;
-            for o in self.occ.iter_mut() {
-                o[ts.clone()].fill(ALL_BITS);
-            }
-            self.live[ts.clone()].fill(true);
-            self.live_mats[ts].fill(self.mat_bits);
-            self.row_live[b] = true;
+        if !rows.is_empty() {
+            let b = rows.start / TILE..=(rows.end - 1).min(self.ny - 1) / TILE;
+            self.touch(0..=self.tx - 1, b);
         }
     }
 
     /// `touch_rows` for the interior columns `cols` (0 the first), every row.
     pub fn touch_cols(&mut self, cols: std::ops::Range<usize>) {
-        if cols.is_empty() {
-            return;
+        if !cols.is_empty() {
+            let a = cols.start / TILE..=(cols.end - 1).min(self.nx - 1) / TILE;
+            self.touch(a, 0..=self.ty - 1);
         }
-        let (a0, a1) = (cols.start / TILE, (cols.end - 1).min(self.nx - 1) / TILE);
-        for b in 0..self.ty {
-            for t in b * self.tx + a0..=b * self.tx + a1 {
+    }
+
+    /// The tiles of tile columns `a` and tile rows `b` as `touch_rows` leaves them.
+    fn touch(&mut self, a: std::ops::RangeInclusive<usize>, b: std::ops::RangeInclusive<usize>) {
+        for tb in b {
+            for t in a.clone().map(|ta| ta + tb * self.tx) {
                 for o in self.occ.iter_mut() {
                     o[t] = ALL_BITS;
                 }
                 self.live[t] = true;
                 self.live_mats[t] = self.mat_bits;
             }
-            self.row_live[b] = true;
+            self.row_live[tb] = true;
         }
     }
 
