@@ -379,11 +379,14 @@ pub fn sliver_clear<R: Real>(l: &Layout, tiles: &Tiles, fv: SliverClear<R>) {
 /// [discarded sliver mass kg, discarded sliver energy J, KE defect not turned into heat J]
 /// summed over the grid.
 pub fn booked<R: Real>(l: &Layout, f: &Fields<R>) -> [f64; 3] {
-    let mut s = [0f64; 3];
-    for c in 0..l.n {
-        for (k, sk) in s.iter_mut().enumerate() {
-            *sk += f.disc[k * l.n + c].f64();
-        }
-    }
-    s
+    let parts = super::reduce::tile_partials(l, [0, 0], (0..l.w, 0..l.h), |i, j| {
+        booked_at(l, f, l.idx(i, j))
+    });
+    super::reduce::total(parts.into_iter().map(|(_, s)| s))
+}
+
+/// The books of array position `c`: [mass, energy] of discarded slivers and the KE defect.
+#[inline]
+pub fn booked_at<R: Real>(l: &Layout, f: &Fields<R>, c: usize) -> [f64; 3] {
+    [0, 1, 2].map(|k| f.disc[k * l.n + c].f64())
 }
