@@ -1,7 +1,6 @@
-//! Domain decomposition by blocks of rows with deep halos: the part of running on several
-//! machines that does not depend on the transport. Here the blocks step in one process,
-//! in lockstep, and their halos are copied in memory; an MPI rank would hold one block and
-//! send the same rows.
+//! Domain decomposition by blocks of rows or columns with deep halos, and the run on them:
+//! in one process (`Local`), or one block per MPI rank (`crate::mpi_transport`, the `mpi`
+//! feature). Both go through the same code here; only the `Transport` moves the bytes.
 //!
 //! A grid is cut along x or y into blocks of whole tiles (16 cells) along that axis. Each
 //! block is a scene of its own: the rows (or columns) it owns plus `HALO_ROWS` of each
@@ -17,25 +16,40 @@
 //! the undivided run's: every array a step reads before it writes it (`step_inputs`, from
 //! the pass table: the state's copy 0, uⁿ, and the per-cell accumulators), the others
 //! being overwritten before any pass reads them. What the cut side's ghosts do reaches at
-//! most 12 cells into the halo. After each step every block's halo cells of those arrays
-//! are copied from the blocks that own them (one message per neighbour and step), so the
-//! next step starts exact again. The one value a step takes from outside its
-//! reach is dt: every block's eos_q_dt reduces over its owned cells only, and the blocks'
+//! most 12 cells into the halo. After each step every block sends its neighbours the
+//! cells of those arrays their halos hold (one message per neighbour and step), so the
+//! next step starts exact again. The one value a step takes from outside its reach is
+//! dt: every block's eos_q_dt reduces over its owned cells only, and the blocks'
 //! candidates are reduced in the order of `cpu::dt::better` with global cell indices, so
-//! the step is the undivided run's. A volume error counts only in owned cells, the same way.
-//! The halo tiles are marked occupied and live after each copy (`Tiles::touch_rows`): their
-//! state came from outside, so the skipping flags' history does not describe it.
+//! the step is the undivided run's (with the sound speed and viscosity of the cell that
+//! set it, from the block that owns it). A volume error counts only in owned cells, the
+//! same way. The halo tiles are marked occupied and live after each copy
+//! (`Tiles::touch_rows`): their state came from outside, so the skipping flags' history
+//! does not describe it.
 //!
-//! Not yet here: blocks along both axes at once, the conservation sums, boundary books and
-//! outputs assembled from the blocks, and the MPI transport.
+//! What the driver reads is assembled so that it does not depend on the split either:
+//! the conservation sums and the books are per-tile partials (`cpu::reduce::tile_partials`)
+//! of the owned tiles, added in the whole grid's tile order as the undivided run adds
+//! them; the boundary books are per face and per node, each taken from the block that
+//! owns it; fields and checkpoints are the owned cells put in place. A checkpoint of a
+//! decomposed run is the undivided run's, so it continues on any number of blocks.
+//!
+//! Over MPI, rank 0 runs the driver (`run::run_resumed`) on a `Decomposed` whose other
+//! blocks live on the other ranks; each of its calls is first announced to them
+//! (`Transport::announce`), and they `serve` it: step, or send their part of a sum or a
+//! field. Every rank reads the deck (and a checkpoint) itself.
+//!
+//! Not yet here: blocks along both axes at once, GPU blocks, and the halo exchange
+//! overlapped with interior work.
 
+use std::collections::BTreeMap;
 use std::ops::Range;
 
 use crate::layout::{Layout, BC_TRANSMIT, GHOST, TILE};
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::schedule::Pass;
-use crate::solver::CpuBackend;
+use crate::solver::{Backend, ControlHost, CpuBackend, HostFields};
 
 /// Cells of each neighbour a block holds across a cut: one tile, beyond a step's reach
 /// (< 12).
@@ -49,23 +63,169 @@ pub struct Block<R: Real> {
     pub span: Range<usize>,
 }
 
+/// Where a block lies, known to every rank: the interior cells along the cut it owns and
+/// holds, and its layout.
+#[derive(Clone, Debug)]
+pub struct Part {
+    pub own: Range<usize>,
+    pub span: Range<usize>,
+    pub layout: Layout,
+}
+
+/// Bytes from one block to another, and the ranks holding them.
+pub struct Msg {
+    pub from: usize,
+    pub to: usize,
+    pub from_rank: usize,
+    pub to_rank: usize,
+    pub bytes: Vec<u8>,
+}
+
+/// What moves bytes between the blocks of a decomposed run. Every rank calls each
+/// collective (`exchange`, `allgather`, `gather`) in the same order.
+pub trait Transport {
+    /// This process's rank and the number of ranks.
+    fn rank(&self) -> usize;
+    fn ranks(&self) -> usize;
+    /// The rank holding block `k` of `n`.
+    fn holder(&self, k: usize, n: usize) -> usize;
+    /// Send each message to the rank holding its block; return those for this rank's
+    /// blocks, one for each `expect`ed (from, to) pair (its bytes empty), in that order.
+    fn exchange(&mut self, out: Vec<Msg>, expect: Vec<Msg>) -> Vec<Msg>;
+    /// Every rank's bytes, in rank order, on every rank.
+    fn allgather(&mut self, mine: Vec<u8>) -> Vec<Vec<u8>>;
+    /// Every rank's bytes, in rank order, on rank 0 (nothing elsewhere).
+    fn gather(&mut self, mine: Vec<u8>) -> Vec<Vec<u8>>;
+    /// Rank 0: hand a command to the other ranks. Others: wait for the next one.
+    fn announce(&mut self, cmd: &[u8]);
+    fn next_command(&mut self) -> Vec<u8>;
+    /// End every rank's process (a rank that cannot go on, so the others do not wait).
+    fn abort(&self, code: i32) -> !;
+    /// "in one process", "MPI, 4 ranks".
+    fn describe(&self) -> String;
+}
+
+/// Every block in this process: the messages go from one block's buffer to the next.
+pub struct Local;
+
+impl Transport for Local {
+    fn rank(&self) -> usize {
+        0
+    }
+    fn ranks(&self) -> usize {
+        1
+    }
+    fn holder(&self, _: usize, _: usize) -> usize {
+        0
+    }
+    fn exchange(&mut self, mut out: Vec<Msg>, expect: Vec<Msg>) -> Vec<Msg> {
+        expect
+            .iter()
+            .map(|e| {
+                let k = out
+                    .iter()
+                    .position(|m| m.from == e.from && m.to == e.to)
+                    .expect("a message for every halo");
+                out.swap_remove(k)
+            })
+            .collect()
+    }
+    fn allgather(&mut self, mine: Vec<u8>) -> Vec<Vec<u8>> {
+        vec![mine]
+    }
+    fn gather(&mut self, mine: Vec<u8>) -> Vec<Vec<u8>> {
+        vec![mine]
+    }
+    fn announce(&mut self, _: &[u8]) {}
+    fn abort(&self, code: i32) -> ! {
+        std::process::exit(code)
+    }
+    fn next_command(&mut self) -> Vec<u8> {
+        unreachable!("one process has no one to serve")
+    }
+    fn describe(&self) -> String {
+        "in one process".into()
+    }
+}
+
+/// How to cut: a number of blocks and, optionally, the axis (`--decomp N`, `NxM`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Spec {
+    pub blocks: usize,
+    /// 0: blocks of columns (cut along x), 1: of rows; None: across the longer axis.
+    pub axis: Option<usize>,
+}
+
+impl Spec {
+    /// "4" (the axis with more cells), "4x1" (4 blocks along x), "1x4" (along y).
+    pub fn parse(s: &str) -> Result<Spec, String> {
+        let bad = || {
+            format!("--decomp {s:?}: give a block count (4) or blocks along x and y (4x1, 1x4); blocks along both axes at once are not supported yet")
+        };
+        let num = |t: &str| t.trim().parse::<usize>().ok().filter(|&n| n > 0);
+        match s.split_once(['x', 'X']) {
+            None => num(s).map(|n| Spec {
+                blocks: n,
+                axis: None,
+            }),
+            Some((a, b)) => match (num(a), num(b)) {
+                (Some(n), Some(1)) => Some(Spec {
+                    blocks: n,
+                    axis: Some(0),
+                }),
+                (Some(1), Some(n)) => Some(Spec {
+                    blocks: n,
+                    axis: Some(1),
+                }),
+                _ => None,
+            },
+        }
+        .ok_or_else(bad)
+    }
+    /// The axis to cut on `l`: the one asked for, else the one with more cells (its cuts
+    /// are the shorter, so the halos the smaller).
+    pub fn axis_for(&self, l: &Layout) -> usize {
+        self.axis
+            .unwrap_or(if l.dim > 1 && l.ny > l.nx { 1 } else { 0 })
+    }
+}
+
 /// A grid cut into blocks along one axis that step together.
 pub struct Decomposed<R: Real> {
+    /// This rank's blocks (all of them in one process), `first` the index of the first.
     pub blocks: Vec<Block<R>>,
+    pub first: usize,
+    /// Every block's place.
+    pub parts: Vec<Part>,
     /// The whole grid's layout, and the axis cut (0: x, blocks of columns; 1: y, of rows).
     pub layout: Layout,
     pub axis: usize,
     /// The arrays a halo carries (`step_inputs`), found once.
     inputs: Vec<&'static str>,
+    transport: Box<dyn Transport>,
+    /// Seconds each local block spent in the halo exchange and the dt reduction.
+    comm_s: Vec<f64>,
+    /// The blocks' load as of the last `advance_to` (rank 0; `decomposition`).
+    loads: Vec<Load>,
 }
 
-/// Arrays that are not fields on the grid (per-block books and the control block).
+/// One block's load, for the summary.
+#[derive(Clone, Debug, Default)]
+struct Load {
+    cells: usize,
+    live_tile_share: f64,
+    live_material_share: f64,
+    comm_s: f64,
+    pass_s: BTreeMap<String, f64>,
+}
+
+/// Arrays that are not fields on the grid (the boundary books and the control block).
 const NOT_ON_THE_GRID: [&str; 2] = ["bflux", "bnode"];
 
 /// The array index ranges of a block's array (local) and the whole grid's (global) that
 /// cover the same cells: per plane, the rows (axis 1) or, row by row, the columns (axis 0).
-/// `f(local, global, len)` for each contiguous piece of `span` cells along the axis from
-/// array position `at` (local) and `at + span.start` (global).
+/// `f(local, global, len)` for each contiguous piece of the block's array positions
+/// `local` along the axis, which are the whole grid's `local + span_start`.
 fn pieces(
     g: &Layout,
     b: &Layout,
@@ -93,29 +253,38 @@ fn pieces(
     }
 }
 
-/// The scene of the cells `span` (the whole grid's interior cells along `axis`) of
-/// `scene`, cut sides transmitting.
-fn block_scene(scene: &Scene, axis: usize, span: &Range<usize>) -> Scene {
-    let g = &scene.layout;
+/// The layout of the cells `span` (the whole grid's interior cells along `axis`) of `g`.
+fn block_layout(g: &Layout, axis: usize, span: &Range<usize>) -> Layout {
     let mut l = g.clone();
-    let mut deck = scene.deck.clone();
-    let mut params = scene.params;
-    let cut_lo = span.start > 0;
-    let cut_hi = span.end < if axis == 0 { g.nx } else { g.ny };
     if axis == 1 {
         l.ny = span.len();
         l.h = l.ny + 2 * GHOST + 1;
         l.y0 = g.y0 + span.start as f32 * g.dy;
-        deck.grid.lower_m[1] = g.y0 as f64 + span.start as f64 * g.dy as f64;
-        deck.grid.upper_m[1] = g.y0 as f64 + span.end as f64 * g.dy as f64;
     } else {
         l.nx = span.len();
         l.w = l.nx + 2 * GHOST + 1;
         l.i0 = g.i0 + span.start;
-        deck.grid.lower_m[0] = g.x0 as f64 + span.start as f64 * g.dx as f64;
-        deck.grid.upper_m[0] = g.x0 as f64 + span.end as f64 * g.dx as f64;
     }
     l.n = l.w * l.h;
+    l
+}
+
+/// The scene of the cells `span` (the whole grid's interior cells along `axis`) of
+/// `scene`, cut sides transmitting.
+fn block_scene(scene: &Scene, axis: usize, span: &Range<usize>) -> Scene {
+    let g = &scene.layout;
+    let l = block_layout(g, axis, span);
+    let mut deck = scene.deck.clone();
+    let mut params = scene.params;
+    let cut_lo = span.start > 0;
+    let cut_hi = span.end < if axis == 0 { g.nx } else { g.ny };
+    let (lo, d) = if axis == 1 {
+        (g.y0 as f64, g.dy as f64)
+    } else {
+        (g.x0 as f64, g.dx as f64)
+    };
+    deck.grid.lower_m[axis] = lo + span.start as f64 * d;
+    deck.grid.upper_m[axis] = lo + span.end as f64 * d;
     deck.grid.cells[axis] = span.len();
     if cut_lo {
         params.bc_kind[2 * axis] = BC_TRANSMIT;
@@ -124,15 +293,7 @@ fn block_scene(scene: &Scene, axis: usize, span: &Range<usize>) -> Scene {
         params.bc_kind[2 * axis + 1] = BC_TRANSMIT;
     }
     // Every array position of the block, ghosts included, is a cell of the whole grid.
-    let cells = if axis == 1 { l.h } else { l.w };
-    let slice = |v: &[f32]| -> Vec<f32> {
-        let planes = v.len() / g.n;
-        let mut out = vec![0.0; planes * l.n];
-        pieces(g, &l, axis, planes, 0..cells, span.start, |a, b, n| {
-            out[a..a + n].copy_from_slice(&v[b..b + n])
-        });
-        out
-    };
+    let slice = |v: &[f32]| slice_block(g, &l, axis, span.start, v);
     let (vf, rho, e) = (slice(&scene.vf), slice(&scene.rho), slice(&scene.e));
     let (ux, uy) = (slice(&scene.ux), slice(&scene.uy));
     Scene {
@@ -152,10 +313,113 @@ fn block_scene(scene: &Scene, axis: usize, span: &Range<usize>) -> Scene {
     }
 }
 
+/// A whole-grid array's entries at every array position of a block (layout `l`, whose
+/// position 0 along `axis` is the whole grid's `span_start`).
+fn slice_block<T: Copy + Default>(
+    g: &Layout,
+    l: &Layout,
+    axis: usize,
+    span_start: usize,
+    v: &[T],
+) -> Vec<T> {
+    let planes = v.len() / g.n;
+    let cells = if axis == 1 { l.h } else { l.w };
+    let mut out = vec![T::default(); planes * l.n];
+    pieces(g, l, axis, planes, 0..cells, span_start, |a, b, n| {
+        out[a..a + n].copy_from_slice(&v[b..b + n])
+    });
+    out
+}
+
+/// The slots of a block's boundary books that are slots of the whole grid's: (local,
+/// global, owned), one plane. Faces (`nodes` false): x-low and x-high by row, y-low and
+/// y-high by column (`Layout::perimeter`); nodes: the same by node row and column
+/// (`Layout::boundary_node_slot`). A side the block was cut on has no slot of the whole
+/// grid's; a slot along the cut is owned by the block owning its row or column (a node
+/// row or column by the block owning the cells above or right of it, the last by the last
+/// block), a slot across it by the block at that side.
+fn book_slots(g: &Layout, p: &Part, axis: usize, nodes: bool) -> Vec<(usize, usize, bool)> {
+    let b = &p.layout;
+    let e = nodes as usize;
+    let cells = if axis == 0 { g.nx } else { g.ny };
+    let (at_lo, at_hi) = (p.span.start == 0, p.span.end == cells);
+    let owns = |k: usize| p.own.contains(&k) || (nodes && k == cells && p.own.end == cells);
+    let mut v = Vec::new();
+    // Rows of the x sides (along the cut when axis 1), columns of the y sides.
+    for side in 0..4 {
+        let along_x = side < 2;
+        let n_local = if along_x { b.ny + e } else { b.nx + e };
+        let (lbase, gbase) = match side {
+            0 => (0, 0),
+            1 => (b.ny + e, g.ny + e),
+            2 => (2 * (b.ny + e), 2 * (g.ny + e)),
+            _ => (2 * (b.ny + e) + b.nx + e, 2 * (g.ny + e) + g.nx + e),
+        };
+        // Does this side run along the cut (its slots split among the blocks)?
+        let along_cut = (axis == 1) == along_x;
+        for k in 0..n_local {
+            if along_cut {
+                let gk = k + p.span.start;
+                // A node of a block's own corner (at a cut) goes to its x slot there, not
+                // to the whole grid's y slot.
+                let corner =
+                    nodes && !along_x && ((k == 0 && !at_lo) || (k == n_local - 1 && !at_hi));
+                if !corner {
+                    v.push((lbase + k, gbase + gk, owns(gk)));
+                }
+            } else if (side % 2 == 0 && at_lo) || (side % 2 == 1 && at_hi) {
+                v.push((lbase + k, gbase + k, true));
+            }
+        }
+    }
+    v
+}
+
+/// Whether an array of `len` entries is a field on a grid of `n` positions (not a
+/// one-entry placeholder).
+fn on_grid<T>(a: &[T], n: usize) -> bool {
+    !a.is_empty() && a.len() % n == 0
+}
+
+/// Little-endian packing of what the ranks send each other.
+fn put_u64(v: &mut Vec<u8>, x: u64) {
+    v.extend_from_slice(&x.to_le_bytes());
+}
+fn get_u64(b: &[u8], at: &mut usize) -> u64 {
+    let x = u64::from_le_bytes(b[*at..*at + 8].try_into().expect("8 bytes"));
+    *at += 8;
+    x
+}
+fn get_f64(b: &[u8], at: &mut usize) -> f64 {
+    f64::from_bits(get_u64(b, at))
+}
+
+/// The commands rank 0 announces (`Transport::announce`).
+const CMD_QUIT: u8 = 0;
+const CMD_ADVANCE: u8 = 1;
+const CMD_SUMS: u8 = 2;
+const CMD_BOOKED: u8 = 3;
+const CMD_BOOKS: u8 = 4;
+const CMD_FIELDS: u8 = 5;
+const CMD_STATE: u8 = 6;
+
+/// The fields `Backend::fields` gives (state copy 0), by `Fields::arrays` name.
+const FIELD_ARRAYS: [&str; 6] = ["vf0", "rho0", "e0", "ux0", "uy0", "sv0"];
+
 impl<R: Real> Decomposed<R> {
     /// Cut `scene` along `axis` (0: x, 1: y) into `n` blocks of whole tiles, as even as the
-    /// tiles allow.
+    /// tiles allow, all in this process.
     pub fn new(scene: &Scene, n: usize, axis: usize) -> Result<Self, String> {
+        Self::with_transport(scene, n, axis, Box::new(Local))
+    }
+
+    /// The same, with this rank's blocks (`Transport::holder`) only.
+    pub fn with_transport(
+        scene: &Scene,
+        n: usize,
+        axis: usize,
+        transport: Box<dyn Transport>,
+    ) -> Result<Self, String> {
         let g = &scene.layout;
         if axis >= g.dim {
             return Err(format!(
@@ -167,39 +431,96 @@ impl<R: Real> Decomposed<R> {
         let tiles = cells.div_ceil(TILE);
         if n == 0 || n > tiles {
             return Err(format!(
-                "{n} blocks: the grid has {tiles} tiles of {TILE} cells along the cut to share"
+                "{n} blocks: the grid has {tiles} tiles of {TILE} cells along {} to share",
+                ["x", "y"][axis]
             ));
         }
-        let blocks = (0..n)
+        let parts: Vec<Part> = (0..n)
             .map(|k| {
                 let (t0, t1) = (k * tiles / n, (k + 1) * tiles / n);
                 let own = t0 * TILE..(t1 * TILE).min(cells);
                 let span = own.start.saturating_sub(HALO_ROWS)..(own.end + HALO_ROWS).min(cells);
+                let layout = block_layout(g, axis, &span);
+                Part { own, span, layout }
+            })
+            .collect();
+        let me = transport.rank();
+        let mine: Vec<usize> = (0..n).filter(|&k| transport.holder(k, n) == me).collect();
+        let first = *mine.first().ok_or("this rank holds no block")?;
+        let blocks = mine
+            .iter()
+            .map(|&k| {
+                let Part { own, span, .. } = parts[k].clone();
                 let bs = block_scene(scene, axis, &span);
                 let l = &bs.layout;
                 let mut backend = CpuBackend::new(&bs);
                 let lo = own.start - span.start + GHOST;
-                let mine = lo..lo + own.len();
+                let owned = lo..lo + own.len();
                 backend.dt_cells = Some(if axis == 0 {
-                    [mine, GHOST..GHOST + l.ny]
+                    [owned, GHOST..GHOST + l.ny]
                 } else {
-                    [GHOST..GHOST + l.nx, mine]
+                    [GHOST..GHOST + l.nx, owned]
                 });
                 Block { backend, own, span }
             })
             .collect::<Vec<Block<R>>>();
         let b0 = &blocks[0].backend;
         let inputs = step_inputs(&b0.schedule, &b0.layout);
+        let comm_s = vec![0.0; blocks.len()];
         Ok(Decomposed {
             blocks,
+            first,
+            parts,
             layout: g.clone(),
             axis,
             inputs,
+            transport,
+            comm_s,
+            loads: Vec::new(),
         })
     }
 
-    /// Advance every block by up to `max_steps` steps towards `t_stop`, in lockstep.
-    pub fn advance_to(&mut self, t_stop: f64, max_steps: u64) {
+    /// Rank 0 of several: tell the others what to do next.
+    fn announce(&mut self, cmd: &[u8]) {
+        if self.transport.ranks() > 1 && self.transport.rank() == 0 {
+            self.transport.announce(cmd);
+        }
+    }
+
+    /// The other ranks: do what rank 0 announces until it is done.
+    fn serve_commands(&mut self) {
+        loop {
+            let cmd = self.transport.next_command();
+            let mut at = 1;
+            match cmd[0] {
+                CMD_ADVANCE => {
+                    let t_stop = get_f64(&cmd, &mut at);
+                    let max_steps = get_u64(&cmd, &mut at);
+                    self.advance_all(t_stop, max_steps);
+                }
+                CMD_SUMS => {
+                    self.sums_all();
+                }
+                CMD_BOOKED => {
+                    self.booked_all();
+                }
+                CMD_BOOKS => {
+                    self.books_all();
+                }
+                CMD_FIELDS => {
+                    self.assemble(&FIELD_ARRAYS);
+                }
+                CMD_STATE => {
+                    self.state_all();
+                }
+                _ => return,
+            }
+        }
+    }
+
+    /// Advance every block by up to `max_steps` steps towards `t_stop`, in lockstep (all
+    /// ranks).
+    pub fn advance_all(&mut self, t_stop: f64, max_steps: u64) {
         for b in &mut self.blocks {
             let c = &mut b.backend.f.ctrl;
             c.t_stop = R::of(t_stop);
@@ -207,63 +528,118 @@ impl<R: Real> Decomposed<R> {
                 c.running = 1;
             }
         }
+        // Every block's control block is the same after every step (dt and the errors come
+        // from the reductions), so each rank stops where the others do.
         let mut k = 0;
         while k < max_steps && self.blocks[0].backend.f.ctrl.running != 0 {
             self.step();
             k += 1;
         }
+        self.gather_loads();
     }
 
     /// One step of every block, pass by pass, with dt and the volume check reduced over
-    /// the owned cells, then the halo copies.
+    /// the owned cells, then the halo exchange.
     fn step(&mut self) {
         let b0 = &self.blocks[0].backend;
         let passes = b0.schedule.steps[(b0.f.ctrl.step % 2) as usize].clone();
         for p in passes {
-            if p == Pass::DtFinalize {
-                self.reduce_dt();
-            }
+            let winner = (p == Pass::DtFinalize).then(|| self.reduce_dt());
             for b in &mut self.blocks {
+                let t0 = std::time::Instant::now();
+                let running = b.backend.f.ctrl.running != 0;
+                let vol_ok = b.backend.f.ctrl.vol_err == u32::MAX;
                 b.backend.exec(p);
+                *b.backend.pass_seconds.entry(p.name()).or_default() += t0.elapsed().as_secs_f64();
+                // dt_finalize reads the sound speed and viscosity of the cell that set dt
+                // from its own arrays: the block owning it sent them.
+                if let Some((_, nan, cs, q)) = winner {
+                    if running && vol_ok && !nan {
+                        if let Some((cs, q)) = cs.zip(q) {
+                            b.backend.f.ctrl.dt_cs = R::of(cs);
+                            b.backend.f.ctrl.dt_q = R::of(q);
+                        }
+                    }
+                }
             }
         }
-        self.copy_halos();
+        self.exchange_halos();
     }
 
-    /// A block's cell index as the whole grid's.
-    fn global_cell(&self, b: &Block<R>, c: u32) -> u32 {
-        let (w, g) = (b.backend.layout.w, &self.layout);
+    /// A block's array position as the whole grid's.
+    fn global_cell(&self, k: usize, c: u32) -> u32 {
+        if c == u32::MAX {
+            return c;
+        }
+        let p = &self.parts[k];
+        let (w, g) = (p.layout.w, &self.layout);
         let (i, j) = (c as usize % w, c as usize / w);
         let (i, j) = if self.axis == 0 {
-            (i + b.span.start, j)
+            (i + p.span.start, j)
         } else {
-            (i, j + b.span.start)
+            (i, j + p.span.start)
         };
         (i + g.w * j) as u32
     }
 
+    /// Whether a block's array position lies in the cells it owns along the cut.
+    fn owns_cell(&self, k: usize, c: u32) -> bool {
+        let p = &self.parts[k];
+        let w = p.layout.w;
+        let along = if self.axis == 0 {
+            c as usize % w
+        } else {
+            c as usize / w
+        };
+        (p.own.start - p.span.start + GHOST..p.own.end - p.span.start + GHOST).contains(&along)
+    }
+
     /// The blocks' dt candidates (owned cells) and volume errors (owned cells), reduced with
-    /// the whole grid's cell indices in `better`'s order, handed to every block.
-    fn reduce_dt(&mut self) {
-        let mut best: Option<(R, u32, bool)> = None;
-        let mut vol_err = u32::MAX;
-        for b in &self.blocks {
+    /// the whole grid's cell indices in `better`'s order and handed to every block; returns
+    /// the winning candidate's dt, NaN flag, and the sound speed and viscosity of its cell
+    /// (None where it set no cell).
+    fn reduce_dt(&mut self) -> (f64, bool, Option<f64>, Option<f64>) {
+        let t0 = std::time::Instant::now();
+        // Per local block: dt, global cell, NaN, cs, q (NaN: no cell), volume error.
+        let mut mine = Vec::new();
+        for (bi, b) in self.blocks.iter().enumerate() {
+            let k = self.first + bi;
             let (dt, c, nan) = b.backend.pending_dt.expect("eos_q_dt before dt_finalize");
-            let cand = (dt, self.global_cell(b, c), nan);
-            if best.is_none_or(|x| crate::cpu::dt::better(cand, x)) {
-                best = Some(cand);
-            }
-            let v = b.backend.f.ctrl.vol_err;
-            if v != u32::MAX {
-                let w = b.backend.layout.w;
-                let along = if self.axis == 0 {
-                    v as usize % w
-                } else {
-                    v as usize / w
-                };
-                let own = b.backend.dt_cells.clone().expect("owned cells");
-                if own[self.axis].contains(&along) {
-                    vol_err = vol_err.min(self.global_cell(b, v));
+            let f = &b.backend.f;
+            let (cs, q) = if (c as usize) < f.cs.len() {
+                (f.cs[c as usize].f64(), f.q[c as usize].f64())
+            } else {
+                (f64::NAN, f64::NAN)
+            };
+            let v = f.ctrl.vol_err;
+            let vol = if v != u32::MAX && self.owns_cell(k, v) {
+                self.global_cell(k, v)
+            } else {
+                u32::MAX
+            };
+            put_u64(&mut mine, dt.f64().to_bits());
+            put_u64(&mut mine, self.global_cell(k, c) as u64);
+            put_u64(&mut mine, nan as u64);
+            put_u64(&mut mine, cs.to_bits());
+            put_u64(&mut mine, q.to_bits());
+            put_u64(&mut mine, vol as u64);
+        }
+        let all = self.transport.allgather(mine);
+        let mut best: Option<(R, u32, bool)> = None;
+        let mut at_best = (f64::NAN, f64::NAN);
+        let mut vol_err = u32::MAX;
+        for bytes in &all {
+            let mut at = 0;
+            while at < bytes.len() {
+                let dt = R::of(get_f64(bytes, &mut at));
+                let c = get_u64(bytes, &mut at) as u32;
+                let nan = get_u64(bytes, &mut at) != 0;
+                let (cs, q) = (get_f64(bytes, &mut at), get_f64(bytes, &mut at));
+                vol_err = vol_err.min(get_u64(bytes, &mut at) as u32);
+                let cand = (dt, c, nan);
+                if best.is_none_or(|x| crate::cpu::dt::better(cand, x)) {
+                    best = Some(cand);
+                    at_best = (cs, q);
                 }
             }
         }
@@ -271,52 +647,636 @@ impl<R: Real> Decomposed<R> {
             b.backend.pending_dt = best;
             b.backend.f.ctrl.vol_err = vol_err;
         }
+        let dt = t0.elapsed().as_secs_f64();
+        for s in &mut self.comm_s {
+            *s += dt;
+        }
+        let (dt_best, _, nan) = best.expect("a block");
+        let some = |x: f64| (!x.is_nan()).then_some(x);
+        (dt_best.f64(), nan, some(at_best.0), some(at_best.1))
     }
 
-    /// Copy the step inputs' halo cells from the blocks that own them.
-    fn copy_halos(&mut self) {
-        let (g, axis, inputs) = (&self.layout, self.axis, &self.inputs);
-        for k in 0..self.blocks.len().saturating_sub(1) {
-            let (lo, hi) = self.blocks.split_at_mut(k + 1);
-            let (a, b) = (&mut lo[k], &mut hi[0]);
-            // a's high halo from b's cells, b's low halo from a's.
-            copy_cells(g, axis, inputs, b, a, a.own.end..a.span.end);
-            copy_cells(g, axis, inputs, a, b, b.span.start..b.own.start);
+    /// The cells along the cut of block `to`'s halo that block `from` owns.
+    fn halo_cells(&self, from: usize, to: usize) -> Range<usize> {
+        let t = &self.parts[to];
+        if from + 1 == to {
+            t.span.start..t.own.start
+        } else {
+            t.own.end..t.span.end
         }
+    }
+
+    /// Send every neighbour the step inputs its halo holds of this rank's cells; put what
+    /// arrives in the halos, and mark their tiles as unknown.
+    fn exchange_halos(&mut self) {
+        let t0 = std::time::Instant::now();
+        let n = self.parts.len();
+        let mut out = Vec::new();
+        let mut expect = Vec::new();
+        for bi in 0..self.blocks.len() {
+            let k = self.first + bi;
+            for to in [k.wrapping_sub(1), k + 1] {
+                if to < n {
+                    let along = self.halo_cells(k, to);
+                    let (me, them) = (self.transport.rank(), self.transport.holder(to, n));
+                    out.push(Msg {
+                        from: k,
+                        to,
+                        from_rank: me,
+                        to_rank: them,
+                        bytes: self.pack(bi, &along),
+                    });
+                    expect.push(Msg {
+                        from: to,
+                        to: k,
+                        from_rank: them,
+                        to_rank: me,
+                        bytes: Vec::new(),
+                    });
+                }
+            }
+        }
+        let got = self.transport.exchange(out, expect);
+        for m in got {
+            let along = self.halo_cells(m.from, m.to);
+            self.unpack(m.to - self.first, &along, &m.bytes);
+        }
+        let dt = t0.elapsed().as_secs_f64();
+        for s in &mut self.comm_s {
+            *s += dt;
+        }
+    }
+
+    /// The step inputs of local block `bi` at the whole grid's interior cells `along`.
+    fn pack(&self, bi: usize, along: &Range<usize>) -> Vec<u8> {
+        let b = &self.blocks[bi];
+        let l = &b.backend.layout;
+        let at = along.start + GHOST - b.span.start..along.end + GHOST - b.span.start;
+        let mut v: Vec<R> = Vec::new();
+        for (name, s) in b.backend.f.arrays() {
+            let s: &[R] = s;
+            if !self.inputs.contains(&name) || !on_grid(s, l.n) {
+                continue;
+            }
+            pieces(l, l, self.axis, s.len() / l.n, at.clone(), 0, |a, _, n| {
+                v.extend_from_slice(&s[a..a + n])
+            });
+        }
+        bytemuck::cast_slice(&v).to_vec()
+    }
+
+    /// `pack`'s bytes into local block `bi`'s cells `along`.
+    fn unpack(&mut self, bi: usize, along: &Range<usize>, bytes: &[u8]) {
+        let axis = self.axis;
+        let b = &mut self.blocks[bi];
+        let l = b.backend.layout.clone();
+        let lo = along.start + GHOST - b.span.start;
+        let at = lo..lo + along.len();
+        let vals: Vec<R> = bytemuck::pod_collect_to_vec(bytes);
+        let mut k = 0;
+        for (name, d) in b.backend.f.arrays_mut() {
+            let d: &mut [R] = d;
+            if !self.inputs.contains(&name) || !on_grid(d, l.n) {
+                continue;
+            }
+            pieces(&l, &l, axis, d.len() / l.n, at.clone(), 0, |a, _, n| {
+                d[a..a + n].copy_from_slice(&vals[k..k + n]);
+                k += n;
+            });
+        }
+        assert_eq!(k, vals.len(), "a halo message of another size");
+        if axis == 0 {
+            b.backend.tiles.touch_cols(at);
+        } else {
+            b.backend.tiles.touch_rows(at);
+        }
+    }
+
+    /// Local block `bi`'s array positions along the cut that are its to give for the
+    /// whole grid: its owned cells, and at the grid's edges the ghosts and the last node
+    /// row or column.
+    fn owned_positions(&self, bi: usize) -> Range<usize> {
+        let k = self.first + bi;
+        let p = &self.parts[k];
+        let cells = if self.axis == 0 {
+            self.layout.w
+        } else {
+            self.layout.h
+        };
+        let first = if k == 0 { 0 } else { p.own.start + GHOST };
+        let last = if k + 1 == self.parts.len() {
+            cells
+        } else {
+            p.own.end + GHOST
+        };
+        first - p.span.start..last - p.span.start
+    }
+
+    /// Per-tile partials of `f(block, i, j)` over the local blocks' owned positions
+    /// (`interior`: owned interior cells, else `owned_positions` and every position of the
+    /// other axis), gathered on rank 0 and added in the whole grid's tile order.
+    fn tile_total<const K: usize>(
+        &mut self,
+        interior: bool,
+        f: impl Fn(&CpuBackend<R>, usize, usize) -> [f64; K] + Sync,
+    ) -> [f64; K] {
+        let mut mine = Vec::new();
+        for (bi, b) in self.blocks.iter().enumerate() {
+            let l = &b.backend.layout;
+            let along = if interior {
+                let lo = b.own.start - b.span.start + GHOST;
+                lo..lo + b.own.len()
+            } else {
+                self.owned_positions(bi)
+            };
+            let across = if interior {
+                GHOST..GHOST + if self.axis == 0 { l.ny } else { l.nx }
+            } else if self.axis == 0 {
+                0..l.h
+            } else {
+                0..l.w
+            };
+            let (cols, rows, off) = if self.axis == 0 {
+                (along, across, [b.span.start, 0])
+            } else {
+                (across, along, [0, b.span.start])
+            };
+            let be = &b.backend;
+            for (t, s) in
+                crate::cpu::reduce::tile_partials(&self.layout, off, (cols, rows), |i, j| {
+                    f(be, i, j)
+                })
+            {
+                put_u64(&mut mine, t as u64);
+                for x in s {
+                    put_u64(&mut mine, x.to_bits());
+                }
+            }
+        }
+        let mut parts: Vec<(usize, [f64; K])> = Vec::new();
+        for bytes in self.transport.gather(mine) {
+            let mut at = 0;
+            while at < bytes.len() {
+                let t = get_u64(&bytes, &mut at) as usize;
+                parts.push((t, std::array::from_fn(|_| get_f64(&bytes, &mut at))));
+            }
+        }
+        parts.sort_by_key(|p| p.0);
+        crate::cpu::reduce::total(parts.into_iter().map(|p| p.1))
+    }
+
+    fn sums_all(&mut self) -> [f64; 5] {
+        self.tile_total(true, |b, i, j| {
+            let f = &b.f;
+            let state = (&f.vf[0], &f.rho[0], &f.e[0], &f.ux[0], &f.uy[0]);
+            crate::cpu::reduce::cell_sums(&b.layout, state, i, j).map(|v| v.f64())
+        })
+    }
+
+    fn booked_all(&mut self) -> [f64; 3] {
+        self.tile_total(false, |b, i, j| {
+            crate::cpu::sliver::booked_at(&b.layout, &b.f, b.layout.idx(i, j))
+        })
+    }
+
+    /// The whole grid's boundary books (face, node) on rank 0, each slot from the block
+    /// owning it, in R.
+    fn books_r(&mut self) -> (Vec<R>, Vec<R>) {
+        let g = &self.layout;
+        let (gp, gnp) = (g.perimeter(), g.node_perimeter());
+        let mut mine: Vec<u8> = Vec::new();
+        for (bi, b) in self.blocks.iter().enumerate() {
+            let p = &self.parts[self.first + bi];
+            let (lp, lnp) = (p.layout.perimeter(), p.layout.node_perimeter());
+            let f = &b.backend.f;
+            for (nodes, book, lper, gper) in [(false, &f.bflux, lp, gp), (true, &f.bnode, lnp, gnp)]
+            {
+                let planes = book.len() / lper;
+                for (ls, gs, owned) in book_slots(g, p, self.axis, nodes) {
+                    if !owned {
+                        continue;
+                    }
+                    for pl in 0..planes {
+                        put_u64(&mut mine, (nodes as u64) << 63 | (pl * gper + gs) as u64);
+                        put_u64(&mut mine, book[pl * lper + ls].f64().to_bits());
+                    }
+                }
+            }
+        }
+        let f0 = &self.blocks[0].backend.f;
+        let flux_planes = f0.bflux.len() / self.parts[self.first].layout.perimeter();
+        let (mut bflux, mut bnode) = (vec![R::ZERO; flux_planes * gp], vec![R::ZERO; gnp]);
+        for bytes in self.transport.gather(mine) {
+            let mut at = 0;
+            while at < bytes.len() {
+                let slot = get_u64(&bytes, &mut at);
+                let x = R::of(get_f64(&bytes, &mut at));
+                let k = (slot & !(1 << 63)) as usize;
+                if slot >> 63 == 1 {
+                    bnode[k] = x;
+                } else {
+                    bflux[k] = x;
+                }
+            }
+        }
+        (bflux, bnode)
+    }
+
+    fn books_all(&mut self) -> (Vec<f64>, Vec<f64>) {
+        let (a, b) = self.books_r();
+        let f64s = |v: Vec<R>| v.into_iter().map(|x| x.f64()).collect();
+        (f64s(a), f64s(b))
+    }
+
+    /// The whole grid's arrays `names` (`Fields::arrays` names) on rank 0, from the
+    /// blocks' owned positions.
+    fn assemble(&mut self, names: &[&str]) -> Vec<(String, Vec<R>)> {
+        let mut mine: Vec<R> = Vec::new();
+        for (bi, b) in self.blocks.iter().enumerate() {
+            let l = &b.backend.layout;
+            let own = self.owned_positions(bi);
+            for (name, s) in b.backend.f.arrays() {
+                let s: &[R] = s;
+                if names.contains(&name) && on_grid(s, l.n) {
+                    pieces(l, l, self.axis, s.len() / l.n, own.clone(), 0, |a, _, n| {
+                        mine.extend_from_slice(&s[a..a + n])
+                    });
+                }
+            }
+        }
+        let all = self.transport.gather(bytemuck::cast_slice(&mine).to_vec());
+        if all.is_empty() {
+            return Vec::new();
+        }
+        let g = &self.layout;
+        let f0 = self.blocks[0].backend.f.arrays();
+        let n0 = self.blocks[0].backend.layout.n;
+        // A placeholder array (one entry where the scene needs none) is every block's.
+        let mut out: Vec<(String, Vec<R>, bool)> = f0
+            .iter()
+            .filter(|(name, _)| names.contains(name))
+            .map(|(name, s)| match on_grid(s, n0) {
+                true => (name.to_string(), vec![R::ZERO; s.len() / n0 * g.n], true),
+                false => (name.to_string(), s.to_vec(), false),
+            })
+            .collect();
+        // Rank r's bytes hold its blocks in order, each block its arrays in order.
+        let n = self.parts.len();
+        let mut k = 0;
+        for (r, bytes) in all.iter().enumerate() {
+            let vals: Vec<R> = bytemuck::pod_collect_to_vec(bytes);
+            let mut at = 0;
+            while k < n && self.transport.holder(k, n) == r {
+                let p = &self.parts[k];
+                let first = if k == 0 { 0 } else { p.own.start + GHOST };
+                let last = if k + 1 == n {
+                    if self.axis == 0 {
+                        g.w
+                    } else {
+                        g.h
+                    }
+                } else {
+                    p.own.end + GHOST
+                };
+                let own = first - p.span.start..last - p.span.start;
+                for (_, v, _) in out.iter_mut().filter(|a| a.2) {
+                    let planes = v.len() / g.n;
+                    pieces(
+                        g,
+                        &p.layout,
+                        self.axis,
+                        planes,
+                        own.clone(),
+                        p.span.start,
+                        |_, gl, n| {
+                            v[gl..gl + n].copy_from_slice(&vals[at..at + n]);
+                            at += n;
+                        },
+                    );
+                }
+                k += 1;
+            }
+            assert_eq!(at, vals.len(), "rank {r}'s fields of another size");
+        }
+        out.into_iter().map(|(k, v, _)| (k, v)).collect()
     }
 
     /// Every grid array of the whole grid assembled from the blocks' owned cells (the
     /// ghosts, and the last node row or column, at the grid's edges from the edge blocks),
-    /// by `Fields::arrays` name: what the undivided run holds there.
-    pub fn owned_arrays(&self) -> Vec<(String, Vec<R>)> {
-        let g = &self.layout;
-        let f0 = self.blocks[0].backend.f.arrays();
+    /// by `Fields::arrays` name: what the undivided run holds there (rank 0).
+    pub fn owned_arrays(&mut self) -> Vec<(String, Vec<R>)> {
         let n0 = self.blocks[0].backend.layout.n;
-        let mut out = Vec::new();
-        for (ai, (name, a0)) in f0.iter().enumerate() {
-            if NOT_ON_THE_GRID.contains(name) || a0.is_empty() || a0.len() % n0 != 0 {
-                continue;
-            }
-            let planes = a0.len() / n0;
-            let mut v = vec![R::ZERO; planes * g.n];
-            let cells = if self.axis == 0 { g.w } else { g.h };
-            for (bi, b) in self.blocks.iter().enumerate() {
-                let src: &[R] = b.backend.f.arrays()[ai].1;
-                let first = if bi == 0 { 0 } else { b.own.start + GHOST };
-                let last = if bi + 1 == self.blocks.len() {
-                    cells
-                } else {
-                    b.own.end + GHOST
-                };
-                let local = first - b.span.start..last - b.span.start;
-                let bl = &b.backend.layout;
-                pieces(g, bl, self.axis, planes, local, b.span.start, |l, gl, n| {
-                    v[gl..gl + n].copy_from_slice(&src[l..l + n])
-                });
-            }
-            out.push((name.to_string(), v));
+        let names: Vec<&'static str> = self.blocks[0]
+            .backend
+            .f
+            .arrays()
+            .into_iter()
+            .filter(|(name, a)| {
+                !NOT_ON_THE_GRID.contains(name) && !a.is_empty() && a.len() % n0 == 0
+            })
+            .map(|(name, _)| name)
+            .collect();
+        self.assemble(&names)
+    }
+
+    /// The state as `CpuBackend::state_arrays` gives it for the whole grid (rank 0).
+    fn state_all(&mut self) -> crate::checkpoint::Arrays {
+        let grid = self.owned_arrays();
+        let (bflux, bnode) = self.books_r();
+        let names: Vec<&'static str> = self.blocks[0]
+            .backend
+            .f
+            .arrays()
+            .into_iter()
+            .map(|(n, _)| n)
+            .collect();
+        let ctrl = self.blocks[0].backend.f.ctrl.to_bytes();
+        if self.transport.rank() != 0 {
+            return Vec::new();
         }
-        out
+        let mut v: crate::checkpoint::Arrays = Vec::new();
+        for name in names {
+            let bytes = match name {
+                "bflux" => bytemuck::cast_slice::<R, u8>(&bflux).to_vec(),
+                "bnode" => bytemuck::cast_slice::<R, u8>(&bnode).to_vec(),
+                _ => match grid.iter().find(|(k, _)| k == name) {
+                    Some((_, a)) => bytemuck::cast_slice::<R, u8>(a).to_vec(),
+                    // A placeholder array (one entry, not on the grid).
+                    None => {
+                        let a = self.blocks[0].backend.f.arrays();
+                        let s = a.iter().find(|(k, _)| *k == name).expect("array").1;
+                        bytemuck::cast_slice::<R, u8>(s).to_vec()
+                    }
+                },
+            };
+            v.push((name.to_string(), bytes));
+        }
+        v.push(("ctrl".into(), ctrl));
+        v
+    }
+
+    /// Every rank's blocks' load, on rank 0.
+    fn gather_loads(&mut self) {
+        let mut mine = Vec::new();
+        for (bi, b) in self.blocks.iter().enumerate() {
+            let mut s = format!(
+                "{} {} {} {}",
+                b.own.len()
+                    * if self.axis == 0 {
+                        self.layout.ny
+                    } else {
+                        self.layout.nx
+                    },
+                b.backend.tiles.live_share(),
+                b.backend.tiles.live_material_share(),
+                self.comm_s[bi]
+            );
+            for (k, v) in &b.backend.pass_seconds {
+                s += &format!(" {k}={v}");
+            }
+            mine.push(s);
+        }
+        let bytes = mine.join("\n").into_bytes();
+        let all = self.transport.gather(bytes);
+        self.loads = all
+            .iter()
+            .flat_map(|b| {
+                String::from_utf8_lossy(b)
+                    .lines()
+                    .map(String::from)
+                    .collect::<Vec<_>>()
+            })
+            .map(|line| {
+                let w: Vec<&str> = line.split(' ').collect();
+                let num = |k: usize| w.get(k).and_then(|x| x.parse().ok()).unwrap_or(0.0);
+                Load {
+                    cells: num(0) as usize,
+                    live_tile_share: num(1),
+                    live_material_share: num(2),
+                    comm_s: num(3),
+                    pass_s: w[4.min(w.len())..]
+                        .iter()
+                        .filter_map(|kv| kv.split_once('='))
+                        .map(|(k, v)| (k.to_string(), v.parse().unwrap_or(0.0)))
+                        .collect(),
+                }
+            })
+            .collect();
+    }
+}
+
+impl<R: Real> Drop for Decomposed<R> {
+    fn drop(&mut self) {
+        self.announce(&[CMD_QUIT]);
+    }
+}
+
+impl<R: Real> Backend for Decomposed<R> {
+    fn kind(&self) -> &'static str {
+        "cpu"
+    }
+    fn adapter(&self) -> String {
+        format!(
+            "{}; {} blocks along {}, {}",
+            self.blocks[0].backend.adapter(),
+            self.parts.len(),
+            ["x", "y"][self.axis],
+            self.transport.describe()
+        )
+    }
+    fn advance_to(&mut self, t_stop: f64, max_steps: u64) -> ControlHost {
+        let mut cmd = vec![CMD_ADVANCE];
+        put_u64(&mut cmd, t_stop.to_bits());
+        put_u64(&mut cmd, max_steps);
+        self.announce(&cmd);
+        self.advance_all(t_stop, max_steps);
+        self.control()
+    }
+    fn control(&mut self) -> ControlHost {
+        // Cells in it (dt's, an error's) are the whole grid's already (`reduce_dt`).
+        self.blocks[0].backend.control()
+    }
+    fn sums(&mut self) -> [f64; 5] {
+        self.announce(&[CMD_SUMS]);
+        self.sums_all()
+    }
+    fn booked(&mut self) -> [f64; 3] {
+        self.announce(&[CMD_BOOKED]);
+        self.booked_all()
+    }
+    fn inflow(&mut self) -> Vec<[f64; 4]> {
+        self.announce(&[CMD_BOOKS]);
+        let (bflux, _) = self.books_all();
+        self.layout.inflow_by_side(&bflux)
+    }
+    fn inflow_energy(&mut self) -> f64 {
+        self.announce(&[CMD_BOOKS]);
+        let (bflux, bnode) = self.books_all();
+        crate::solver::inflow_energy_of(&self.layout, &bflux, &bnode)
+    }
+    fn fields(&mut self) -> HostFields {
+        self.announce(&[CMD_FIELDS]);
+        let a = self.assemble(&FIELD_ARRAYS);
+        let get = |name: &str| -> Vec<f32> {
+            a.iter()
+                .find(|(k, _)| k == name)
+                .map(|(_, v)| v.iter().map(|x| x.f64() as f32).collect())
+                .unwrap_or_default()
+        };
+        HostFields {
+            vf: get("vf0"),
+            rho: get("rho0"),
+            e: get("e0"),
+            ux: get("ux0"),
+            uy: get("uy0"),
+            sv: get("sv0"),
+        }
+    }
+    fn precision(&self) -> &'static str {
+        self.blocks[0].backend.precision()
+    }
+    /// The blocks' mean (each over its own tiles, halos included).
+    fn live_tile_share(&self) -> Option<f64> {
+        let b = &self.blocks[0].backend;
+        let n = self.loads.len().max(1) as f64;
+        b.tiles
+            .enabled
+            .then(|| self.loads.iter().map(|l| l.live_tile_share).sum::<f64>() / n)
+    }
+    fn live_material_share(&self) -> Option<f64> {
+        let b = &self.blocks[0].backend;
+        let n = self.loads.len().max(1) as f64;
+        b.tiles.enabled.then(|| {
+            self.loads
+                .iter()
+                .map(|l| l.live_material_share)
+                .sum::<f64>()
+                / n
+        })
+    }
+    /// In one process the blocks' sum (they run one after the other); over several ranks
+    /// the slowest block's, pass by pass.
+    fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
+        let sequential = self.transport.ranks() == 1;
+        let names: Vec<&'static str> = self.blocks[0]
+            .backend
+            .pass_seconds
+            .keys()
+            .copied()
+            .collect();
+        names
+            .into_iter()
+            .map(|k| {
+                let v = self.loads.iter().filter_map(|l| l.pass_s.get(k).copied());
+                (
+                    k,
+                    if sequential {
+                        v.sum()
+                    } else {
+                        v.fold(0.0, f64::max)
+                    },
+                )
+            })
+            .collect()
+    }
+    fn serve(&mut self) {
+        self.serve_commands()
+    }
+    fn decomposition(&self) -> Option<serde_json::Value> {
+        let blocks: Vec<serde_json::Value> = self
+            .parts
+            .iter()
+            .zip(&self.loads)
+            .enumerate()
+            .map(|(k, (p, l))| {
+                serde_json::json!({
+                    "rank": self.transport.holder(k, self.parts.len()),
+                    "own_cells": [p.own.start, p.own.end],
+                    "cells": l.cells,
+                    "live_tile_share": l.live_tile_share,
+                    "exchange_s": l.comm_s,
+                    "pass_s": l.pass_s.values().sum::<f64>(),
+                })
+            })
+            .collect();
+        let g = &self.layout;
+        let across = if self.axis == 0 { g.ny } else { g.nx };
+        let axis = ["x", "y"][self.axis];
+        Some(serde_json::json!({
+            "blocks": self.parts.len(),
+            "axis": axis,
+            "ranks": self.transport.ranks(),
+            "halo_cells": HALO_ROWS,
+            "halo_bytes_per_neighbour_step": HALO_ROWS * across * self.halo_bytes_per_cell(),
+            "per_block": blocks,
+        }))
+    }
+    fn state_arrays(&mut self) -> crate::checkpoint::Arrays {
+        self.announce(&[CMD_STATE]);
+        self.state_all()
+    }
+    /// Every rank loads the whole grid's checkpoint and takes its blocks' cells (halos
+    /// and ghosts included) and boundary books: no command, each rank reads it itself.
+    fn load_state_arrays(&mut self, arrays: &BTreeMap<String, Vec<u8>>) -> Result<(), String> {
+        let g = self.layout.clone();
+        let (gp, gnp) = (g.perimeter(), g.node_perimeter());
+        for (bi, b) in self.blocks.iter_mut().enumerate() {
+            let p = &self.parts[self.first + bi];
+            let mut mine = BTreeMap::new();
+            for (name, s) in b.backend.f.arrays() {
+                let src = arrays
+                    .get(name)
+                    .ok_or_else(|| format!("the checkpoint has no array \"{name}\""))?;
+                let vals: Vec<R> = bytemuck::pod_collect_to_vec(src);
+                let book = match name {
+                    "bflux" => Some((false, gp, p.layout.perimeter())),
+                    "bnode" => Some((true, gnp, p.layout.node_perimeter())),
+                    _ => None,
+                };
+                let local: Vec<R> = if let Some((nodes, gper, lper)) = book {
+                    let planes = s.len() / lper;
+                    if vals.len() != planes * gper {
+                        return Err(format!("array \"{name}\": another grid's boundary books"));
+                    }
+                    let mut v = vec![R::ZERO; s.len()];
+                    for (ls, gs, _) in book_slots(&g, p, self.axis, nodes) {
+                        for pl in 0..planes {
+                            v[pl * lper + ls] = vals[pl * gper + gs];
+                        }
+                    }
+                    v
+                } else if s.len() % p.layout.n == 0 && !s.is_empty() {
+                    if vals.len() != s.len() / p.layout.n * g.n {
+                        return Err(format!("array \"{name}\": another grid's size"));
+                    }
+                    slice_block(&g, &p.layout, self.axis, p.span.start, &vals)
+                } else {
+                    vals
+                };
+                mine.insert(
+                    name.to_string(),
+                    bytemuck::cast_slice::<R, u8>(&local).to_vec(),
+                );
+            }
+            if let Some(c) = arrays.get("ctrl") {
+                mine.insert("ctrl".into(), c.clone());
+            }
+            b.backend.load_state_arrays(&mine)?;
+        }
+        Ok(())
+    }
+}
+
+impl<R: Real> Decomposed<R> {
+    /// Bytes a halo cell carries: the step inputs' entries per cell.
+    pub fn halo_bytes_per_cell(&self) -> usize {
+        let b = &self.blocks[0].backend;
+        let n = b.layout.n;
+        b.f.arrays()
+            .into_iter()
+            .filter(|(name, s)| self.inputs.contains(name) && !s.is_empty() && s.len() % n == 0)
+            .map(|(_, s)| s.len() / n * std::mem::size_of::<R>())
+            .sum()
     }
 }
 
@@ -344,51 +1304,4 @@ pub fn step_inputs(schedule: &crate::schedule::Schedule, l: &Layout) -> Vec<&'st
         }
     }
     inputs
-}
-
-/// Copy the whole grid's interior cells `along` (along the cut axis) of the step's input
-/// arrays (`inputs`, `step_inputs`) from block `from` to `to`, and mark their tiles as
-/// unknown.
-fn copy_cells<R: Real>(
-    g: &Layout,
-    axis: usize,
-    inputs: &[&str],
-    from: &Block<R>,
-    to: &mut Block<R>,
-    along: Range<usize>,
-) {
-    if along.is_empty() {
-        return;
-    }
-    let (lf, lt) = (from.backend.layout.clone(), to.backend.layout.clone());
-    let src = from.backend.f.arrays();
-    let dst = to.backend.f.arrays_mut();
-    for ((name, s), (_, d)) in src.into_iter().zip(dst) {
-        let (s, d): (&[R], &mut [R]) = (s, d);
-        if !inputs.contains(&name) || s.is_empty() || s.len() % lf.n != 0 {
-            continue;
-        }
-        let planes = s.len() / lf.n;
-        // The cells as array positions of `to`, and of `from` (both from the whole grid's).
-        let at_to = along.start + GHOST - to.span.start..along.end + GHOST - to.span.start;
-        let shift = to.span.start as isize - from.span.start as isize;
-        pieces(g, &lt, axis, planes, at_to, 0, |l, _, n| {
-            // The same cells in `from`: along the axis shifted by the spans' difference.
-            let (p, rest) = (l / lt.n, l % lt.n);
-            let (r, c) = (rest / lt.w, rest % lt.w);
-            let (r, c) = if axis == 0 {
-                (r, (c as isize + shift) as usize)
-            } else {
-                ((r as isize + shift) as usize, c)
-            };
-            let a = p * lf.n + r * lf.w + c;
-            d[l..l + n].copy_from_slice(&s[a..a + n]);
-        });
-    }
-    let lo = along.start - to.span.start;
-    if axis == 0 {
-        to.backend.tiles.touch_cols(lo..lo + along.len());
-    } else {
-        to.backend.tiles.touch_rows(lo..lo + along.len());
-    }
 }

@@ -19,6 +19,8 @@ pub mod layout;
 pub mod materials;
 pub mod memory;
 pub mod model;
+#[cfg(feature = "mpi")]
+pub mod mpi_transport;
 pub mod output;
 pub mod passes;
 pub mod progress;

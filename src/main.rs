@@ -159,6 +159,71 @@ struct RunArgs {
     /// Without a terminal, a progress line every this many seconds.
     #[arg(long, default_value_t = ballista::progress::LOG_EVERY_S)]
     progress_every: f64,
+    /// Cut the grid into blocks with halos: N (across the longer axis), Nx1 (N blocks
+    /// along x) or 1xN (along y). Under mpirun (the `mpi` feature) one block per rank, N
+    /// the rank count by default; without it the blocks step in this process. The results
+    /// are the undivided run's, bit for bit. CPU path only.
+    #[arg(long)]
+    decomp: Option<String>,
+}
+
+/// How many ranks an MPI launcher started, where one did (its environment).
+fn launcher_ranks() -> Option<usize> {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE"]
+        .iter()
+        .find_map(|k| std::env::var(k).ok()?.parse().ok())
+}
+
+/// The decomposition asked for (`--decomp`, or the MPI ranks) and what carries it.
+#[allow(clippy::type_complexity)]
+fn decomposition(
+    decomp: Option<&str>,
+) -> Result<
+    (
+        usize,
+        Option<(ballista::decomp::Spec, Box<dyn ballista::decomp::Transport>)>,
+    ),
+    String,
+> {
+    use ballista::decomp::{Local, Spec};
+    let spec = decomp.map(Spec::parse).transpose()?;
+    #[cfg(feature = "mpi")]
+    if ballista::mpi_transport::launched() {
+        use ballista::decomp::Transport;
+        let m = ballista::mpi_transport::Mpi::init()?;
+        let n = m.ranks();
+        if n > 1 {
+            if let Some(s) = spec.filter(|s| s.blocks != n) {
+                return Err(format!(
+                    "--decomp asks for {} blocks on {n} MPI ranks: one block per rank (leave out the count, or give {n})",
+                    s.blocks
+                ));
+            }
+            let axis = spec.and_then(|s| s.axis);
+            let rank = m.rank();
+            return Ok((rank, Some((Spec { blocks: n, axis }, Box::new(m)))));
+        }
+    }
+    #[cfg(not(feature = "mpi"))]
+    if let Some(n) = launcher_ranks().filter(|&n| n > 1) {
+        return Err(format!(
+            "started by an MPI launcher on {n} ranks, but this build has no MPI: build with `cargo build --release --features mpi` (or run one process, with --decomp for blocks in it)"
+        ));
+    }
+    let _ = launcher_ranks;
+    Ok((
+        0,
+        spec.map(|s| (s, Box::new(Local) as Box<dyn ballista::decomp::Transport>)),
+    ))
+}
+
+/// A rank other than 0 that cannot go on: stop every rank, so none waits for it.
+fn worker_failed(e: &dyn std::fmt::Display) -> ExitCode {
+    eprintln!("error: {e}");
+    #[cfg(feature = "mpi")]
+    ballista::mpi_transport::abort(2);
+    #[allow(unreachable_code)]
+    ExitCode::from(2)
 }
 
 fn run_main(a: RunArgs) -> ExitCode {
@@ -173,23 +238,37 @@ fn run_main(a: RunArgs) -> ExitCode {
         quiet,
         json,
         progress_every,
+        decomp,
     } = a;
+    let (rank, mut split) = match decomposition(decomp.as_deref()) {
+        Ok(x) => x,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let mut make = |s: &ballista::scene::Scene, c: BackendChoice| match split.take() {
+        Some((spec, t)) => run::make_decomposed(s, c, spec, t),
+        None => run::make_backend(s, c),
+    };
     let loaded = match &restart {
         Some(ckpt) => {
-            run::restart(ckpt, deck.as_deref(), &sets, backend, any_build).map(|(s, b, r)| {
-                // A restart writes where its checkpoint lies unless told otherwise.
-                let full = ckpt.canonicalize().unwrap_or_else(|_| ckpt.clone());
-                let dir = full
-                    .parent()
-                    .map(PathBuf::from)
-                    .unwrap_or_else(|| ".".into());
-                (s, b, Some(r), dir)
-            })
+            run::restart_with(ckpt, deck.as_deref(), &sets, backend, any_build, make).map(
+                |(s, b, r)| {
+                    // A restart writes where its checkpoint lies unless told otherwise.
+                    let full = ckpt.canonicalize().unwrap_or_else(|_| ckpt.clone());
+                    let dir = full
+                        .parent()
+                        .map(PathBuf::from)
+                        .unwrap_or_else(|| ".".into());
+                    (s, b, Some(r), dir)
+                },
+            )
         }
         None => {
             let deck = deck.expect("clap requires a deck without --restart");
             run::load_scene(&deck, &sets).and_then(|s| {
-                let b = run::make_backend(&s, backend.unwrap_or(BackendChoice::Auto))?;
+                let b = make(&s, backend.unwrap_or(BackendChoice::Auto))?;
                 let dir = PathBuf::from("out").join(deck.file_stem().unwrap_or_default());
                 Ok((s, b, None, dir))
             })
@@ -197,11 +276,19 @@ fn run_main(a: RunArgs) -> ExitCode {
     };
     let (scene, mut b, resume, default_out) = match loaded {
         Ok(x) => x,
+        Err(e) if rank != 0 => return worker_failed(&e),
         Err(e) => {
             eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
+    if rank != 0 {
+        // Rank 0 runs the driver and writes every output; this rank steps its block and
+        // answers. An interrupt reaches rank 0, which finishes the batch with the others.
+        let _ = ctrlc::set_handler(|| {});
+        b.serve();
+        return ExitCode::SUCCESS;
+    }
     let out = out.unwrap_or(default_out);
     // A restart continues its run's directory; a new run does not overwrite an old one.
     let canon = |p: &std::path::Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());

@@ -183,6 +183,33 @@ pub fn make_backend(scene: &Scene, choice: BackendChoice) -> Result<Box<dyn Back
     }
 }
 
+/// The scene cut into blocks (`decomp`) on the CPU path, this rank's blocks on
+/// `transport` (all of them with `decomp::Local`).
+pub fn make_decomposed(
+    scene: &Scene,
+    choice: BackendChoice,
+    spec: crate::decomp::Spec,
+    transport: Box<dyn crate::decomp::Transport>,
+) -> Result<Box<dyn Backend>, RunError> {
+    use crate::decomp::Decomposed;
+    let axis = spec.axis_for(&scene.layout);
+    let n = spec.blocks;
+    let e = |e: String| RunError::Backend(format!("--decomp: {e}"));
+    match choice {
+        BackendChoice::Gpu => Err(RunError::Backend(
+            "a decomposed run (--decomp, or several MPI ranks) runs on the CPU path for now: use --backend cpu or cpu64".into(),
+        )),
+        BackendChoice::Cpu64 => {
+            let b = Decomposed::<f64>::with_transport(scene, n, axis, transport).map_err(e)?;
+            Ok(Box::new(b))
+        }
+        BackendChoice::Cpu | BackendChoice::Auto => {
+            let b = Decomposed::<f32>::with_transport(scene, n, axis, transport).map_err(e)?;
+            Ok(Box::new(b))
+        }
+    }
+}
+
 pub struct RunOptions {
     pub out_dir: Option<PathBuf>,
     pub progress: bool,
@@ -805,6 +832,9 @@ pub fn run_resumed(
         // Of the (material, tile) pairs, the share the remap sweep computed (CPU path; null
         // where it computes every material of a live tile).
         "live_material_share": backend.live_material_share(),
+        // A decomposed run's blocks: where each lies, its cells, tiles computed and time in
+        // the halo exchange (null for an undivided run).
+        "decomposition": backend.decomposition(),
         // Stepping time per pass (CPU path; empty where the backend does not time passes).
         "pass_seconds": backend.pass_seconds().into_iter().map(|(k, v)| (k.to_string(), json!(v))).collect::<serde_json::Map<_, _>>(),
         "stop_reason": stop_reason,
@@ -943,6 +973,18 @@ pub fn restart(
     backend: Option<BackendChoice>,
     any_build: bool,
 ) -> Result<(Scene, Box<dyn Backend>, Resume), RunError> {
+    restart_with(ckpt, deck, sets, backend, any_build, make_backend)
+}
+
+/// `restart`, the backend made by `make` (a decomposed one, `make_decomposed`).
+pub fn restart_with(
+    ckpt: &Path,
+    deck: Option<&Path>,
+    sets: &[String],
+    backend: Option<BackendChoice>,
+    any_build: bool,
+    make: impl FnOnce(&Scene, BackendChoice) -> Result<Box<dyn Backend>, RunError>,
+) -> Result<(Scene, Box<dyn Backend>, Resume), RunError> {
     use crate::checkpoint;
     let (meta, build_warning) =
         checkpoint::read_meta(ckpt, any_build).map_err(RunError::Restart)?;
@@ -1005,7 +1047,7 @@ pub fn restart(
                     meta.adapter
                 ))
             })?,
-        _ => make_backend(&scene, written)?,
+        _ => make(&scene, written)?,
     };
     let arrays = checkpoint::read_arrays(ckpt, &meta).map_err(RunError::Restart)?;
     // (A checkpoint of an earlier build, taken with --any-build, may not record them.)

@@ -81,6 +81,13 @@ pub trait Backend {
     fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
         Vec::new()
     }
+    /// Over MPI, on the ranks other than 0: do what rank 0's calls announce until it is
+    /// done (`decomp::Decomposed`); nothing elsewhere.
+    fn serve(&mut self) {}
+    /// A decomposed run's blocks and their load (`decomp`), for the summary.
+    fn decomposition(&self) -> Option<serde_json::Value> {
+        None
+    }
     /// Every array of the run's state by name, as raw bytes (a checkpoint).
     fn state_arrays(&mut self) -> crate::checkpoint::Arrays;
     /// Load the arrays of `state_arrays` (same layout, same backend and precision).
@@ -88,6 +95,14 @@ pub trait Backend {
         &mut self,
         arrays: &std::collections::BTreeMap<String, Vec<u8>>,
     ) -> Result<(), String>;
+}
+
+/// `Backend::inflow_energy` from the boundary books: the energy plane of the face
+/// accumulators (after the materials' mass planes), then the node accumulators.
+pub fn inflow_energy_of(l: &Layout, bflux: &[f64], bnode: &[f64]) -> f64 {
+    let (nm, p) = (l.nmat, l.perimeter());
+    let faces: f64 = (0..p).map(|s| bflux[nm * p + s]).sum();
+    faces + bnode.iter().sum::<f64>()
 }
 
 /// Copy a checkpoint's array into a field, refusing a missing one or another size.
@@ -374,9 +389,8 @@ impl<R: Real> Backend for CpuBackend<R> {
         self.layout.inflow_by_side(&v)
     }
     fn inflow_energy(&mut self) -> f64 {
-        let (nm, p) = (self.layout.nmat, self.layout.perimeter());
-        let faces: f64 = (0..p).map(|s| self.f.bflux[nm * p + s].f64()).sum();
-        faces + self.f.bnode.iter().map(|x| x.f64()).sum::<f64>()
+        let f64s = |b: &[R]| b.iter().map(|x| x.f64()).collect::<Vec<f64>>();
+        inflow_energy_of(&self.layout, &f64s(&self.f.bflux), &f64s(&self.f.bnode))
     }
     fn booked(&mut self) -> [f64; 3] {
         cpu::sliver::booked(&self.layout, &self.f)

@@ -15,54 +15,90 @@ fn check<R: Real>(deck: &str, sets: &[&str], steps: u64, blocks: &[usize], axis:
     let t_end = s.deck.time.t_end_s;
     let mut whole = CpuBackend::<R>::new(&s);
     whole.advance_to(t_end, steps);
-    let step = whole.control().step;
-    let want: Vec<(String, Vec<R>)> = whole
-        .f
-        .arrays()
-        .into_iter()
-        .map(|(n, b)| (n.to_string(), b.to_vec()))
-        .collect();
+    let want = Assembled::of(&mut whole);
     for &n in blocks {
         let mut d = Decomposed::<R>::new(&s, n, axis).unwrap_or_else(|e| panic!("{deck}: {e}"));
         d.advance_to(t_end, steps);
-        assert_eq!(d.blocks[0].backend.control().step, step, "{deck}: steps");
-        let got = d.owned_arrays();
-        // Every array on the grid (not the boundary books) is compared.
-        let n_grid = s.layout.n;
-        let on_grid = want
-            .iter()
-            .filter(|(k, v)| !v.is_empty() && v.len() % n_grid == 0 && k != "bflux" && k != "bnode")
-            .count();
-        assert_eq!(got.len(), on_grid, "{deck}: arrays compared");
-        for (name, v) in &got {
-            let w = &want.iter().find(|(k, _)| k == name).expect("array").1;
-            assert_eq!(v.len(), w.len(), "{deck}, {n} blocks: {name} length");
-            let bad = v
-                .iter()
-                .zip(w)
-                .position(|(a, b)| a.to_bits64() != b.to_bits64());
-            assert!(
-                bad.is_none(),
-                "{deck}, {n} blocks along axis {axis}, {steps} steps: {name} differs at entry {bad:?}"
-            );
+        let what = format!(
+            "{deck}, {n} blocks along {}, {steps} steps",
+            ["x", "y"][axis]
+        );
+        want.same(&Assembled::of(&mut d), &what);
+        println!("{what}: state, control block, sums and books bitwise equal");
+    }
+}
+
+/// What the driver reads of a backend, as bits: every array of the state (a checkpoint,
+/// the control block and the boundary books included), the sums, the books, the inflow
+/// and the fields.
+struct Assembled {
+    state: Vec<(String, Vec<u8>)>,
+    step: u64,
+    sums: Vec<u64>,
+}
+
+impl Assembled {
+    fn of(b: &mut dyn Backend) -> Self {
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        let mut sums = bits(&b.sums());
+        sums.extend(bits(&b.booked()));
+        sums.extend(bits(&b.inflow().concat()));
+        sums.push(b.inflow_energy().to_bits());
+        let f = b.fields();
+        for a in [&f.vf, &f.rho, &f.e, &f.ux, &f.uy, &f.sv] {
+            sums.extend(a.iter().map(|x| x.to_bits() as u64));
         }
-        println!(
-            "{deck} {sets:?}: {n} blocks along {}, {step} steps, {} arrays bitwise equal",
-            ["x", "y"][axis],
-            got.len()
+        Assembled {
+            state: b.state_arrays(),
+            step: b.control().step,
+            sums,
+        }
+    }
+    fn same(&self, got: &Assembled, what: &str) {
+        assert_eq!(got.step, self.step, "{what}: steps");
+        assert_eq!(got.state.len(), self.state.len(), "{what}: arrays");
+        for ((k, v), (kw, w)) in got.state.iter().zip(&self.state) {
+            assert_eq!(k, kw, "{what}: array order");
+            assert_eq!(v.len(), w.len(), "{what}: {k} length");
+            let bad = v.iter().zip(w).position(|(a, b)| a != b);
+            assert!(bad.is_none(), "{what}: {k} differs at byte {bad:?}");
+        }
+        let bad = got.sums.iter().zip(&self.sums).position(|(a, b)| a != b);
+        assert_eq!(
+            got.sums.len(),
+            self.sums.len(),
+            "{what}: sums and fields length"
+        );
+        assert!(
+            bad.is_none(),
+            "{what}: sums, books or fields differ at {bad:?}"
         );
     }
 }
 
-trait Bits {
-    fn to_bits64(self) -> u64;
-}
-impl<R: Real> Bits for R {
-    fn to_bits64(self) -> u64 {
-        let b = bytemuck::bytes_of(&self);
-        let mut x = [0u8; 8];
-        x[..b.len()].copy_from_slice(b);
-        u64::from_le_bytes(x)
+#[test]
+fn a_checkpoint_continues_on_any_number_of_blocks() {
+    // A decomposed run's checkpoint is the whole grid's: SS109 on 2 blocks along y for
+    // 150 steps, loaded into 3 blocks along x and into the undivided backend, 150 more
+    // steps each, against 300 straight steps.
+    let s = scene("ballistic/ss109_on_5.0mm.toml", &["grid.cells=[48, 120]"]);
+    let t_end = s.deck.time.t_end_s;
+    let mut straight = CpuBackend::<f32>::new(&s);
+    straight.advance_to(t_end, 300);
+    let want = Assembled::of(&mut straight);
+    let mut first = Decomposed::<f32>::new(&s, 2, 1).unwrap();
+    first.advance_to(t_end, 150);
+    let ckpt: std::collections::BTreeMap<String, Vec<u8>> =
+        first.state_arrays().into_iter().collect();
+    let mut on_x = Decomposed::<f32>::new(&s, 3, 0).unwrap();
+    let mut whole = CpuBackend::<f32>::new(&s);
+    for (b, what) in [
+        (&mut on_x as &mut dyn Backend, "3 blocks along x"),
+        (&mut whole, "the whole grid"),
+    ] {
+        b.load_state_arrays(&ckpt).unwrap();
+        b.advance_to(t_end, 150);
+        want.same(&Assembled::of(b), &format!("2 blocks along y, then {what}"));
     }
 }
 
@@ -113,5 +149,114 @@ fn a_halo_carries_the_state_a_step_reads_first() {
                 "{deck}: {must} not an input: {inputs:?}"
             );
         }
+    }
+}
+
+#[test]
+fn run_decomp_gives_the_undivided_run() {
+    // `ballista run --decomp` (blocks in one process): the same checkpoint state, history
+    // and summary as the plain run, and a restart of it on another cut.
+    let bin = env!("CARGO_BIN_EXE_ballista");
+    let tmp =
+        |n: &str| std::env::temp_dir().join(format!("ballista_decomp_{n}_{}", std::process::id()));
+    let (plain, split, cont) = (tmp("plain"), tmp("split"), tmp("cont"));
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        let mut c = std::process::Command::new(bin);
+        c.args([
+            "run",
+            deck("ballistic/ss109_on_5.0mm.toml").to_str().unwrap(),
+            "--quiet",
+            "--force",
+        ]);
+        c.args(["--backend", "cpu", "--out", out.to_str().unwrap()]);
+        for s in [
+            "grid.cells=[32, 128]",
+            "time.t_end=4.0e-6",
+            "output.png_times=[]",
+            "output.checkpoint_every=2.0e-6",
+            "output.checkpoint_keep=2",
+            "output.checkpoint_at_end=true",
+        ] {
+            c.args(["--set", s]);
+        }
+        let o = c.args(extra).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    run(&plain, &[]);
+    run(&split, &["--decomp", "1x3"]);
+    let first = ballista::checkpoint::list(&split)
+        .into_iter()
+        .next()
+        .expect("a checkpoint");
+    let o = std::process::Command::new(bin)
+        .args([
+            "run",
+            "--quiet",
+            "--restart",
+            first.to_str().unwrap(),
+            "--out",
+            cont.to_str().unwrap(),
+            "--decomp",
+            "2x1",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "restart: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let last = |d: &std::path::Path| {
+        let c = ballista::checkpoint::list(d).pop().unwrap();
+        let (meta, _) = ballista::checkpoint::read_meta(&c, false).unwrap();
+        ballista::checkpoint::read_arrays(&c, &meta).unwrap()
+    };
+    let want = last(&plain);
+    let s = scene("ballistic/ss109_on_5.0mm.toml", &["grid.cells=[32, 128]"]);
+    let b = CpuBackend::<f32>::new(&s);
+    let mut keep: Vec<&str> = ballista::decomp::step_inputs(&b.schedule, &b.layout);
+    keep.extend(["bflux", "bnode", "ctrl"]);
+    let summary = |d: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+    };
+    for (d, what) in [
+        (&split, "--decomp 1x3"),
+        (&cont, "then --decomp 2x1 from 2 µs"),
+    ] {
+        let got = last(d);
+        let mut compared = 0;
+        for k in &keep {
+            if let Some(w) = want.get(*k) {
+                assert!(got.get(*k) == Some(w), "{what}: {k} differs");
+                compared += 1;
+            }
+        }
+        assert!(compared >= 10, "{what}: {compared} arrays");
+        let h = |d: &std::path::Path| std::fs::read_to_string(d.join("history.csv")).unwrap();
+        assert!(h(&plain) == h(d), "{what}: history.csv");
+        let (a, b) = (summary(&plain), summary(d));
+        for k in [
+            "steps",
+            "mass_kg",
+            "kinetic_energy_j",
+            "internal_energy_j",
+            "mass_error",
+            "energy_error",
+            "results",
+            "verdict",
+        ] {
+            assert_eq!(a.get(k), b.get(k), "{what}: summary.{k}");
+        }
+        assert!(
+            b["decomposition"]["blocks"].is_u64(),
+            "{what}: decomposition"
+        );
+    }
+    for d in [plain, split, cont] {
+        let _ = std::fs::remove_dir_all(d);
     }
 }
