@@ -148,12 +148,28 @@ impl Transport for Local {
     }
 }
 
+/// Where the cuts go along the axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Split {
+    /// As many tiles in each block as the tiles allow.
+    Even,
+    /// About the same load in each block (`slab_loads`): the materials live in each tile
+    /// at the start, plus a little for every tile.
+    ByLoad,
+}
+
+/// Stepping cost of a quiet tile relative to one material live in a tile, for the split
+/// by load (docs/scaling.md, "Load balance").
+pub const QUIET_TILE_COST: f64 = 0.3;
+
 /// How to cut: a number of blocks and, optionally, the axis (`--decomp N`, `NxM`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Spec {
     pub blocks: usize,
     /// 0: blocks of columns (cut along x), 1: of rows; None: across the longer axis.
     pub axis: Option<usize>,
+    /// Cut evenly by tiles (`Split::Even`), not by load (`Split::ByLoad`, the default).
+    pub even: bool,
 }
 
 impl Spec {
@@ -167,15 +183,18 @@ impl Spec {
             None => num(s).map(|n| Spec {
                 blocks: n,
                 axis: None,
+                even: false,
             }),
             Some((a, b)) => match (num(a), num(b)) {
                 (Some(n), Some(1)) => Some(Spec {
                     blocks: n,
                     axis: Some(0),
+                    even: false,
                 }),
                 (Some(1), Some(n)) => Some(Spec {
                     blocks: n,
                     axis: Some(1),
+                    even: false,
                 }),
                 _ => None,
             },
@@ -217,6 +236,69 @@ struct Load {
     live_material_share: f64,
     comm_s: f64,
     pass_s: BTreeMap<String, f64>,
+}
+
+/// The load of each slab of tiles along `axis` (`Split::ByLoad`): per tile, the
+/// materials live in it at the start (held in it or a neighbour, as `cpu::tiles` counts
+/// them: the stepping cost of a cell grows with the materials it carries), plus
+/// `QUIET_TILE_COST` for every tile.
+fn slab_loads(scene: &Scene, axis: usize) -> Vec<f64> {
+    let l = &scene.layout;
+    let (tx, ty) = l.tiles_xy();
+    let slabs = if axis == 0 { tx } else { ty };
+    let mut held = vec![0u32; tx * ty];
+    for m in 0..l.nmat {
+        for j in 0..l.ny {
+            for i in 0..l.nx {
+                if scene.vf[m * l.n + l.idx(i + GHOST, j + GHOST)] > 0.0 {
+                    held[i / TILE + tx * (j / TILE)] |= 1 << m;
+                }
+            }
+        }
+    }
+    let skips = scene.skips_quiet_tiles();
+    let mut loads = vec![0.0; slabs];
+    for b in 0..ty {
+        for a in 0..tx {
+            let mut live = 0u32;
+            for (x, y) in (a.saturating_sub(1)..(a + 2).min(tx))
+                .flat_map(|x| (b.saturating_sub(1)..(b + 2).min(ty)).map(move |y| (x, y)))
+            {
+                live |= held[x + tx * y];
+            }
+            // Without skipping every tile computes every material.
+            let mats = if skips {
+                live.count_ones()
+            } else {
+                l.nmat as u32
+            };
+            loads[if axis == 0 { a } else { b }] += mats as f64 + QUIET_TILE_COST;
+        }
+    }
+    loads
+}
+
+/// The first tile of each of `n` blocks along `tiles` tiles, and the end: even, or where
+/// the running load first reaches each block's share (every block at least one tile).
+fn cut_tiles(loads: Option<&[f64]>, tiles: usize, n: usize) -> Vec<usize> {
+    let Some(w) = loads else {
+        return (0..=n).map(|k| k * tiles / n).collect();
+    };
+    let total: f64 = w.iter().sum();
+    let mut cuts = vec![0];
+    let mut run = 0.0;
+    let mut t = 0;
+    for k in 1..n {
+        let share = total * k as f64 / n as f64;
+        // At least one tile past the last cut, and one left for each block after.
+        while t < tiles - (n - k) && (t < cuts[k - 1] + 1 || run + w[t] / 2.0 < share) {
+            run += w[t];
+            t += 1;
+        }
+        cuts.push(t);
+    }
+    cuts.push(tiles);
+    cuts
 }
 
 /// Arrays that are not fields on the grid (the boundary books and the control block).
@@ -410,14 +492,15 @@ impl<R: Real> Decomposed<R> {
     /// Cut `scene` along `axis` (0: x, 1: y) into `n` blocks of whole tiles, as even as the
     /// tiles allow, all in this process.
     pub fn new(scene: &Scene, n: usize, axis: usize) -> Result<Self, String> {
-        Self::with_transport(scene, n, axis, Box::new(Local))
+        Self::with_transport(scene, n, axis, Split::Even, Box::new(Local))
     }
 
-    /// The same, with this rank's blocks (`Transport::holder`) only.
+    /// Cut where `split` says, with this rank's blocks (`Transport::holder`) only.
     pub fn with_transport(
         scene: &Scene,
         n: usize,
         axis: usize,
+        split: Split,
         transport: Box<dyn Transport>,
     ) -> Result<Self, String> {
         let g = &scene.layout;
@@ -435,9 +518,11 @@ impl<R: Real> Decomposed<R> {
                 ["x", "y"][axis]
             ));
         }
+        let loads = (split == Split::ByLoad).then(|| slab_loads(scene, axis));
+        let cuts = cut_tiles(loads.as_deref(), tiles, n);
         let parts: Vec<Part> = (0..n)
             .map(|k| {
-                let (t0, t1) = (k * tiles / n, (k + 1) * tiles / n);
+                let (t0, t1) = (cuts[k], cuts[k + 1]);
                 let own = t0 * TILE..(t1 * TILE).min(cells);
                 let span = own.start.saturating_sub(HALO_ROWS)..(own.end + HALO_ROWS).min(cells);
                 let layout = block_layout(g, axis, &span);
@@ -1200,7 +1285,8 @@ impl<R: Real> Backend for Decomposed<R> {
             })
             .collect();
         let g = &self.layout;
-        let across = if self.axis == 0 { g.ny } else { g.nx };
+        // A halo message holds whole rows (or columns), ghosts included.
+        let across = if self.axis == 0 { g.h } else { g.w };
         let axis = ["x", "y"][self.axis];
         Some(serde_json::json!({
             "blocks": self.parts.len(),

@@ -165,6 +165,11 @@ struct RunArgs {
     /// are the undivided run's, bit for bit. CPU path only.
     #[arg(long)]
     decomp: Option<String>,
+    /// With --decomp: cut where each block gets about the same load (`load`: the tiles
+    /// holding material at the start count fully, the others little) or the same number
+    /// of tiles (`even`).
+    #[arg(long, default_value = "load", value_parser = ["load", "even"])]
+    split: String,
 }
 
 /// How many ranks an MPI launcher started, where one did (its environment).
@@ -178,6 +183,7 @@ fn launcher_ranks() -> Option<usize> {
 #[allow(clippy::type_complexity)]
 fn decomposition(
     decomp: Option<&str>,
+    even: bool,
 ) -> Result<
     (
         usize,
@@ -186,7 +192,10 @@ fn decomposition(
     String,
 > {
     use ballista::decomp::{Local, Spec};
-    let spec = decomp.map(Spec::parse).transpose()?;
+    let spec = decomp
+        .map(Spec::parse)
+        .transpose()?
+        .map(|s| Spec { even, ..s });
     #[cfg(feature = "mpi")]
     if ballista::mpi_transport::launched() {
         use ballista::decomp::Transport;
@@ -201,7 +210,12 @@ fn decomposition(
             }
             let axis = spec.and_then(|s| s.axis);
             let rank = m.rank();
-            return Ok((rank, Some((Spec { blocks: n, axis }, Box::new(m)))));
+            let spec = Spec {
+                blocks: n,
+                axis,
+                even,
+            };
+            return Ok((rank, Some((spec, Box::new(m)))));
         }
     }
     #[cfg(not(feature = "mpi"))]
@@ -239,8 +253,9 @@ fn run_main(a: RunArgs) -> ExitCode {
         json,
         progress_every,
         decomp,
+        split,
     } = a;
-    let (rank, mut split) = match decomposition(decomp.as_deref()) {
+    let (rank, mut split) = match decomposition(decomp.as_deref(), split == "even") {
         Ok(x) => x,
         Err(e) => {
             eprintln!("error: {e}");

@@ -5,7 +5,7 @@
 //! quiet-tile skipping on, for 2 to 6 blocks (some ending in a partial tile).
 
 mod common;
-use ballista::decomp::Decomposed;
+use ballista::decomp::{Decomposed, Local, Split};
 use ballista::real::Real;
 use ballista::solver::{Backend, CpuBackend};
 use common::*;
@@ -259,4 +259,26 @@ fn run_decomp_gives_the_undivided_run() {
     for d in [plain, split, cont] {
         let _ = std::fs::remove_dir_all(d);
     }
+}
+
+#[test]
+fn a_split_by_load_gives_the_void_more_cells_and_the_same_run() {
+    // SS109 at 0.2 mm, 4 blocks along y: 15 mm of void below the plate, the plate, the
+    // bullet. By load the void's block holds more rows than by tiles; the run is the same.
+    let s = scene("ballistic/ss109_on_5.0mm.toml", &["grid.cells=[60, 240]"]);
+    let t_end = s.deck.time.t_end_s;
+    let even = Decomposed::<f32>::new(&s, 4, 1).unwrap();
+    let mut load =
+        Decomposed::<f32>::with_transport(&s, 4, 1, Split::ByLoad, Box::new(Local)).unwrap();
+    let own = |d: &Decomposed<f32>| d.parts.iter().map(|p| p.own.clone()).collect::<Vec<_>>();
+    println!("even {:?}, by load {:?}", own(&even), own(&load));
+    assert!(
+        load.parts[0].own.len() > even.parts[0].own.len(),
+        "by load {:?}",
+        own(&load)
+    );
+    let mut whole = CpuBackend::<f32>::new(&s);
+    whole.advance_to(t_end, 150);
+    load.advance_to(t_end, 150);
+    Assembled::of(&mut whole).same(&Assembled::of(&mut load), "4 blocks by load");
 }

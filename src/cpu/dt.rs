@@ -140,6 +140,7 @@ fn eos_q_dt_pure<R: Real>(
     prm: &Params,
     mat: &MaterialParams,
     with_q: bool,
+    [dt_cols, dt_rows]: [std::ops::Range<usize>; 2],
     ff: &EosQDt<R>,
 ) -> (R, u32, bool) {
     let (pm_w, cs_w, q_w) = (ff.pm.writer(), ff.cs.writer(), ff.q.writer());
@@ -200,7 +201,9 @@ fn eos_q_dt_pure<R: Real>(
                     &mut q[i0..i1],
                     &mut dt,
                 );
-                for k in 0..m {
+                // (Only the cells that may set dt: every interior cell, or a block's own.)
+                let ks = dt_cols.start.max(i0) - i0..dt_cols.end.min(i1) - i0;
+                for k in ks.filter(|_| dt_rows.contains(&j)) {
                     let cand = if dt[k] < R::ZERO {
                         (R::ZERO, (c + k) as u32, true)
                     } else {
@@ -356,10 +359,9 @@ pub fn eos_q_dt<R: Real>(
 ) -> (R, u32, bool) {
     let ff = &fv;
     let every = [GHOST..GHOST + l.nx, GHOST..GHOST + l.ny];
-    let [dt_cols, dt_rows] = dt_cells.unwrap_or(every.clone());
-    let all_rows = [dt_cols.clone(), dt_rows.clone()] == every;
-    if l.pure1 && !l.strength && !tiles.enabled && all_rows && super::row_loops() {
-        return eos_q_dt_pure(l, prm, &mats[0], with_q, ff);
+    let [dt_cols, dt_rows] = dt_cells.unwrap_or(every);
+    if l.pure1 && !l.strength && !tiles.enabled && super::row_loops() {
+        return eos_q_dt_pure(l, prm, &mats[0], with_q, [dt_cols, dt_rows], ff);
     }
     let (pm, cs, q) = (ff.pm.writer(), ff.cs.writer(), ff.q.writer());
     let none = (R::of(DT_NONE as f64), u32::MAX, false);
