@@ -1,11 +1,11 @@
-//! Domain decomposition by blocks of rows or columns with deep halos, and the run on them:
+//! Domain decomposition into blocks of tiles with deep halos, and the run on them:
 //! in one process (`Local`), or one block per MPI rank (`crate::mpi_transport`, the `mpi`
 //! feature). Both go through the same code here; only the `Transport` moves the bytes.
 //!
-//! A grid is cut along x or y into blocks of whole tiles (16 cells) along that axis. Each
-//! block is a scene of its own: the rows (or columns) it owns plus `HALO_ROWS` of each
-//! neighbour's (its halo), all of the other axis, with the same layout flags and geometry
-//! as the whole grid (a block along x computes its radii from the whole grid's columns,
+//! A grid is cut along x, y or both into a grid of blocks of whole tiles (16 cells). Each
+//! block is a scene of its own: the cells it owns plus `HALO_ROWS` of its neighbours' on
+//! each side it was cut (its halo, corners included), with the same layout flags and
+//! geometry as the whole grid (a block computes its radii from the whole grid's columns,
 //! `Layout::i0`), and a transmitting side where it was cut. It runs the whole schedule,
 //! every pass, on all its cells.
 //!
@@ -16,8 +16,9 @@
 //! the undivided run's: every array a step reads before it writes it (`step_inputs`, from
 //! the pass table: the state's copy 0, uⁿ, and the per-cell accumulators), the others
 //! being overwritten before any pass reads them. What the cut side's ghosts do reaches at
-//! most 12 cells into the halo. After each step every block sends its neighbours the
-//! cells of those arrays their halos hold (one message per neighbour and step), so the
+//! most 12 cells into the halo. After each step every block sends each neighbour (corner
+//! neighbours too) the cells of those arrays its halo holds of the block's own (one
+//! message per neighbour and step), so the
 //! next step starts exact again. The one value a step takes from outside its reach is
 //! dt: every block's eos_q_dt reduces over its owned cells only, and the blocks'
 //! candidates are reduced in the order of `cpu::dt::better` with global cell indices, so
@@ -31,16 +32,18 @@
 //! the conservation sums and the books are per-tile partials (`cpu::reduce::tile_partials`)
 //! of the owned tiles, added in the whole grid's tile order as the undivided run adds
 //! them; the boundary books are per face and per node, each taken from the block that
-//! owns it; fields and checkpoints are the owned cells put in place. A checkpoint of a
-//! decomposed run is the undivided run's, so it continues on any number of blocks.
+//! owns it; fields and checkpoints are the owned cells put in place. The state a
+//! checkpoint of a decomposed run holds for a continuation (the step inputs, the books,
+//! the control block) is the undivided run's, so it continues on any number of blocks.
+//! (Scratch arrays may differ on quiet tiles, where the undivided run skips a tile that a
+//! block near a cut computes: docs/scaling.md.)
 //!
 //! Over MPI, rank 0 runs the driver (`run::run_resumed`) on a `Decomposed` whose other
 //! blocks live on the other ranks; each of its calls is first announced to them
 //! (`Transport::announce`), and they `serve` it: step, or send their part of a sum or a
 //! field. Every rank reads the deck (and a checkpoint) itself.
 //!
-//! Not yet here: blocks along both axes at once, GPU blocks, and the halo exchange
-//! overlapped with interior work.
+//! Not yet here: GPU blocks, 3D, and the halo exchange overlapped with interior work.
 
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -55,21 +58,67 @@ use crate::solver::{Backend, ControlHost, CpuBackend, HostFields};
 /// (< 12).
 pub const HALO_ROWS: usize = TILE;
 
-/// One block: its backend, and the whole grid's interior cells along the cut axis it owns
-/// and those it holds.
+/// One block: its backend.
 pub struct Block<R: Real> {
     pub backend: CpuBackend<R>,
-    pub own: Range<usize>,
-    pub span: Range<usize>,
 }
 
-/// Where a block lies, known to every rank: the interior cells along the cut it owns and
-/// holds, and its layout.
+/// Where a block lies, known to every rank: the whole grid's interior cells it owns and
+/// holds along x and y (0 the first), and its layout.
 #[derive(Clone, Debug)]
 pub struct Part {
-    pub own: Range<usize>,
-    pub span: Range<usize>,
+    pub own: [Range<usize>; 2],
+    pub span: [Range<usize>; 2],
     pub layout: Layout,
+}
+
+impl Part {
+    /// The whole grid's array positions this block gives for the whole grid along `axis`
+    /// (local positions plus `span.start`): its owned cells, and at the grid's edges the
+    /// ghosts and the last node row or column.
+    fn owned_positions(&self, g: &Layout, axis: usize) -> Range<usize> {
+        let (own, span) = (&self.own[axis], &self.span[axis]);
+        let cells = if axis == 0 { g.nx } else { g.ny };
+        let first = if own.start == 0 { 0 } else { own.start + GHOST };
+        let last = if own.end == cells {
+            cells + 2 * GHOST + 1
+        } else {
+            own.end + GHOST
+        };
+        first - span.start..last - span.start
+    }
+    /// The array positions of the whole grid's this block holds along `axis` (local): its
+    /// cells, and the ghosts where it was not cut.
+    fn held_positions(&self, g: &Layout, axis: usize) -> Range<usize> {
+        let span = &self.span[axis];
+        let cells = if axis == 0 { g.nx } else { g.ny };
+        let first = if span.start == 0 { 0 } else { GHOST };
+        let last = span.len() + GHOST + if span.end == cells { GHOST + 1 } else { 0 };
+        first..last
+    }
+    /// The local array positions of the whole grid's positions `r` along `axis`.
+    fn local(&self, axis: usize, r: &Range<usize>) -> Range<usize> {
+        r.start - self.span[axis].start..r.end - self.span[axis].start
+    }
+    /// The whole grid's positions of the local positions `r` along `axis`.
+    fn global(&self, axis: usize, r: &Range<usize>) -> Range<usize> {
+        r.start + self.span[axis].start..r.end + self.span[axis].start
+    }
+}
+
+/// Whether array position `c` of block `p` is one of the cells it owns.
+fn owns(p: &Part, c: u32) -> bool {
+    let w = p.layout.w;
+    let at = [c as usize % w, c as usize / w];
+    (0..2).all(|a| {
+        let lo = p.own[a].start - p.span[a].start + GHOST;
+        (lo..lo + p.own[a].len()).contains(&at[a])
+    })
+}
+
+/// The overlap of two ranges.
+fn meet(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
+    a.start.max(b.start)..a.end.min(b.end).max(a.start.max(b.start))
 }
 
 /// Bytes from one block to another, and the ranks holding them.
@@ -162,63 +211,62 @@ pub enum Split {
 /// by load (docs/scaling.md, "Load balance").
 pub const QUIET_TILE_COST: f64 = 0.3;
 
-/// How to cut: a number of blocks and, optionally, the axis (`--decomp N`, `NxM`).
+/// How to cut: a number of blocks and, optionally, how many along x and y (`--decomp N`,
+/// `NxM`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Spec {
     pub blocks: usize,
-    /// 0: blocks of columns (cut along x), 1: of rows; None: across the longer axis.
-    pub axis: Option<usize>,
+    /// Blocks along x and y; None: all `blocks` across the longer axis.
+    pub grid: Option<[usize; 2]>,
     /// Cut evenly by tiles (`Split::Even`), not by load (`Split::ByLoad`, the default).
     pub even: bool,
 }
 
 impl Spec {
-    /// "4" (the axis with more cells), "4x1" (4 blocks along x), "1x4" (along y).
+    /// "4" (across the longer axis), "4x1" (4 blocks along x), "1x4" (along y), "2x3"
+    /// (2 along x times 3 along y).
     pub fn parse(s: &str) -> Result<Spec, String> {
         let bad = || {
-            format!("--decomp {s:?}: give a block count (4) or blocks along x and y (4x1, 1x4); blocks along both axes at once are not supported yet")
+            format!(
+                "--decomp {s:?}: give a block count (4), or blocks along x and y (4x1, 1x4, 2x2)"
+            )
         };
         let num = |t: &str| t.trim().parse::<usize>().ok().filter(|&n| n > 0);
         match s.split_once(['x', 'X']) {
             None => num(s).map(|n| Spec {
                 blocks: n,
-                axis: None,
+                grid: None,
                 even: false,
             }),
-            Some((a, b)) => match (num(a), num(b)) {
-                (Some(n), Some(1)) => Some(Spec {
-                    blocks: n,
-                    axis: Some(0),
-                    even: false,
-                }),
-                (Some(1), Some(n)) => Some(Spec {
-                    blocks: n,
-                    axis: Some(1),
-                    even: false,
-                }),
-                _ => None,
-            },
+            Some((a, b)) => num(a).zip(num(b)).map(|(a, b)| Spec {
+                blocks: a * b,
+                grid: Some([a, b]),
+                even: false,
+            }),
         }
         .ok_or_else(bad)
     }
-    /// The axis to cut on `l`: the one asked for, else the one with more cells (its cuts
-    /// are the shorter, so the halos the smaller).
-    pub fn axis_for(&self, l: &Layout) -> usize {
-        self.axis
-            .unwrap_or(if l.dim > 1 && l.ny > l.nx { 1 } else { 0 })
+    /// The blocks along x and y on `l`: as asked, else all across the axis with more
+    /// cells (its cuts are the shorter, so the halos the smaller).
+    pub fn grid_for(&self, l: &Layout) -> [usize; 2] {
+        self.grid.unwrap_or(if l.dim > 1 && l.ny > l.nx {
+            [1, self.blocks]
+        } else {
+            [self.blocks, 1]
+        })
     }
 }
 
-/// A grid cut into blocks along one axis that step together.
+/// A grid cut into blocks that step together.
 pub struct Decomposed<R: Real> {
     /// This rank's blocks (all of them in one process), `first` the index of the first.
     pub blocks: Vec<Block<R>>,
     pub first: usize,
     /// Every block's place.
     pub parts: Vec<Part>,
-    /// The whole grid's layout, and the axis cut (0: x, blocks of columns; 1: y, of rows).
+    /// The whole grid's layout, and the blocks along x and y (block k at (k % nx, k / nx)).
     pub layout: Layout,
-    pub axis: usize,
+    pub grid: [usize; 2],
     /// The arrays a halo carries (`step_inputs`), found once.
     inputs: Vec<&'static str>,
     transport: Box<dyn Transport>,
@@ -304,78 +352,75 @@ fn cut_tiles(loads: Option<&[f64]>, tiles: usize, n: usize) -> Vec<usize> {
 /// Arrays that are not fields on the grid (the boundary books and the control block).
 const NOT_ON_THE_GRID: [&str; 2] = ["bflux", "bnode"];
 
-/// The array index ranges of a block's array (local) and the whole grid's (global) that
-/// cover the same cells: per plane, the rows (axis 1) or, row by row, the columns (axis 0).
-/// `f(local, global, len)` for each contiguous piece of the block's array positions
-/// `local` along the axis, which are the whole grid's `local + span_start`.
+/// The array index ranges of a block's array (layout `b`) and the whole grid's (`g`) that
+/// cover the same cells: for each plane and each row of the block's positions `rows`, the
+/// columns `cols`; the block's position (0, 0) is the whole grid's `off`. `f(local,
+/// global, len)` for each contiguous piece, in that order (planes, then rows).
 fn pieces(
     g: &Layout,
     b: &Layout,
-    axis: usize,
     planes: usize,
-    local: Range<usize>,
-    span_start: usize,
+    (cols, rows): (&Range<usize>, &Range<usize>),
+    off: [usize; 2],
     mut f: impl FnMut(usize, usize, usize),
 ) {
+    if cols.is_empty() {
+        return;
+    }
     for p in 0..planes {
-        if axis == 1 {
-            // Whole rows: local array row r is global row r + span_start.
-            let n = local.len() * g.w;
+        for r in rows.clone() {
             f(
-                p * b.n + local.start * g.w,
-                p * g.n + (local.start + span_start) * g.w,
-                n,
+                p * b.n + r * b.w + cols.start,
+                p * g.n + (r + off[1]) * g.w + cols.start + off[0],
+                cols.len(),
             );
-        } else {
-            for r in 0..g.h {
-                let (lb, gb) = (p * b.n + r * b.w, p * g.n + r * g.w);
-                f(lb + local.start, gb + local.start + span_start, local.len());
-            }
         }
     }
 }
 
-/// The layout of the cells `span` (the whole grid's interior cells along `axis`) of `g`.
-fn block_layout(g: &Layout, axis: usize, span: &Range<usize>) -> Layout {
+/// The layout of the cells `span` (the whole grid's interior cells along x and y) of `g`.
+fn block_layout(g: &Layout, span: &[Range<usize>; 2]) -> Layout {
     let mut l = g.clone();
-    if axis == 1 {
-        l.ny = span.len();
-        l.h = l.ny + 2 * GHOST + 1;
-        l.y0 = g.y0 + span.start as f32 * g.dy;
-    } else {
-        l.nx = span.len();
-        l.w = l.nx + 2 * GHOST + 1;
-        l.i0 = g.i0 + span.start;
-    }
+    l.nx = span[0].len();
+    l.w = l.nx + 2 * GHOST + 1;
+    l.i0 = g.i0 + span[0].start;
+    l.ny = span[1].len();
+    l.h = l.ny + 2 * GHOST + 1;
+    l.y0 = g.y0 + span[1].start as f32 * g.dy;
     l.n = l.w * l.h;
     l
 }
 
-/// The scene of the cells `span` (the whole grid's interior cells along `axis`) of
+/// The scene of the cells `span` (the whole grid's interior cells along x and y) of
 /// `scene`, cut sides transmitting.
-fn block_scene(scene: &Scene, axis: usize, span: &Range<usize>) -> Scene {
+fn block_scene(scene: &Scene, span: &[Range<usize>; 2]) -> Scene {
     let g = &scene.layout;
-    let l = block_layout(g, axis, span);
+    let l = block_layout(g, span);
     let mut deck = scene.deck.clone();
     let mut params = scene.params;
-    let cut_lo = span.start > 0;
-    let cut_hi = span.end < if axis == 0 { g.nx } else { g.ny };
-    let (lo, d) = if axis == 1 {
-        (g.y0 as f64, g.dy as f64)
-    } else {
-        (g.x0 as f64, g.dx as f64)
-    };
-    deck.grid.lower_m[axis] = lo + span.start as f64 * d;
-    deck.grid.upper_m[axis] = lo + span.end as f64 * d;
-    deck.grid.cells[axis] = span.len();
-    if cut_lo {
-        params.bc_kind[2 * axis] = BC_TRANSMIT;
-    }
-    if cut_hi {
-        params.bc_kind[2 * axis + 1] = BC_TRANSMIT;
+    for (a, sp) in span.iter().enumerate() {
+        let cells = if a == 0 { g.nx } else { g.ny };
+        if sp.len() == cells {
+            continue;
+        }
+        let (lo, d) = if a == 1 {
+            (g.y0 as f64, g.dy as f64)
+        } else {
+            (g.x0 as f64, g.dx as f64)
+        };
+        deck.grid.lower_m[a] = lo + sp.start as f64 * d;
+        deck.grid.upper_m[a] = lo + sp.end as f64 * d;
+        deck.grid.cells[a] = sp.len();
+        if sp.start > 0 {
+            params.bc_kind[2 * a] = BC_TRANSMIT;
+        }
+        if sp.end < cells {
+            params.bc_kind[2 * a + 1] = BC_TRANSMIT;
+        }
     }
     // Every array position of the block, ghosts included, is a cell of the whole grid.
-    let slice = |v: &[f32]| slice_block(g, &l, axis, span.start, v);
+    let off = [span[0].start, span[1].start];
+    let slice = |v: &[f32]| slice_block(g, &l, off, v);
     let (vf, rho, e) = (slice(&scene.vf), slice(&scene.rho), slice(&scene.e));
     let (ux, uy) = (slice(&scene.ux), slice(&scene.uy));
     Scene {
@@ -396,18 +441,11 @@ fn block_scene(scene: &Scene, axis: usize, span: &Range<usize>) -> Scene {
 }
 
 /// A whole-grid array's entries at every array position of a block (layout `l`, whose
-/// position 0 along `axis` is the whole grid's `span_start`).
-fn slice_block<T: Copy + Default>(
-    g: &Layout,
-    l: &Layout,
-    axis: usize,
-    span_start: usize,
-    v: &[T],
-) -> Vec<T> {
+/// position (0, 0) is the whole grid's `off`).
+fn slice_block<T: Copy + Default>(g: &Layout, l: &Layout, off: [usize; 2], v: &[T]) -> Vec<T> {
     let planes = v.len() / g.n;
-    let cells = if axis == 1 { l.h } else { l.w };
     let mut out = vec![T::default(); planes * l.n];
-    pieces(g, l, axis, planes, 0..cells, span_start, |a, b, n| {
+    pieces(g, l, planes, (&(0..l.w), &(0..l.h)), off, |a, b, n| {
         out[a..a + n].copy_from_slice(&v[b..b + n])
     });
     out
@@ -416,41 +454,44 @@ fn slice_block<T: Copy + Default>(
 /// The slots of a block's boundary books that are slots of the whole grid's: (local,
 /// global, owned), one plane. Faces (`nodes` false): x-low and x-high by row, y-low and
 /// y-high by column (`Layout::perimeter`); nodes: the same by node row and column
-/// (`Layout::boundary_node_slot`). A side the block was cut on has no slot of the whole
-/// grid's; a slot along the cut is owned by the block owning its row or column (a node
-/// row or column by the block owning the cells above or right of it, the last by the last
-/// block), a slot across it by the block at that side.
-fn book_slots(g: &Layout, p: &Part, axis: usize, nodes: bool) -> Vec<(usize, usize, bool)> {
+/// (`Layout::boundary_node_slot`). A block has the slots of a side of the whole grid's
+/// where it reaches that side; each is owned by the block owning its row or column (a
+/// node row or column by the block owning the cells above or right of it, the last by
+/// the last block).
+fn book_slots(g: &Layout, p: &Part, nodes: bool) -> Vec<(usize, usize, bool)> {
     let b = &p.layout;
     let e = nodes as usize;
-    let cells = if axis == 0 { g.nx } else { g.ny };
-    let (at_lo, at_hi) = (p.span.start == 0, p.span.end == cells);
-    let owns = |k: usize| p.own.contains(&k) || (nodes && k == cells && p.own.end == cells);
+    let cells = [g.nx, g.ny];
     let mut v = Vec::new();
-    // Rows of the x sides (along the cut when axis 1), columns of the y sides.
     for side in 0..4 {
-        let along_x = side < 2;
-        let n_local = if along_x { b.ny + e } else { b.nx + e };
+        // The x sides run along y (slots by row), the y sides along x.
+        let (run, across) = if side < 2 { (1, 0) } else { (0, 1) };
+        let reaches = if side % 2 == 0 {
+            p.span[across].start == 0
+        } else {
+            p.span[across].end == cells[across]
+        };
+        if !reaches {
+            continue;
+        }
+        let n_local = if run == 1 { b.ny + e } else { b.nx + e };
         let (lbase, gbase) = match side {
             0 => (0, 0),
             1 => (b.ny + e, g.ny + e),
             2 => (2 * (b.ny + e), 2 * (g.ny + e)),
             _ => (2 * (b.ny + e) + b.nx + e, 2 * (g.ny + e) + g.nx + e),
         };
-        // Does this side run along the cut (its slots split among the blocks)?
-        let along_cut = (axis == 1) == along_x;
+        let (own, span) = (&p.own[run], &p.span[run]);
         for k in 0..n_local {
-            if along_cut {
-                let gk = k + p.span.start;
-                // A node of a block's own corner (at a cut) goes to its x slot there, not
-                // to the whole grid's y slot.
-                let corner =
-                    nodes && !along_x && ((k == 0 && !at_lo) || (k == n_local - 1 && !at_hi));
-                if !corner {
-                    v.push((lbase + k, gbase + gk, owns(gk)));
-                }
-            } else if (side % 2 == 0 && at_lo) || (side % 2 == 1 && at_hi) {
-                v.push((lbase + k, gbase + k, true));
+            let gk = k + span.start;
+            // A node at a block's own corner, where it was cut along x, goes to the block's
+            // x slot (cut: no slot of the whole grid's), not to the whole grid's y slot.
+            let corner = nodes
+                && run == 0
+                && ((k == 0 && span.start > 0) || (k == n_local - 1 && span.end < cells[0]));
+            if !corner {
+                let owned = own.contains(&gk) || (nodes && gk == cells[run] && own.end == gk);
+                v.push((lbase + k, gbase + gk, owned));
             }
         }
     }
@@ -492,40 +533,49 @@ impl<R: Real> Decomposed<R> {
     /// Cut `scene` along `axis` (0: x, 1: y) into `n` blocks of whole tiles, as even as the
     /// tiles allow, all in this process.
     pub fn new(scene: &Scene, n: usize, axis: usize) -> Result<Self, String> {
-        Self::with_transport(scene, n, axis, Split::Even, Box::new(Local))
+        let grid = if axis == 0 { [n, 1] } else { [1, n] };
+        Self::with_transport(scene, grid, Split::Even, Box::new(Local))
     }
 
-    /// Cut where `split` says, with this rank's blocks (`Transport::holder`) only.
+    /// Cut `scene` into `grid` blocks along x and y where `split` says, with this rank's
+    /// blocks (`Transport::holder`) only.
     pub fn with_transport(
         scene: &Scene,
-        n: usize,
-        axis: usize,
+        grid: [usize; 2],
         split: Split,
         transport: Box<dyn Transport>,
     ) -> Result<Self, String> {
         let g = &scene.layout;
-        if axis >= g.dim {
-            return Err(format!(
-                "a cut along axis {axis} needs a {}D grid",
-                axis + 1
-            ));
+        if grid[1] > 1 && g.dim < 2 {
+            return Err(format!("{} blocks along y need a 2D grid", grid[1]));
         }
-        let cells = if axis == 0 { g.nx } else { g.ny };
-        let tiles = cells.div_ceil(TILE);
-        if n == 0 || n > tiles {
-            return Err(format!(
-                "{n} blocks: the grid has {tiles} tiles of {TILE} cells along {} to share",
-                ["x", "y"][axis]
-            ));
+        let mut owns: [Vec<Range<usize>>; 2] = [Vec::new(), Vec::new()];
+        for a in 0..2 {
+            let cells = if a == 0 { g.nx } else { g.ny };
+            let tiles = cells.div_ceil(TILE);
+            let n = grid[a];
+            if n == 0 || n > tiles {
+                return Err(format!(
+                    "{n} blocks along {}: the grid has {tiles} tiles of {TILE} cells along {} to share",
+                    ["x", "y"][a],
+                    ["x", "y"][a]
+                ));
+            }
+            let loads = (split == Split::ByLoad && n > 1).then(|| slab_loads(scene, a));
+            let cuts = cut_tiles(loads.as_deref(), tiles, n);
+            owns[a] = (0..n)
+                .map(|k| cuts[k] * TILE..(cuts[k + 1] * TILE).min(cells))
+                .collect();
         }
-        let loads = (split == Split::ByLoad).then(|| slab_loads(scene, axis));
-        let cuts = cut_tiles(loads.as_deref(), tiles, n);
+        let n = grid[0] * grid[1];
         let parts: Vec<Part> = (0..n)
             .map(|k| {
-                let (t0, t1) = (cuts[k], cuts[k + 1]);
-                let own = t0 * TILE..(t1 * TILE).min(cells);
-                let span = own.start.saturating_sub(HALO_ROWS)..(own.end + HALO_ROWS).min(cells);
-                let layout = block_layout(g, axis, &span);
+                let own = [owns[0][k % grid[0]].clone(), owns[1][k / grid[0]].clone()];
+                let cells = [g.nx, g.ny];
+                let span = [0, 1].map(|a| {
+                    own[a].start.saturating_sub(HALO_ROWS)..(own[a].end + HALO_ROWS).min(cells[a])
+                });
+                let layout = block_layout(g, &span);
                 Part { own, span, layout }
             })
             .collect();
@@ -535,18 +585,15 @@ impl<R: Real> Decomposed<R> {
         let blocks = mine
             .iter()
             .map(|&k| {
-                let Part { own, span, .. } = parts[k].clone();
-                let bs = block_scene(scene, axis, &span);
-                let l = &bs.layout;
+                let p = &parts[k];
+                let bs = block_scene(scene, &p.span);
                 let mut backend = CpuBackend::new(&bs);
-                let lo = own.start - span.start + GHOST;
-                let owned = lo..lo + own.len();
-                backend.dt_cells = Some(if axis == 0 {
-                    [owned, GHOST..GHOST + l.ny]
-                } else {
-                    [GHOST..GHOST + l.nx, owned]
-                });
-                Block { backend, own, span }
+                // dt and the volume check from the owned cells only.
+                backend.dt_cells = Some([0, 1].map(|a| {
+                    let lo = p.own[a].start - p.span[a].start + GHOST;
+                    lo..lo + p.own[a].len()
+                }));
+                Block { backend }
             })
             .collect::<Vec<Block<R>>>();
         let b0 = &blocks[0].backend;
@@ -557,7 +604,7 @@ impl<R: Real> Decomposed<R> {
             first,
             parts,
             layout: g.clone(),
-            axis,
+            grid,
             inputs,
             transport,
             comm_s,
@@ -633,8 +680,15 @@ impl<R: Real> Decomposed<R> {
             for b in &mut self.blocks {
                 let t0 = std::time::Instant::now();
                 let running = b.backend.f.ctrl.running != 0;
-                let vol_ok = b.backend.f.ctrl.vol_err == u32::MAX;
+                // A block keeps its own first volume error (owned cells, its index, as
+                // the undivided run keeps its first); dt_finalize sees the whole grid's.
+                let own_vol_err = b.backend.f.ctrl.vol_err;
+                let vol_ok = winner.is_none_or(|w| w.0 == u32::MAX);
+                if let Some(w) = winner {
+                    b.backend.f.ctrl.vol_err = w.0;
+                }
                 b.backend.exec(p);
+                b.backend.f.ctrl.vol_err = own_vol_err;
                 *b.backend.pass_seconds.entry(p.name()).or_default() += t0.elapsed().as_secs_f64();
                 // dt_finalize reads the sound speed and viscosity of the cell that set dt
                 // from its own arrays: the block owning it sent them.
@@ -657,33 +711,25 @@ impl<R: Real> Decomposed<R> {
             return c;
         }
         let p = &self.parts[k];
-        let (w, g) = (p.layout.w, &self.layout);
-        let (i, j) = (c as usize % w, c as usize / w);
-        let (i, j) = if self.axis == 0 {
-            (i + p.span.start, j)
-        } else {
-            (i, j + p.span.start)
-        };
-        (i + g.w * j) as u32
-    }
-
-    /// Whether a block's array position lies in the cells it owns along the cut.
-    fn owns_cell(&self, k: usize, c: u32) -> bool {
-        let p = &self.parts[k];
         let w = p.layout.w;
-        let along = if self.axis == 0 {
-            c as usize % w
-        } else {
-            c as usize / w
-        };
-        (p.own.start - p.span.start + GHOST..p.own.end - p.span.start + GHOST).contains(&along)
+        let (i, j) = (
+            c as usize % w + p.span[0].start,
+            c as usize / w + p.span[1].start,
+        );
+        (i + self.layout.w * j) as u32
     }
 
-    /// The blocks' dt candidates (owned cells) and volume errors (owned cells), reduced with
-    /// the whole grid's cell indices in `better`'s order and handed to every block; returns
-    /// the winning candidate's dt, NaN flag, and the sound speed and viscosity of its cell
-    /// (None where it set no cell).
-    fn reduce_dt(&mut self) -> (f64, bool, Option<f64>, Option<f64>) {
+    /// Whether a block's array position is one of the cells it owns.
+    fn owns_cell(&self, k: usize, c: u32) -> bool {
+        owns(&self.parts[k], c)
+    }
+
+    /// The blocks' dt candidates (owned cells) reduced with the whole grid's cell indices in
+    /// `better`'s order and handed to every block, and their volume errors (owned cells)
+    /// reduced to the whole grid's first; returns that volume error, the winning
+    /// candidate's NaN flag, and the sound speed and viscosity of its cell (None where it
+    /// set no cell).
+    fn reduce_dt(&mut self) -> (u32, bool, Option<f64>, Option<f64>) {
         let t0 = std::time::Instant::now();
         // Per local block: dt, global cell, NaN, cs, q (NaN: no cell), volume error.
         let mut mine = Vec::new();
@@ -730,29 +776,32 @@ impl<R: Real> Decomposed<R> {
         }
         for b in &mut self.blocks {
             b.backend.pending_dt = best;
-            b.backend.f.ctrl.vol_err = vol_err;
         }
         let dt = t0.elapsed().as_secs_f64();
         for s in &mut self.comm_s {
             *s += dt;
         }
-        let (dt_best, _, nan) = best.expect("a block");
+        let (_, _, nan) = best.expect("a block");
         let some = |x: f64| (!x.is_nan()).then_some(x);
-        (dt_best.f64(), nan, some(at_best.0), some(at_best.1))
+        (vol_err, nan, some(at_best.0), some(at_best.1))
     }
 
-    /// The cells along the cut of block `to`'s halo that block `from` owns.
-    fn halo_cells(&self, from: usize, to: usize) -> Range<usize> {
-        let t = &self.parts[to];
-        if from + 1 == to {
-            t.span.start..t.own.start
-        } else {
-            t.own.end..t.span.end
-        }
+    /// The whole grid's positions (x, y) of block `to`'s halo that block `from` owns (empty
+    /// where they do not meet).
+    fn halo_cells(&self, from: usize, to: usize) -> [Range<usize>; 2] {
+        let (f, t) = (&self.parts[from], &self.parts[to]);
+        let g = &self.layout;
+        [0, 1].map(|a| {
+            meet(
+                &t.global(a, &t.held_positions(g, a)),
+                &f.global(a, &f.owned_positions(g, a)),
+            )
+        })
     }
 
-    /// Send every neighbour the step inputs its halo holds of this rank's cells; put what
-    /// arrives in the halos, and mark their tiles as unknown.
+    /// Send every block whose halo holds cells this rank's blocks own the step inputs
+    /// there (corner neighbours too); put what arrives in the halos, and mark their tiles
+    /// as unknown.
     fn exchange_halos(&mut self) {
         let t0 = std::time::Instant::now();
         let n = self.parts.len();
@@ -760,19 +809,23 @@ impl<R: Real> Decomposed<R> {
         let mut expect = Vec::new();
         for bi in 0..self.blocks.len() {
             let k = self.first + bi;
-            for to in [k.wrapping_sub(1), k + 1] {
-                if to < n {
-                    let along = self.halo_cells(k, to);
-                    let (me, them) = (self.transport.rank(), self.transport.holder(to, n));
+            let me = self.transport.rank();
+            for m in (0..n).filter(|&m| m != k) {
+                let them = self.transport.holder(m, n);
+                let to_m = self.halo_cells(k, m);
+                if !to_m[0].is_empty() && !to_m[1].is_empty() {
                     out.push(Msg {
                         from: k,
-                        to,
+                        to: m,
                         from_rank: me,
                         to_rank: them,
-                        bytes: self.pack(bi, &along),
+                        bytes: self.pack(bi, &to_m),
                     });
+                }
+                let from_m = self.halo_cells(m, k);
+                if !from_m[0].is_empty() && !from_m[1].is_empty() {
                     expect.push(Msg {
-                        from: to,
+                        from: m,
                         to: k,
                         from_rank: them,
                         to_rank: me,
@@ -782,9 +835,9 @@ impl<R: Real> Decomposed<R> {
             }
         }
         let got = self.transport.exchange(out, expect);
-        for m in got {
-            let along = self.halo_cells(m.from, m.to);
-            self.unpack(m.to - self.first, &along, &m.bytes);
+        for msg in got {
+            let cells = self.halo_cells(msg.from, msg.to);
+            self.unpack(msg.to - self.first, &cells, &msg.bytes);
         }
         let dt = t0.elapsed().as_secs_f64();
         for s in &mut self.comm_s {
@@ -792,31 +845,31 @@ impl<R: Real> Decomposed<R> {
         }
     }
 
-    /// The step inputs of local block `bi` at the whole grid's interior cells `along`.
-    fn pack(&self, bi: usize, along: &Range<usize>) -> Vec<u8> {
+    /// The step inputs of local block `bi` at the whole grid's positions `cells`.
+    fn pack(&self, bi: usize, cells: &[Range<usize>; 2]) -> Vec<u8> {
         let b = &self.blocks[bi];
+        let p = &self.parts[self.first + bi];
         let l = &b.backend.layout;
-        let at = along.start + GHOST - b.span.start..along.end + GHOST - b.span.start;
+        let (cols, rows) = (p.local(0, &cells[0]), p.local(1, &cells[1]));
         let mut v: Vec<R> = Vec::new();
         for (name, s) in b.backend.f.arrays() {
             let s: &[R] = s;
             if !self.inputs.contains(&name) || !on_grid(s, l.n) {
                 continue;
             }
-            pieces(l, l, self.axis, s.len() / l.n, at.clone(), 0, |a, _, n| {
+            pieces(l, l, s.len() / l.n, (&cols, &rows), [0, 0], |a, _, n| {
                 v.extend_from_slice(&s[a..a + n])
             });
         }
         bytemuck::cast_slice(&v).to_vec()
     }
 
-    /// `pack`'s bytes into local block `bi`'s cells `along`.
-    fn unpack(&mut self, bi: usize, along: &Range<usize>, bytes: &[u8]) {
-        let axis = self.axis;
+    /// `pack`'s bytes into local block `bi`'s positions `cells` (the whole grid's).
+    fn unpack(&mut self, bi: usize, cells: &[Range<usize>; 2], bytes: &[u8]) {
+        let p = self.parts[self.first + bi].clone();
         let b = &mut self.blocks[bi];
         let l = b.backend.layout.clone();
-        let lo = along.start + GHOST - b.span.start;
-        let at = lo..lo + along.len();
+        let (cols, rows) = (p.local(0, &cells[0]), p.local(1, &cells[1]));
         let vals: Vec<R> = bytemuck::pod_collect_to_vec(bytes);
         let mut k = 0;
         for (name, d) in b.backend.f.arrays_mut() {
@@ -824,74 +877,45 @@ impl<R: Real> Decomposed<R> {
             if !self.inputs.contains(&name) || !on_grid(d, l.n) {
                 continue;
             }
-            pieces(&l, &l, axis, d.len() / l.n, at.clone(), 0, |a, _, n| {
+            pieces(&l, &l, d.len() / l.n, (&cols, &rows), [0, 0], |a, _, n| {
                 d[a..a + n].copy_from_slice(&vals[k..k + n]);
                 k += n;
             });
         }
         assert_eq!(k, vals.len(), "a halo message of another size");
-        if axis == 0 {
-            b.backend.tiles.touch_cols(at);
-        } else {
-            b.backend.tiles.touch_rows(at);
-        }
-    }
-
-    /// Local block `bi`'s array positions along the cut that are its to give for the
-    /// whole grid: its owned cells, and at the grid's edges the ghosts and the last node
-    /// row or column.
-    fn owned_positions(&self, bi: usize) -> Range<usize> {
-        let k = self.first + bi;
-        let p = &self.parts[k];
-        let cells = if self.axis == 0 {
-            self.layout.w
-        } else {
-            self.layout.h
+        // Interior cells (0 the first) of the positions.
+        let cells_of = |r: &Range<usize>, n: usize| {
+            r.start.saturating_sub(GHOST).min(n)..r.end.saturating_sub(GHOST).min(n)
         };
-        let first = if k == 0 { 0 } else { p.own.start + GHOST };
-        let last = if k + 1 == self.parts.len() {
-            cells
-        } else {
-            p.own.end + GHOST
-        };
-        first - p.span.start..last - p.span.start
+        b.backend
+            .tiles
+            .touch_cells(cells_of(&cols, l.nx), cells_of(&rows, l.ny));
     }
 
     /// Per-tile partials of `f(block, i, j)` over the local blocks' owned positions
-    /// (`interior`: owned interior cells, else `owned_positions` and every position of the
-    /// other axis), gathered on rank 0 and added in the whole grid's tile order.
+    /// (`interior`: owned interior cells, else `Part::owned_positions`), gathered on rank 0
+    /// and added in the whole grid's tile order.
     fn tile_total<const K: usize>(
         &mut self,
         interior: bool,
         f: impl Fn(&CpuBackend<R>, usize, usize) -> [f64; K] + Sync,
     ) -> [f64; K] {
+        let g = &self.layout;
         let mut mine = Vec::new();
         for (bi, b) in self.blocks.iter().enumerate() {
-            let l = &b.backend.layout;
-            let along = if interior {
-                let lo = b.own.start - b.span.start + GHOST;
-                lo..lo + b.own.len()
-            } else {
-                self.owned_positions(bi)
-            };
-            let across = if interior {
-                GHOST..GHOST + if self.axis == 0 { l.ny } else { l.nx }
-            } else if self.axis == 0 {
-                0..l.h
-            } else {
-                0..l.w
-            };
-            let (cols, rows, off) = if self.axis == 0 {
-                (along, across, [b.span.start, 0])
-            } else {
-                (across, along, [0, b.span.start])
-            };
+            let p = &self.parts[self.first + bi];
+            let [cols, rows] = [0, 1].map(|a| {
+                if interior {
+                    let lo = p.own[a].start - p.span[a].start + GHOST;
+                    lo..lo + p.own[a].len()
+                } else {
+                    p.owned_positions(g, a)
+                }
+            });
+            let off = [p.span[0].start, p.span[1].start];
             let be = &b.backend;
-            for (t, s) in
-                crate::cpu::reduce::tile_partials(&self.layout, off, (cols, rows), |i, j| {
-                    f(be, i, j)
-                })
-            {
+            let parts = crate::cpu::reduce::tile_partials(g, off, (cols, rows), |i, j| f(be, i, j));
+            for (t, s) in parts {
                 put_u64(&mut mine, t as u64);
                 for x in s {
                     put_u64(&mut mine, x.to_bits());
@@ -937,7 +961,7 @@ impl<R: Real> Decomposed<R> {
             for (nodes, book, lper, gper) in [(false, &f.bflux, lp, gp), (true, &f.bnode, lnp, gnp)]
             {
                 let planes = book.len() / lper;
-                for (ls, gs, owned) in book_slots(g, p, self.axis, nodes) {
+                for (ls, gs, owned) in book_slots(g, p, nodes) {
                     if !owned {
                         continue;
                     }
@@ -976,14 +1000,16 @@ impl<R: Real> Decomposed<R> {
     /// The whole grid's arrays `names` (`Fields::arrays` names) on rank 0, from the
     /// blocks' owned positions.
     fn assemble(&mut self, names: &[&str]) -> Vec<(String, Vec<R>)> {
+        let g = self.layout.clone();
+        let own_rect = |p: &Part| [0, 1].map(|a| p.owned_positions(&g, a));
         let mut mine: Vec<R> = Vec::new();
         for (bi, b) in self.blocks.iter().enumerate() {
             let l = &b.backend.layout;
-            let own = self.owned_positions(bi);
+            let [cols, rows] = own_rect(&self.parts[self.first + bi]);
             for (name, s) in b.backend.f.arrays() {
                 let s: &[R] = s;
                 if names.contains(&name) && on_grid(s, l.n) {
-                    pieces(l, l, self.axis, s.len() / l.n, own.clone(), 0, |a, _, n| {
+                    pieces(l, l, s.len() / l.n, (&cols, &rows), [0, 0], |a, _, n| {
                         mine.extend_from_slice(&s[a..a + n])
                     });
                 }
@@ -993,7 +1019,6 @@ impl<R: Real> Decomposed<R> {
         if all.is_empty() {
             return Vec::new();
         }
-        let g = &self.layout;
         let f0 = self.blocks[0].backend.f.arrays();
         let n0 = self.blocks[0].backend.layout.n;
         // A placeholder array (one entry where the scene needs none) is every block's.
@@ -1013,31 +1038,14 @@ impl<R: Real> Decomposed<R> {
             let mut at = 0;
             while k < n && self.transport.holder(k, n) == r {
                 let p = &self.parts[k];
-                let first = if k == 0 { 0 } else { p.own.start + GHOST };
-                let last = if k + 1 == n {
-                    if self.axis == 0 {
-                        g.w
-                    } else {
-                        g.h
-                    }
-                } else {
-                    p.own.end + GHOST
-                };
-                let own = first - p.span.start..last - p.span.start;
+                let [cols, rows] = own_rect(p);
+                let off = [p.span[0].start, p.span[1].start];
                 for (_, v, _) in out.iter_mut().filter(|a| a.2) {
                     let planes = v.len() / g.n;
-                    pieces(
-                        g,
-                        &p.layout,
-                        self.axis,
-                        planes,
-                        own.clone(),
-                        p.span.start,
-                        |_, gl, n| {
-                            v[gl..gl + n].copy_from_slice(&vals[at..at + n]);
-                            at += n;
-                        },
-                    );
+                    pieces(&g, &p.layout, planes, (&cols, &rows), off, |_, gl, n| {
+                        v[gl..gl + n].copy_from_slice(&vals[at..at + n]);
+                        at += n;
+                    });
                 }
                 k += 1;
             }
@@ -1075,10 +1083,30 @@ impl<R: Real> Decomposed<R> {
             .into_iter()
             .map(|(n, _)| n)
             .collect();
-        let ctrl = self.blocks[0].backend.f.ctrl.to_bytes();
+        // The control block is every block's, but for the volume error: the whole grid's
+        // first, from the blocks' own.
+        let mut mine = Vec::new();
+        for (bi, b) in self.blocks.iter().enumerate() {
+            put_u64(
+                &mut mine,
+                self.global_cell(self.first + bi, b.backend.f.ctrl.vol_err) as u64,
+            );
+        }
+        let vol_err = self
+            .transport
+            .gather(mine)
+            .iter()
+            .flat_map(|b| {
+                b.chunks(8)
+                    .map(|c| u64::from_le_bytes(c.try_into().unwrap()) as u32)
+            })
+            .min();
         if self.transport.rank() != 0 {
             return Vec::new();
         }
+        let mut c = self.blocks[0].backend.f.ctrl;
+        c.vol_err = vol_err.unwrap_or(u32::MAX);
+        let ctrl = c.to_bytes();
         let mut v: crate::checkpoint::Arrays = Vec::new();
         for name in names {
             let bytes = match name {
@@ -1104,14 +1132,10 @@ impl<R: Real> Decomposed<R> {
     fn gather_loads(&mut self) {
         let mut mine = Vec::new();
         for (bi, b) in self.blocks.iter().enumerate() {
+            let p = &self.parts[self.first + bi];
             let mut s = format!(
                 "{} {} {} {}",
-                b.own.len()
-                    * if self.axis == 0 {
-                        self.layout.ny
-                    } else {
-                        self.layout.nx
-                    },
+                p.own[0].len() * p.own[1].len(),
                 b.backend.tiles.live_share(),
                 b.backend.tiles.live_material_share(),
                 self.comm_s[bi]
@@ -1148,6 +1172,15 @@ impl<R: Real> Decomposed<R> {
             })
             .collect();
     }
+
+    /// "3 blocks along y", "2 × 2 blocks".
+    fn describe_grid(&self) -> String {
+        match self.grid {
+            [n, 1] => format!("{n} blocks along x"),
+            [1, n] => format!("{n} blocks along y"),
+            [a, b] => format!("{a} × {b} blocks"),
+        }
+    }
 }
 
 impl<R: Real> Drop for Decomposed<R> {
@@ -1162,10 +1195,9 @@ impl<R: Real> Backend for Decomposed<R> {
     }
     fn adapter(&self) -> String {
         format!(
-            "{}; {} blocks along {}, {}",
+            "{}; {}, {}",
             self.blocks[0].backend.adapter(),
-            self.parts.len(),
-            ["x", "y"][self.axis],
+            self.describe_grid(),
             self.transport.describe()
         )
     }
@@ -1276,7 +1308,8 @@ impl<R: Real> Backend for Decomposed<R> {
             .map(|(k, (p, l))| {
                 serde_json::json!({
                     "rank": self.transport.holder(k, self.parts.len()),
-                    "own_cells": [p.own.start, p.own.end],
+                    "own_cells": [[p.own[0].start, p.own[0].end], [p.own[1].start, p.own[1].end]],
+                    "halo_bytes_per_step": self.halo_bytes_from(k),
                     "cells": l.cells,
                     "live_tile_share": l.live_tile_share,
                     "exchange_s": l.comm_s,
@@ -1284,16 +1317,15 @@ impl<R: Real> Backend for Decomposed<R> {
                 })
             })
             .collect();
-        let g = &self.layout;
-        // A halo message holds whole rows (or columns), ghosts included.
-        let across = if self.axis == 0 { g.h } else { g.w };
-        let axis = ["x", "y"][self.axis];
+        let messages: usize = (0..self.parts.len())
+            .map(|k| self.halo_messages_from(k))
+            .sum();
         Some(serde_json::json!({
             "blocks": self.parts.len(),
-            "axis": axis,
+            "grid": self.grid,
             "ranks": self.transport.ranks(),
             "halo_cells": HALO_ROWS,
-            "halo_bytes_per_neighbour_step": HALO_ROWS * across * self.halo_bytes_per_cell(),
+            "halo_messages_per_step": messages,
             "per_block": blocks,
         }))
     }
@@ -1325,7 +1357,7 @@ impl<R: Real> Backend for Decomposed<R> {
                         return Err(format!("array \"{name}\": another grid's boundary books"));
                     }
                     let mut v = vec![R::ZERO; s.len()];
-                    for (ls, gs, _) in book_slots(&g, p, self.axis, nodes) {
+                    for (ls, gs, _) in book_slots(&g, p, nodes) {
                         for pl in 0..planes {
                             v[pl * lper + ls] = vals[pl * gper + gs];
                         }
@@ -1335,7 +1367,7 @@ impl<R: Real> Backend for Decomposed<R> {
                     if vals.len() != s.len() / p.layout.n * g.n {
                         return Err(format!("array \"{name}\": another grid's size"));
                     }
-                    slice_block(&g, &p.layout, self.axis, p.span.start, &vals)
+                    slice_block(&g, &p.layout, [p.span[0].start, p.span[1].start], &vals)
                 } else {
                     vals
                 };
@@ -1345,7 +1377,27 @@ impl<R: Real> Backend for Decomposed<R> {
                 );
             }
             if let Some(c) = arrays.get("ctrl") {
-                mine.insert("ctrl".into(), c.clone());
+                // The whole grid's first volume error, as this block's index where it owns
+                // the cell.
+                let mut ctrl = crate::cpu::CpuControl::<R>::from_bytes(c)
+                    .ok_or("the checkpoint's control block has another size")?;
+                let v = ctrl.vol_err;
+                ctrl.vol_err = u32::MAX;
+                if v != u32::MAX {
+                    let (i, j) = (v as usize % g.w, v as usize / g.w);
+                    let l = &p.layout;
+                    let local = [
+                        i.checked_sub(p.span[0].start),
+                        j.checked_sub(p.span[1].start),
+                    ];
+                    if let [Some(li), Some(lj)] = local {
+                        let lc = (li + l.w * lj) as u32;
+                        if li < l.w && lj < l.h && owns(p, lc) {
+                            ctrl.vol_err = lc;
+                        }
+                    }
+                }
+                mine.insert("ctrl".into(), ctrl.to_bytes());
             }
             b.backend.load_state_arrays(&mine)?;
         }
@@ -1354,6 +1406,25 @@ impl<R: Real> Backend for Decomposed<R> {
 }
 
 impl<R: Real> Decomposed<R> {
+    /// Halo messages block `k` sends each step (corner neighbours included).
+    fn halo_messages_from(&self, k: usize) -> usize {
+        (0..self.parts.len())
+            .filter(|&m| m != k && self.halo_cells(k, m).iter().all(|r| !r.is_empty()))
+            .count()
+    }
+    /// Bytes block `k` sends each step in its halo messages.
+    fn halo_bytes_from(&self, k: usize) -> usize {
+        let cells: usize = (0..self.parts.len())
+            .filter(|&m| m != k)
+            .map(|m| {
+                self.halo_cells(k, m)
+                    .iter()
+                    .map(|r| r.len())
+                    .product::<usize>()
+            })
+            .sum();
+        cells * self.halo_bytes_per_cell()
+    }
     /// Bytes a halo cell carries: the step inputs' entries per cell.
     pub fn halo_bytes_per_cell(&self) -> usize {
         let b = &self.blocks[0].backend;

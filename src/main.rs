@@ -208,11 +208,11 @@ fn decomposition(
                     s.blocks
                 ));
             }
-            let axis = spec.and_then(|s| s.axis);
+            let grid = spec.and_then(|s| s.grid);
             let rank = m.rank();
             let spec = Spec {
                 blocks: n,
-                axis,
+                grid,
                 even,
             };
             return Ok((rank, Some((spec, Box::new(m)))));
@@ -262,11 +262,20 @@ fn run_main(a: RunArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    // A GPU checkpoint continues on its GPU only, not on blocks.
+    let gpu_checkpoint = restart.as_ref().filter(|c| {
+        split.is_some()
+            && ballista::checkpoint::read_meta(c, true).is_ok_and(|(m, _)| m.backend != "cpu")
+    });
     let mut make = |s: &ballista::scene::Scene, c: BackendChoice| match split.take() {
         Some((spec, t)) => run::make_decomposed(s, c, spec, t),
         None => run::make_backend(s, c),
     };
     let loaded = match &restart {
+        Some(ckpt) if gpu_checkpoint.is_some() => Err(run::RunError::Restart(format!(
+            "{}: written on the GPU backend; a decomposed run (--decomp, or several MPI ranks) continues CPU checkpoints only",
+            ckpt.display()
+        ))),
         Some(ckpt) => {
             run::restart_with(ckpt, deck.as_deref(), &sets, backend, any_build, make).map(
                 |(s, b, r)| {

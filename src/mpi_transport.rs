@@ -43,6 +43,13 @@ pub struct Mpi {
 impl Mpi {
     pub fn init() -> Result<Mpi, String> {
         let universe = mpi::initialize().ok_or("MPI could not be initialised (already done?)")?;
+        // A rank that panics (a stop with a message, `count`) ends the job: the others
+        // would wait for it in the next collective, and MPI_Finalize waits for them.
+        let report = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            report(info);
+            abort(101);
+        }));
         let world = universe.world();
         let (rank, size) = (world.rank() as usize, world.size() as usize);
         Ok(Mpi {
@@ -57,7 +64,7 @@ impl Mpi {
 /// A byte count as MPI's count, or a clear stop where it does not fit.
 fn count(n: usize) -> Count {
     Count::try_from(n).unwrap_or_else(|_| {
-        panic!("a message of {n} bytes exceeds MPI's count limit (2^31 - 1): too large a field for one gather")
+        panic!("a message or gather of {n} bytes exceeds MPI's count limit (2^31 - 1 bytes): the grid is too large to gather its fields on one rank")
     })
 }
 
@@ -66,15 +73,17 @@ fn tag(from: usize, to: usize) -> i32 {
     (2 * from + (to > from) as usize) as i32
 }
 
-/// `counts` as displacements and a total.
+/// `counts` as displacements and a total, or a clear stop where the total exceeds MPI's
+/// count (the displacements are counts too).
 fn displs(counts: &[Count]) -> (Vec<Count>, usize) {
     let mut d = Vec::with_capacity(counts.len());
-    let mut at: Count = 0;
+    let mut at: usize = 0;
     for &c in counts {
-        d.push(at);
-        at += c;
+        d.push(count(at));
+        at += c as usize;
     }
-    (d, at as usize)
+    count(at);
+    (d, at)
 }
 
 /// `buf` cut at `counts`.

@@ -192,24 +192,23 @@ pub fn make_decomposed(
     transport: Box<dyn crate::decomp::Transport>,
 ) -> Result<Box<dyn Backend>, RunError> {
     use crate::decomp::{Decomposed, Split};
-    let axis = spec.axis_for(&scene.layout);
+    let grid = spec.grid_for(&scene.layout);
     let split = if spec.even {
         Split::Even
     } else {
         Split::ByLoad
     };
-    let n = spec.blocks;
     let e = |e: String| RunError::Backend(format!("--decomp: {e}"));
     match choice {
         BackendChoice::Gpu => Err(RunError::Backend(
             "a decomposed run (--decomp, or several MPI ranks) runs on the CPU path for now: use --backend cpu or cpu64".into(),
         )),
         BackendChoice::Cpu64 => {
-            let b = Decomposed::<f64>::with_transport(scene, n, axis, split, transport).map_err(e)?;
+            let b = Decomposed::<f64>::with_transport(scene, grid, split, transport).map_err(e)?;
             Ok(Box::new(b))
         }
         BackendChoice::Cpu | BackendChoice::Auto => {
-            let b = Decomposed::<f32>::with_transport(scene, n, axis, split, transport).map_err(e)?;
+            let b = Decomposed::<f32>::with_transport(scene, grid, split, transport).map_err(e)?;
             Ok(Box::new(b))
         }
     }

@@ -281,7 +281,9 @@ impl<R: Real> CpuBackend<R> {
             Pass::FluxCalc => cpu::flux_calc::flux_calc(l, tl, dt, v::FluxCalc::take(row, s)),
             Pass::PdvCorrect => {
                 let fv = v::PdvCorrect::take(row, s);
-                if let Some(b) = cpu::pdv::pdv_correct(l, tl, prm, mats, self.has_void, fv) {
+                let counted = self.dt_cells.clone();
+                if let Some(b) = cpu::pdv::pdv_correct(l, tl, prm, mats, self.has_void, counted, fv)
+                {
                     ctrl.vol_err = ctrl.vol_err.min(b);
                 }
             }

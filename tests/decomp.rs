@@ -11,18 +11,24 @@ use ballista::solver::{Backend, CpuBackend};
 use common::*;
 
 fn check<R: Real>(deck: &str, sets: &[&str], steps: u64, blocks: &[usize], axis: usize) {
+    let grids: Vec<[usize; 2]> = blocks
+        .iter()
+        .map(|&n| if axis == 0 { [n, 1] } else { [1, n] })
+        .collect();
+    check_grid::<R>(deck, sets, steps, &grids);
+}
+
+fn check_grid<R: Real>(deck: &str, sets: &[&str], steps: u64, grids: &[[usize; 2]]) {
     let s = scene(deck, sets);
     let t_end = s.deck.time.t_end_s;
     let mut whole = CpuBackend::<R>::new(&s);
     whole.advance_to(t_end, steps);
     let want = Assembled::of(&mut whole);
-    for &n in blocks {
-        let mut d = Decomposed::<R>::new(&s, n, axis).unwrap_or_else(|e| panic!("{deck}: {e}"));
+    for &g in grids {
+        let mut d = Decomposed::<R>::with_transport(&s, g, Split::Even, Box::new(Local))
+            .unwrap_or_else(|e| panic!("{deck}: {e}"));
         d.advance_to(t_end, steps);
-        let what = format!(
-            "{deck}, {n} blocks along {}, {steps} steps",
-            ["x", "y"][axis]
-        );
+        let what = format!("{deck}, {} x {} blocks, {steps} steps", g[0], g[1]);
         want.same(&Assembled::of(&mut d), &what);
         println!("{what}: state, control block, sums and books bitwise equal");
     }
@@ -129,6 +135,32 @@ fn blocks_end_bitwise_as_the_whole_grid() {
 }
 
 #[test]
+fn blocks_along_both_axes_end_bitwise_as_the_whole_grid() {
+    // Cuts along x and y at once: the halos' corners come from the diagonal neighbours.
+    check_grid::<f32>(
+        "ballistic/ss109_on_5.0mm.toml",
+        &["grid.cells=[60, 240]"],
+        200,
+        &[[2, 2], [3, 2], [2, 5]],
+    );
+    check_grid::<f64>(
+        "ballistic/ss109_on_5.0mm.toml",
+        &["grid.cells=[60, 240]"],
+        100,
+        &[[2, 3]],
+    );
+    // Partial last tiles both ways, a velocity side.
+    check_grid::<f32>(
+        "void_block.toml",
+        &["grid.cells=[81, 41]"],
+        200,
+        &[[2, 2], [6, 3]],
+    );
+    check_grid::<f32>("translate_disc.toml", &[], 106, &[[2, 2]]);
+    check_grid::<f32>("taylor_4340_air.toml", &[], 200, &[[2, 2]]);
+}
+
+#[test]
 fn a_halo_carries_the_state_a_step_reads_first() {
     // From the pass table: the arrays whose first access in a step is a read.
     for (deck, sets) in [
@@ -154,8 +186,9 @@ fn a_halo_carries_the_state_a_step_reads_first() {
 
 #[test]
 fn run_decomp_gives_the_undivided_run() {
-    // `ballista run --decomp` (blocks in one process): the same checkpoint state, history
-    // and summary as the plain run, and a restart of it on another cut.
+    // `ballista run --decomp` (blocks in one process): the same checkpoint state a run
+    // continues from (step inputs, books, control block), history and summary as the plain
+    // run, and a restart of it on another cut.
     let bin = env!("CARGO_BIN_EXE_ballista");
     let tmp =
         |n: &str| std::env::temp_dir().join(format!("ballista_decomp_{n}_{}", std::process::id()));
@@ -269,11 +302,11 @@ fn a_split_by_load_gives_the_void_more_cells_and_the_same_run() {
     let t_end = s.deck.time.t_end_s;
     let even = Decomposed::<f32>::new(&s, 4, 1).unwrap();
     let mut load =
-        Decomposed::<f32>::with_transport(&s, 4, 1, Split::ByLoad, Box::new(Local)).unwrap();
-    let own = |d: &Decomposed<f32>| d.parts.iter().map(|p| p.own.clone()).collect::<Vec<_>>();
+        Decomposed::<f32>::with_transport(&s, [1, 4], Split::ByLoad, Box::new(Local)).unwrap();
+    let own = |d: &Decomposed<f32>| d.parts.iter().map(|p| p.own[1].clone()).collect::<Vec<_>>();
     println!("even {:?}, by load {:?}", own(&even), own(&load));
     assert!(
-        load.parts[0].own.len() > even.parts[0].own.len(),
+        load.parts[0].own[1].len() > even.parts[0].own[1].len(),
         "by load {:?}",
         own(&load)
     );
@@ -281,4 +314,48 @@ fn a_split_by_load_gives_the_void_more_cells_and_the_same_run() {
     whole.advance_to(t_end, 150);
     load.advance_to(t_end, 150);
     Assembled::of(&mut whole).same(&Assembled::of(&mut load), "4 blocks by load");
+}
+
+#[test]
+fn a_volume_error_is_found_where_the_whole_grid_finds_it() {
+    // A state whose control block holds a volume error at one cell (as pdv_correct leaves
+    // it): the next step stops with ERR_VOLUME at that cell of the whole grid, undivided
+    // and on blocks (which hold the error in the block owning the cell), and a checkpoint
+    // then holds the same control block.
+    use ballista::layout::{ERR_VOLUME, GHOST};
+    let s = scene("ballistic/ss109_on_5.0mm.toml", &["grid.cells=[48, 192]"]);
+    let t_end = s.deck.time.t_end_s;
+    let mut first = CpuBackend::<f32>::new(&s);
+    first.advance_to(t_end, 50);
+    let mut ckpt: std::collections::BTreeMap<String, Vec<u8>> =
+        first.state_arrays().into_iter().collect();
+    let mut c = ballista::cpu::CpuControl::<f32>::from_bytes(&ckpt["ctrl"]).unwrap();
+    // In the last block of 2 × 2 and of 1 × 3.
+    let cell = s.layout.idx(40 + GHOST, 150 + GHOST) as u32;
+    c.vol_err = cell;
+    ckpt.insert("ctrl".into(), c.to_bytes());
+    let mut whole = CpuBackend::<f32>::new(&s);
+    let mut d22 =
+        Decomposed::<f32>::with_transport(&s, [2, 2], Split::Even, Box::new(Local)).unwrap();
+    let mut d13 = Decomposed::<f32>::new(&s, 3, 1).unwrap();
+    let mut want = None;
+    for (b, what) in [
+        (&mut whole as &mut dyn Backend, "whole"),
+        (&mut d22, "2 x 2"),
+        (&mut d13, "1 x 3"),
+    ] {
+        b.load_state_arrays(&ckpt).unwrap();
+        let ctrl = b.advance_to(t_end, 5);
+        assert_eq!(
+            (ctrl.error, ctrl.error_cell, ctrl.step),
+            (ERR_VOLUME, cell, 50),
+            "{what}"
+        );
+        let state: Vec<(String, Vec<u8>)> = b.state_arrays();
+        let got = state.iter().find(|(k, _)| k == "ctrl").unwrap().1.clone();
+        match &want {
+            None => want = Some(got),
+            Some(w) => assert!(*w == got, "{what}: control block"),
+        }
+    }
 }

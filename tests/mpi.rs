@@ -9,35 +9,12 @@
 //! path; as root it is given --allow-run-as-root). Each rank steps on one thread.
 #![cfg(feature = "mpi")]
 
+mod common;
+use common::{deck, PROCESS_KEYS};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 const BIN: &str = env!("CARGO_BIN_EXE_ballista");
-
-/// Keys of summary.json that describe the process, not the solution.
-const PROCESS_KEYS: &[&str] = &[
-    "wall_s",
-    "output_s",
-    "cell_steps_per_s",
-    "files",
-    "checkpoints",
-    "restarts",
-    "restarted_from",
-    "adapter",
-    "memory",
-    "live_tile_share",
-    "live_material_share",
-    "pass_seconds",
-    "decomposition",
-];
-
-fn deck(name: &str) -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("decks");
-    match name.contains('/') {
-        true => root.join(name),
-        false => root.join("verify").join(name),
-    }
-}
 
 fn out(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("ballista_mpi_{name}_{}", std::process::id()));
@@ -167,8 +144,8 @@ fn same(want: &Path, got: &Path, what: &str, keep: &[String]) {
     );
 }
 
-/// The undivided run of `deck`, then each rank count of `ranks` along `axis` ("x" or
-/// "y"), compared.
+/// The undivided run of `deck`, then each rank count of `ranks` along `axis` ("x", "y",
+/// or "xy": the ranks as a square grid of blocks), compared.
 fn check(deck_name: &str, sets: &[&str], backend: &str, axis: &str, ranks: &[usize]) {
     let name = deck_name.replace(['/', '.'], "_");
     let whole = out(&format!("{name}_{backend}_whole"));
@@ -179,10 +156,13 @@ fn check(deck_name: &str, sets: &[&str], backend: &str, axis: &str, ranks: &[usi
     );
     for &n in ranks {
         let d = out(&format!("{name}_{backend}_{axis}{n}"));
-        let split = if axis == "x" {
-            format!("{n}x1")
-        } else {
-            format!("1x{n}")
+        let split = match axis {
+            "x" => format!("{n}x1"),
+            "y" => format!("1x{n}"),
+            _ => {
+                let a = (n as f64).sqrt() as usize;
+                format!("{a}x{}", n / a)
+            }
         };
         let extra = ["--backend", backend, "--decomp", &split];
         run_ok(Some(n), &args(deck_name, sets, &d, &extra));
@@ -203,10 +183,13 @@ fn results_do_not_depend_on_the_rank_count() {
     let ss = ["grid.cells=[48, 192]", "time.max_steps=300"];
     check(SS109, &ss, "cpu", "y", &[1, 2, 3, 4]);
     check(SS109, &ss, "cpu64", "x", &[2, 3]);
+    // 2 × 2 blocks: halo corners from the diagonal ranks.
+    check(SS109, &ss, "cpu", "xy", &[4]);
     // Planar, one material in void, a velocity side, partial last tiles.
     let vb = ["grid.cells=[81, 41]", "time.max_steps=200"];
     check("void_block.toml", &vb, "cpu", "x", &[4]);
     check("void_block.toml", &vb, "cpu", "y", &[2]);
+    check("void_block.toml", &vb, "cpu64", "xy", &[4]);
     // The Taylor bar in air (two materials, strength, no void), cut across its radius.
     check(
         "taylor_4340_air.toml",
@@ -256,16 +239,33 @@ fn a_checkpoint_continues_on_another_rank_count() {
 #[test]
 fn a_rank_count_that_does_not_fit_is_refused() {
     let d = out("refused");
-    for (ranks, extra, says) in [
-        (2, vec!["--decomp", "3"], "one block per rank"),
+    let ss = ["grid.cells=[48, 192]"];
+    for (ranks, deck_name, sets, extra, says) in [
+        (
+            2,
+            SS109,
+            &ss[..],
+            vec!["--decomp", "3"],
+            "one block per rank",
+        ),
         // 48 cells along x are 3 tiles: 4 ranks cannot share them.
-        (4, vec!["--decomp", "4x1"], "3 tiles of 16 cells along x"),
-        (2, vec!["--decomp", "2x2"], "both axes"),
+        (
+            4,
+            SS109,
+            &ss[..],
+            vec!["--decomp", "4x1"],
+            "3 tiles of 16 cells along x",
+        ),
+        // 1D: no blocks along y.
+        (
+            2,
+            "sod.toml",
+            &[][..],
+            vec!["--decomp", "1x2"],
+            "need a 2D grid",
+        ),
     ] {
-        let o = ballista(
-            Some(ranks),
-            &args(SS109, &["grid.cells=[48, 192]"], &d, &extra),
-        );
+        let o = ballista(Some(ranks), &args(deck_name, sets, &d, &extra));
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success(), "{ranks} ranks {extra:?}: ran");
         assert_ne!(o.status.code(), Some(124), "{ranks} ranks {extra:?}: hung");

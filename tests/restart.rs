@@ -69,24 +69,6 @@ fn restart_to(ckpt: &Path, out: &Path, extra: &[&str]) -> RunReport {
     run::run_resumed(&s, b.as_mut(), &opts, Some(r)).unwrap()
 }
 
-/// Summary keys that describe the process, not the solution.
-const PROCESS_KEYS: &[&str] = &[
-    "wall_s",
-    "output_s",
-    "cell_steps_per_s",
-    "files",
-    "checkpoints",
-    "restarts",
-    "restarted_from",
-    "adapter",
-    "memory",
-    // Quiet-tile skipping and pass timers: how this process got there (a restart starts
-    // with every tile and material live), not where it got.
-    "live_tile_share",
-    "live_material_share",
-    "pass_seconds",
-];
-
 fn assert_same_run(a: &RunReport, b: &RunReport, what: &str) {
     assert_eq!(a.steps, b.steps, "{what}: steps");
     assert_eq!(a.t_s.to_bits(), b.t_s.to_bits(), "{what}: end time");

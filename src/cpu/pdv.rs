@@ -318,9 +318,13 @@ pub fn pdv_correct<R: Real>(
     prm: &Params,
     mats: &[MaterialParams],
     has_void: bool,
+    counted: Option<[std::ops::Range<usize>; 2]>,
     fv: PdvCorrect<R>,
 ) -> Option<u32> {
     let ff = &fv;
+    // The cells whose volume check counts: every interior cell, or a block's own (`decomp`:
+    // a halo cell near a cut is not exact, and must not hide an owned cell's error).
+    let [cols, rows] = counted.unwrap_or([GHOST..GHOST + l.nx, GHOST..GHOST + l.ny]);
     let (vf_o, rho_o, e_o) = (ff.vf.writer(), ff.rho.writer(), ff.e.writer());
     let vf_min = R::of(prm.vf_min as f64);
     let gas = gas_mask(mats);
@@ -347,7 +351,8 @@ pub fn pdv_correct<R: Real>(
             // The first cell whose volume would turn non-positive.
             // (NaN counts as non-positive, as in the per-cell test.)
             let positive = |x: R| x > R::ZERO;
-            if let Some(k) = dvr.iter().position(|&d| !positive(R::ONE + d)) {
+            let counts = |k: &usize| rows.contains(&j) && cols.contains(&(GHOST + k));
+            if let Some(k) = (0..n).filter(counts).find(|&k| !positive(R::ONE + dvr[k])) {
                 bad.fetch_min((c + k) as u32, std::sync::atomic::Ordering::Relaxed);
             }
         });
@@ -378,7 +383,7 @@ pub fn pdv_correct<R: Real>(
             if vf[..l.nmat].iter().all(|&f| f <= R::ZERO) {
                 // No material: nothing to update, only the volume check below.
                 let ok = R::ONE + dvr > R::ZERO;
-                if !ok {
+                if !ok && cols.contains(&i) && rows.contains(&j) {
                     bad.fetch_min(c as u32, std::sync::atomic::Ordering::Relaxed);
                 }
                 continue;
@@ -417,7 +422,7 @@ pub fn pdv_correct<R: Real>(
                     }
                 }
             }
-            if !ok {
+            if !ok && cols.contains(&i) && rows.contains(&j) {
                 bad.fetch_min(c as u32, std::sync::atomic::Ordering::Relaxed);
             }
         }

@@ -135,27 +135,16 @@ impl Tiles {
         self.row_live.fill(true);
     }
 
-    /// Mark the tiles of interior rows `rows` (0 the first) occupied at the start of the
-    /// last two steps and live with every material, as before the first step: their state
-    /// was copied in from elsewhere (a decomposed grid's halo, `decomp`), so what the flags
-    /// know of them does not hold.
-    pub fn touch_rows(&mut self, rows: std::ops::Range<usize>) {
-        if !rows.is_empty() {
-            let b = rows.start / TILE..=(rows.end - 1).min(self.ny - 1) / TILE;
-            self.touch(0..=self.tx - 1, b);
+    /// Mark the tiles of the interior cells `cols` × `rows` (0 the first) occupied at the
+    /// start of the last two steps and live with every material, as before the first step:
+    /// their state was copied in from elsewhere (a decomposed grid's halo, `decomp`), so
+    /// what the flags know of them does not hold.
+    pub fn touch_cells(&mut self, cols: std::ops::Range<usize>, rows: std::ops::Range<usize>) {
+        if cols.is_empty() || rows.is_empty() {
+            return;
         }
-    }
-
-    /// `touch_rows` for the interior columns `cols` (0 the first), every row.
-    pub fn touch_cols(&mut self, cols: std::ops::Range<usize>) {
-        if !cols.is_empty() {
-            let a = cols.start / TILE..=(cols.end - 1).min(self.nx - 1) / TILE;
-            self.touch(a, 0..=self.ty - 1);
-        }
-    }
-
-    /// The tiles of tile columns `a` and tile rows `b` as `touch_rows` leaves them.
-    fn touch(&mut self, a: std::ops::RangeInclusive<usize>, b: std::ops::RangeInclusive<usize>) {
+        let a = cols.start / TILE..=(cols.end - 1).min(self.nx - 1) / TILE;
+        let b = rows.start / TILE..=(rows.end - 1).min(self.ny - 1) / TILE;
         for tb in b {
             for t in a.clone().map(|ta| ta + tb * self.tx) {
                 for o in self.occ.iter_mut() {

@@ -6,6 +6,26 @@ use std::path::PathBuf;
 use ballista::run::{self, BackendChoice, RunOptions, RunReport};
 use ballista::scene::Scene;
 
+/// Summary keys that describe the process, not the solution.
+pub const PROCESS_KEYS: &[&str] = &[
+    "wall_s",
+    "output_s",
+    "cell_steps_per_s",
+    "files",
+    "checkpoints",
+    "restarts",
+    "restarted_from",
+    "adapter",
+    "memory",
+    // Quiet-tile skipping and pass timers: how this process got there (a restart starts
+    // with every tile and material live), not where it got.
+    "live_tile_share",
+    "live_material_share",
+    "pass_seconds",
+    // A decomposed run's blocks and their timings.
+    "decomposition",
+];
+
 /// A deck by file name: `decks/verify/<name>`, or a path under `decks/` ("ballistic/…").
 pub fn deck(name: &str) -> PathBuf {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("decks");
