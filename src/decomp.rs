@@ -25,7 +25,7 @@
 //! the step is the undivided run's (with the sound speed and viscosity of the cell that
 //! set it, from the block that owns it). A volume error counts only in owned cells, the
 //! same way. The halo tiles are marked occupied and live after each copy
-//! (`Tiles::touch_rows`): their state came from outside, so the skipping flags' history
+//! (`Tiles::touch_cells`): their state came from outside, so the skipping flags' history
 //! does not describe it.
 //!
 //! What the driver reads is assembled so that it does not depend on the split either:
@@ -261,6 +261,10 @@ impl Spec {
 pub struct Decomposed<R: Real> {
     /// This rank's blocks (all of them in one process), `first` the index of the first.
     pub blocks: Vec<Block<R>>,
+    /// Their scenes (the deck, materials and layout the outputs derive fields with), and
+    /// the whole grid's without its fields (the image the VTK pieces lie in).
+    scenes: Vec<Scene>,
+    whole: Scene,
     pub first: usize,
     /// Every block's place.
     pub parts: Vec<Part>,
@@ -474,6 +478,13 @@ fn book_slots(g: &Layout, p: &Part, nodes: bool) -> Vec<(usize, usize, bool)> {
         if !reaches {
             continue;
         }
+        // A block that holds the side in its halo has its slots (exact there) but does not
+        // own them: the block at the side does.
+        let at_side = if side % 2 == 0 {
+            p.own[across].start == 0
+        } else {
+            p.own[across].end == cells[across]
+        };
         let n_local = if run == 1 { b.ny + e } else { b.nx + e };
         let (lbase, gbase) = match side {
             0 => (0, 0),
@@ -490,7 +501,8 @@ fn book_slots(g: &Layout, p: &Part, nodes: bool) -> Vec<(usize, usize, bool)> {
                 && run == 0
                 && ((k == 0 && span.start > 0) || (k == n_local - 1 && span.end < cells[0]));
             if !corner {
-                let owned = own.contains(&gk) || (nodes && gk == cells[run] && own.end == gk);
+                let owned =
+                    at_side && (own.contains(&gk) || (nodes && gk == cells[run] && own.end == gk));
                 v.push((lbase + k, gbase + gk, owned));
             }
         }
@@ -525,6 +537,7 @@ const CMD_BOOKED: u8 = 3;
 const CMD_BOOKS: u8 = 4;
 const CMD_FIELDS: u8 = 5;
 const CMD_STATE: u8 = 6;
+const CMD_VTI: u8 = 7;
 
 /// The fields `Backend::fields` gives (state copy 0), by `Fields::arrays` name.
 const FIELD_ARRAYS: [&str; 6] = ["vf0", "rho0", "e0", "ux0", "uy0", "sv0"];
@@ -582,12 +595,16 @@ impl<R: Real> Decomposed<R> {
         let me = transport.rank();
         let mine: Vec<usize> = (0..n).filter(|&k| transport.holder(k, n) == me).collect();
         let first = *mine.first().ok_or("this rank holds no block")?;
+        let scenes: Vec<Scene> = mine
+            .iter()
+            .map(|&k| block_scene(scene, &parts[k].span))
+            .collect();
         let blocks = mine
             .iter()
-            .map(|&k| {
+            .zip(&scenes)
+            .map(|(&k, bs)| {
                 let p = &parts[k];
-                let bs = block_scene(scene, &p.span);
-                let mut backend = CpuBackend::new(&bs);
+                let mut backend = CpuBackend::new(bs);
                 // dt and the volume check from the owned cells only.
                 backend.dt_cells = Some([0, 1].map(|a| {
                     let lo = p.own[a].start - p.span[a].start + GHOST;
@@ -599,8 +616,25 @@ impl<R: Real> Decomposed<R> {
         let b0 = &blocks[0].backend;
         let inputs = step_inputs(&b0.schedule, &b0.layout);
         let comm_s = vec![0.0; blocks.len()];
+        let whole = Scene {
+            deck: scene.deck.clone(),
+            layout: g.clone(),
+            params: scene.params,
+            mats: scene.mats.clone(),
+            vf: Vec::new(),
+            rho: Vec::new(),
+            e: Vec::new(),
+            ux: Vec::new(),
+            uy: Vec::new(),
+            has_void: scene.has_void,
+            warnings: Vec::new(),
+            deck_text: String::new(),
+            deck_dir: scene.deck_dir.clone(),
+        };
         Ok(Decomposed {
             blocks,
+            scenes,
+            whole,
             first,
             parts,
             layout: g.clone(),
@@ -645,6 +679,12 @@ impl<R: Real> Decomposed<R> {
                 CMD_STATE => {
                     self.state_all();
                 }
+                CMD_VTI => {
+                    let t = get_f64(&cmd, &mut at);
+                    let dir =
+                        std::path::PathBuf::from(String::from_utf8_lossy(&cmd[at..]).as_ref());
+                    let _ = self.write_pieces(None, t, &dir);
+                }
                 _ => return,
             }
         }
@@ -688,7 +728,9 @@ impl<R: Real> Decomposed<R> {
                     b.backend.f.ctrl.vol_err = w.0;
                 }
                 b.backend.exec(p);
-                b.backend.f.ctrl.vol_err = own_vol_err;
+                if winner.is_some() {
+                    b.backend.f.ctrl.vol_err = own_vol_err;
+                }
                 *b.backend.pass_seconds.entry(p.name()).or_default() += t0.elapsed().as_secs_f64();
                 // dt_finalize reads the sound speed and viscosity of the cell that set dt
                 // from its own arrays: the block owning it sent them.
@@ -1173,6 +1215,52 @@ impl<R: Real> Decomposed<R> {
             .collect();
     }
 
+    /// Each block writes its owned cells' piece of the fields at `t` into `dir`; rank 0
+    /// (`whole`: the fields derived for the whole grid) then writes the `.pvti` that joins
+    /// them, once every rank has said it wrote its pieces.
+    fn write_pieces(
+        &mut self,
+        whole: Option<&crate::derived::Derived>,
+        t: f64,
+        dir: &std::path::Path,
+    ) -> Result<Vec<std::path::PathBuf>, String> {
+        let mut mine = Vec::new();
+        for (bi, b) in self.blocks.iter_mut().enumerate() {
+            let k = self.first + bi;
+            let p = &self.parts[k];
+            let f = b.backend.fields();
+            let d = crate::derived::Derived::new(&self.scenes[bi], &f);
+            let cells = [0, 1].map(|a| {
+                let lo = p.own[a].start - p.span[a].start;
+                lo..lo + p.own[a].len()
+            });
+            let at = [p.span[0].start, p.span[1].start];
+            if let Err(e) =
+                crate::output::vtk::write_vti_piece(&d, &self.whole, &cells, at, k, t, dir)
+            {
+                mine.extend(format!("block {k}: {e}\n").into_bytes());
+            }
+        }
+        let errors: Vec<String> = self
+            .transport
+            .gather(mine)
+            .iter()
+            .map(|b| String::from_utf8_lossy(b).to_string())
+            .filter(|e| !e.is_empty())
+            .collect();
+        let Some(whole) = whole else {
+            return Ok(Vec::new());
+        };
+        if !errors.is_empty() {
+            return Err(errors.concat().trim_end().to_string());
+        }
+        let extents: Vec<[Range<usize>; 2]> = self.parts.iter().map(|p| p.own.clone()).collect();
+        let pvti = crate::output::vtk::write_pvti(whole, &self.whole, &extents, t, dir)?;
+        let mut files = vec![pvti];
+        files.extend((0..self.parts.len()).map(|k| dir.join(crate::output::vtk::piece_name(t, k))));
+        Ok(files)
+    }
+
     /// "3 blocks along y", "2 × 2 blocks".
     fn describe_grid(&self) -> String {
         match self.grid {
@@ -1298,6 +1386,19 @@ impl<R: Real> Backend for Decomposed<R> {
     }
     fn serve(&mut self) {
         self.serve_commands()
+    }
+    /// A piece per block, written by the rank holding it, and a `.pvti` (rank 0).
+    fn write_vti(
+        &mut self,
+        d: &crate::derived::Derived,
+        t: f64,
+        dir: &std::path::Path,
+    ) -> Result<Vec<std::path::PathBuf>, String> {
+        let mut cmd = vec![CMD_VTI];
+        put_u64(&mut cmd, t.to_bits());
+        cmd.extend_from_slice(dir.to_string_lossy().as_bytes());
+        self.announce(&cmd);
+        self.write_pieces(Some(d), t, dir)
     }
     fn decomposition(&self) -> Option<serde_json::Value> {
         let blocks: Vec<serde_json::Value> = self

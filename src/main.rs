@@ -160,7 +160,7 @@ struct RunArgs {
     #[arg(long, default_value_t = ballista::progress::LOG_EVERY_S)]
     progress_every: f64,
     /// Cut the grid into blocks with halos: N (across the longer axis), Nx1 (N blocks
-    /// along x) or 1xN (along y). Under mpirun (the `mpi` feature) one block per rank, N
+    /// along x), 1xN (along y) or AxB (A along x times B along y). Under mpirun (the `mpi` feature) one block per rank, N
     /// the rank count by default; without it the blocks step in this process. The results
     /// are the undivided run's, bit for bit. CPU path only.
     #[arg(long)]

@@ -68,7 +68,9 @@ fn count(n: usize) -> Count {
     })
 }
 
-/// A message's tag: its pair of blocks (one message per pair and exchange).
+/// A message's tag, from its pair of blocks. A receiver takes one message per sending block
+/// and exchange, matched by source rank and tag; with one block per rank that is one per
+/// pair, so the tag need not tell the pairs of one sender apart.
 fn tag(from: usize, to: usize) -> i32 {
     (2 * from + (to > from) as usize) as i32
 }
@@ -86,12 +88,21 @@ fn displs(counts: &[Count]) -> (Vec<Count>, usize) {
     (d, at)
 }
 
-/// `buf` cut at `counts`.
+/// `mine` behind one leading byte: an empty buffer's address is 1, which Open MPI reads as
+/// MPI_IN_PLACE (and refuses on a rank other than the root).
+fn padded(mine: Vec<u8>) -> Vec<u8> {
+    let mut v = Vec::with_capacity(mine.len() + 1);
+    v.push(0);
+    v.extend(mine);
+    v
+}
+
+/// `buf` cut at `counts`, each piece without the byte `padded` put in front.
 fn split(buf: Vec<u8>, counts: &[Count]) -> Vec<Vec<u8>> {
     let mut out = Vec::with_capacity(counts.len());
     let mut at = 0;
     for &c in counts {
-        out.push(buf[at..at + c as usize].to_vec());
+        out.push(buf[at + 1..at + c as usize].to_vec());
         at += c as usize;
     }
     out
@@ -135,6 +146,7 @@ impl Transport for Mpi {
         })
     }
     fn allgather(&mut self, mine: Vec<u8>) -> Vec<Vec<u8>> {
+        let mine = padded(mine);
         let mut counts = vec![0 as Count; self.size];
         self.world
             .all_gather_into(&count(mine.len()), &mut counts[..]);
@@ -147,6 +159,7 @@ impl Transport for Mpi {
         split(buf, &counts)
     }
     fn gather(&mut self, mine: Vec<u8>) -> Vec<Vec<u8>> {
+        let mine = padded(mine);
         let root = self.world.process_at_rank(0);
         let n = count(mine.len());
         if self.rank != 0 {

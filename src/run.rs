@@ -75,13 +75,18 @@ pub fn prepare_out_dir(dir: &Path, force: bool) -> Result<(), RunError> {
             dir.display()
         )));
     }
-    // Names a run writes: fixed ones, and `<what>_t<time>.<png|vti|csv>` with a time tag
-    // that reads as a number (so my_test.png is not one).
+    // Names a run writes: fixed ones, and `<what>_t<time>.<png|vti|pvti|csv>` with a time
+    // tag that reads as a number (so my_test.png is not one), a VTK piece with `_p<k>`
+    // after it.
     let time_tagged = |name: &str| {
         let Some((stem, ext)) = name.rsplit_once('.') else {
             return false;
         };
-        ["png", "vti", "csv"].contains(&ext)
+        let stem = match stem.rsplit_once("_p") {
+            Some((s, k)) if ext == "vti" && k.parse::<usize>().is_ok() => s,
+            _ => stem,
+        };
+        ["png", "vti", "pvti", "csv"].contains(&ext)
             && stem
                 .rsplit_once("_t")
                 .is_some_and(|(_, tag)| tag.parse::<f64>().is_ok())
@@ -677,7 +682,11 @@ pub fn run_resumed(
                 files.extend(output::write_pngs(&dv, ctrl.t, d).map_err(RunError::Output)?);
             }
             if vtk_here || (png_here && (deck.output.vtk || stop_reason == "interrupted")) {
-                files.push(output::vtk::write_vti(&dv, ctrl.t, d).map_err(RunError::Output)?);
+                files.extend(
+                    backend
+                        .write_vti(&dv, ctrl.t, d)
+                        .map_err(RunError::Output)?,
+                );
             }
             files.extend(output::write_lineouts(&dv, ctrl.t, d).map_err(RunError::Output)?);
             for p in files {
@@ -702,10 +711,14 @@ pub fn run_resumed(
                 if let (Some(d), false) = (&opts.out_dir, vtk_here || (png_here && deck.output.vtk))
                 {
                     let f = read_fields(backend, &ctrl)?;
-                    let p = output::vtk::write_vti(&Derived::new(scene, &f), ctrl.t, d)
-                        .map_err(RunError::Output)?;
-                    st.outputs
-                        .push(p.file_name().unwrap().to_string_lossy().to_string());
+                    let dv = Derived::new(scene, &f);
+                    for p in backend
+                        .write_vti(&dv, ctrl.t, d)
+                        .map_err(RunError::Output)?
+                    {
+                        st.outputs
+                            .push(p.file_name().unwrap().to_string_lossy().to_string());
+                    }
                 }
             }
         }

@@ -81,6 +81,17 @@ pub trait Backend {
     fn pass_seconds(&self) -> Vec<(&'static str, f64)> {
         Vec::new()
     }
+    /// Write the fields at `t` (`d`, derived from the assembled fields) as VTK image data
+    /// into `dir`: one `.vti`, or for a decomposed run a piece per block and a `.pvti`
+    /// that joins them (`decomp`).
+    fn write_vti(
+        &mut self,
+        d: &crate::derived::Derived,
+        t: f64,
+        dir: &std::path::Path,
+    ) -> Result<Vec<std::path::PathBuf>, String> {
+        Ok(vec![crate::output::vtk::write_vti(d, t, dir)?])
+    }
     /// Over MPI, on the ranks other than 0: do what rank 0's calls announce until it is
     /// done (`decomp::Decomposed`); nothing elsewhere.
     fn serve(&mut self) {}

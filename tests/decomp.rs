@@ -359,3 +359,160 @@ fn a_volume_error_is_found_where_the_whole_grid_finds_it() {
         }
     }
 }
+
+/// A `.vti` array: name, components, values.
+type VtiArray = (String, usize, Vec<f32>);
+
+/// The arrays of a `.vti` and its piece extent (x0, x1, y0, y1).
+fn read_vti(path: &std::path::Path) -> (Vec<VtiArray>, [usize; 4]) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let attr = |s: &str, key: &str| -> String {
+        let at = s.find(&format!("{key}=\"")).unwrap() + key.len() + 2;
+        s[at..at + s[at..].find('"').unwrap()].to_string()
+    };
+    let e: Vec<usize> = attr(&text[text.find("<Piece").unwrap()..], "Extent")
+        .split(' ')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let mut arrays = Vec::new();
+    for chunk in text.split("<DataArray").skip(1) {
+        let payload =
+            chunk[chunk.find('>').unwrap() + 1..chunk.find("</DataArray>").unwrap()].trim();
+        let mut bytes = Vec::new();
+        let mut acc = 0u32;
+        let mut bits = 0;
+        for c in payload.bytes().filter(|&c| c != b'=') {
+            let v = match c {
+                b'A'..=b'Z' => c - b'A',
+                b'a'..=b'z' => c - b'a' + 26,
+                b'0'..=b'9' => c - b'0' + 52,
+                b'+' => 62,
+                _ => 63,
+            };
+            acc = (acc << 6) | v as u32;
+            bits += 6;
+            if bits >= 8 {
+                bits -= 8;
+                bytes.push((acc >> bits) as u8);
+            }
+        }
+        let values: Vec<f32> = bytes[4..]
+            .chunks(4)
+            .map(|b| f32::from_le_bytes(b.try_into().unwrap()))
+            .collect();
+        arrays.push((
+            attr(chunk, "Name"),
+            attr(chunk, "NumberOfComponents").parse().unwrap(),
+            values,
+        ));
+    }
+    (arrays, [e[0], e[1], e[2], e[3]])
+}
+
+#[test]
+fn a_decomposed_run_writes_vtk_pieces_that_join_to_the_whole_field() {
+    // `--decomp 3x2`: at an output time a `.vti` piece per block and a `.pvti`; the pieces
+    // put together are the plain run's `.vti`, bit for bit.
+    let bin = env!("CARGO_BIN_EXE_ballista");
+    let tmp =
+        |n: &str| std::env::temp_dir().join(format!("ballista_vti_{n}_{}", std::process::id()));
+    let (plain, split) = (tmp("plain"), tmp("split"));
+    for (out, extra) in [(&plain, &[][..]), (&split, &["--decomp", "3x2"][..])] {
+        let mut c = std::process::Command::new(bin);
+        c.args([
+            "run",
+            deck("ballistic/ss109_on_5.0mm.toml").to_str().unwrap(),
+            "--quiet",
+            "--force",
+        ]);
+        c.args(["--backend", "cpu", "--out", out.to_str().unwrap()]);
+        for s in [
+            "grid.cells=[48, 96]",
+            "time.t_end=3.0e-6",
+            "output.png_times=[3.0e-6]",
+            "output.vtk=true",
+        ] {
+            c.args(["--set", s]);
+        }
+        let o = c.args(extra).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    let (want, we) = read_vti(&plain.join("fields_t3.0000e-6.vti"));
+    let pvti = std::fs::read_to_string(split.join("fields_t3.0000e-6.pvti")).unwrap();
+    assert_eq!(pvti.matches("<Piece ").count(), 6, "{pvti}");
+    assert_eq!(pvti.matches("<PDataArray").count(), want.len(), "{pvti}");
+    let (nx, ny) = (we[1], we[3]);
+    let mut got: Vec<Vec<f32>> = want
+        .iter()
+        .map(|(_, c, _)| vec![f32::NAN; c * nx * ny])
+        .collect();
+    let mut covered = vec![0u8; nx * ny];
+    for k in 0..6 {
+        let (arrays, [x0, x1, y0, y1]) =
+            read_vti(&split.join(format!("fields_t3.0000e-6_p{k}.vti")));
+        assert_eq!(arrays.len(), want.len(), "piece {k}: arrays");
+        for (a, (name, comps, values)) in arrays.iter().enumerate() {
+            assert_eq!(name, &want[a].0, "piece {k}: array order");
+            let mut at = 0;
+            for j in y0..y1 {
+                for i in x0..x1 {
+                    for q in 0..*comps {
+                        got[a][comps * (i + nx * j) + q] = values[at];
+                        at += 1;
+                    }
+                    if a == 0 {
+                        covered[i + nx * j] += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        covered.iter().all(|&c| c == 1),
+        "the pieces cover every cell once"
+    );
+    for ((name, _, w), g) in want.iter().zip(&got) {
+        assert!(
+            w.iter().zip(g).all(|(a, b)| a.to_bits() == b.to_bits()),
+            "{name} differs"
+        );
+    }
+    for d in [plain, split] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn a_step_too_large_stops_at_the_same_cell_on_blocks() {
+    // `void_block` with CFL numbers of 0.99 and fast dt growth: at step 134 a cell's
+    // Lagrangian volume turns non-positive (pdv_correct). The blocks find it in the block
+    // that owns it and stop at the same step, cell and state as the undivided grid.
+    use ballista::layout::ERR_VOLUME;
+    let sets = [
+        "time.cfl=0.99",
+        "time.cfl_advection=0.99",
+        "time.growth=10",
+        "output.png_times=[]",
+    ];
+    let s = scene("void_block.toml", &sets);
+    let t_end = s.deck.time.t_end_s;
+    let mut whole = CpuBackend::<f32>::new(&s);
+    let c = whole.advance_to(t_end, 1000);
+    assert_eq!((c.error, c.step), (ERR_VOLUME, 134), "the undivided run");
+    let want = Assembled::of(&mut whole);
+    for g in [[2, 2], [1, 3], [3, 1]] {
+        let mut d = Decomposed::<f32>::with_transport(&s, g, Split::Even, Box::new(Local)).unwrap();
+        let got = d.advance_to(t_end, 1000);
+        let what = format!("{} x {} blocks", g[0], g[1]);
+        assert_eq!(
+            (got.error, got.error_cell, got.step),
+            (c.error, c.error_cell, c.step),
+            "{what}"
+        );
+        want.same(&Assembled::of(&mut d), &what);
+    }
+}

@@ -277,3 +277,30 @@ fn a_rank_count_that_does_not_fit_is_refused() {
     }
     let _ = std::fs::remove_dir_all(d);
 }
+
+#[test]
+fn vtk_pieces_over_ranks_are_those_of_one_process() {
+    // 2 × 2 blocks on 4 ranks and in one process: each rank writes its piece, rank 0 the
+    // `.pvti`; the files are the same byte for byte.
+    let sets = [
+        "grid.cells=[48, 96]",
+        "time.t_end=3.0e-6",
+        "output.vtk=true",
+    ];
+    // (After `args`' own `output.png_times=[]`.)
+    let extra = ["--decomp", "2x2", "--set", "output.png_times=[3.0e-6]"];
+    let (one, four) = (out("vti_one"), out("vti_four"));
+    run_ok(None, &args(SS109, &sets, &one, &extra));
+    run_ok(Some(4), &args(SS109, &sets, &four, &extra));
+    let mut names: Vec<String> = (0..4)
+        .map(|k| format!("fields_t3.0000e-6_p{k}.vti"))
+        .collect();
+    names.push("fields_t3.0000e-6.pvti".into());
+    for n in &names {
+        let (a, b) = (std::fs::read(one.join(n)), std::fs::read(four.join(n)));
+        assert!(a.is_ok() && a.ok() == b.ok(), "{n}: missing or different");
+    }
+    for d in [one, four] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
