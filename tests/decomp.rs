@@ -193,32 +193,15 @@ fn run_decomp_gives_the_undivided_run() {
     let tmp =
         |n: &str| std::env::temp_dir().join(format!("ballista_decomp_{n}_{}", std::process::id()));
     let (plain, split, cont) = (tmp("plain"), tmp("split"), tmp("cont"));
-    let run = |out: &std::path::Path, extra: &[&str]| {
-        let mut c = std::process::Command::new(bin);
-        c.args([
-            "run",
-            deck("ballistic/ss109_on_5.0mm.toml").to_str().unwrap(),
-            "--quiet",
-            "--force",
-        ]);
-        c.args(["--backend", "cpu", "--out", out.to_str().unwrap()]);
-        for s in [
-            "grid.cells=[32, 128]",
-            "time.t_end=4.0e-6",
-            "output.png_times=[]",
-            "output.checkpoint_every=2.0e-6",
-            "output.checkpoint_keep=2",
-            "output.checkpoint_at_end=true",
-        ] {
-            c.args(["--set", s]);
-        }
-        let o = c.args(extra).output().unwrap();
-        assert!(
-            o.status.success(),
-            "{extra:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-    };
+    let sets = [
+        "grid.cells=[32, 128]",
+        "time.t_end=4.0e-6",
+        "output.png_times=[]",
+        "output.checkpoint_every=2.0e-6",
+        "output.checkpoint_keep=2",
+        "output.checkpoint_at_end=true",
+    ];
+    let run = |out: &std::path::Path, extra: &[&str]| run_ss109(out, &sets, extra);
     run(&plain, &[]);
     run(&split, &["--decomp", "1x3"]);
     let first = ballista::checkpoint::list(&split)
@@ -360,6 +343,23 @@ fn a_volume_error_is_found_where_the_whole_grid_finds_it() {
     }
 }
 
+/// `ballista run` of the SS109 deck on the CPU into `out`, with `sets` and `extra` args.
+fn run_ss109(out: &std::path::Path, sets: &[&str], extra: &[&str]) {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ballista"));
+    let d = deck("ballistic/ss109_on_5.0mm.toml");
+    c.args(["run", d.to_str().unwrap(), "--quiet", "--force"]);
+    c.args(["--backend", "cpu", "--out", out.to_str().unwrap()]);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    let o = c.args(extra).output().unwrap();
+    assert!(
+        o.status.success(),
+        "{extra:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
 /// A `.vti` array: name, components, values.
 type VtiArray = (String, usize, Vec<f32>);
 
@@ -413,34 +413,17 @@ fn read_vti(path: &std::path::Path) -> (Vec<VtiArray>, [usize; 4]) {
 fn a_decomposed_run_writes_vtk_pieces_that_join_to_the_whole_field() {
     // `--decomp 3x2`: at an output time a `.vti` piece per block and a `.pvti`; the pieces
     // put together are the plain run's `.vti`, bit for bit.
-    let bin = env!("CARGO_BIN_EXE_ballista");
     let tmp =
         |n: &str| std::env::temp_dir().join(format!("ballista_vti_{n}_{}", std::process::id()));
     let (plain, split) = (tmp("plain"), tmp("split"));
-    for (out, extra) in [(&plain, &[][..]), (&split, &["--decomp", "3x2"][..])] {
-        let mut c = std::process::Command::new(bin);
-        c.args([
-            "run",
-            deck("ballistic/ss109_on_5.0mm.toml").to_str().unwrap(),
-            "--quiet",
-            "--force",
-        ]);
-        c.args(["--backend", "cpu", "--out", out.to_str().unwrap()]);
-        for s in [
-            "grid.cells=[48, 96]",
-            "time.t_end=3.0e-6",
-            "output.png_times=[3.0e-6]",
-            "output.vtk=true",
-        ] {
-            c.args(["--set", s]);
-        }
-        let o = c.args(extra).output().unwrap();
-        assert!(
-            o.status.success(),
-            "{extra:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
-    }
+    let sets = [
+        "grid.cells=[48, 96]",
+        "time.t_end=3.0e-6",
+        "output.png_times=[3.0e-6]",
+        "output.vtk=true",
+    ];
+    run_ss109(&plain, &sets, &[]);
+    run_ss109(&split, &sets, &["--decomp", "3x2"]);
     let (want, we) = read_vti(&plain.join("fields_t3.0000e-6.vti"));
     let pvti = std::fs::read_to_string(split.join("fields_t3.0000e-6.pvti")).unwrap();
     assert_eq!(pvti.matches("<Piece ").count(), 6, "{pvti}");
