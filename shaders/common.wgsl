@@ -45,6 +45,11 @@ fn boundary_node_slot(i: u32, j: u32) -> u32 {
 fn interior_cell(i: u32, j: u32) -> bool {
     return i >= G && i < G + NX && j >= G && j < G + NY;
 }
+// Whether cell (i, j) may set dt and counts in the volume check (o: Params::own_cells;
+// passed in, since not every pass binds the parameters).
+fn owned_cell(i: u32, j: u32, o: vec4<u32>) -> bool {
+    return i >= o.x && i < o.y && j >= o.z && j < o.w;
+}
 fn thread_index(gid: vec3<u32>, nwg: vec3<u32>) -> u32 { return gid.x + gid.y * nwg.x * WG; }
 
 // The entry (i, j) of this thread in the pass's range (generated R_* constants), and

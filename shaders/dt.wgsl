@@ -89,7 +89,7 @@ fn eos_q_dt(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgrou
             if (HAS_Q) { q_c = q_cell(i, j, cs_c); }
             q[c] = q_c;
         }
-        if (interior_cell(i, j)) {
+        if (owned_cell(i, j, params.own_cells)) {
             let d = dt_cell(i, j, cs_c, q_c);
             best = d.dt;
             nan = d.nan;

@@ -127,7 +127,7 @@ fn pdv_correct(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workg
             vf_set(k, vfa[m] * (1.0 + sp.r[m]) / (1.0 + dvr));
         }
     }
-    if (!ok) {
+    if (!ok && owned_cell(i, j, params.own_cells)) {
         // Several cells may fail at once; keep the smallest index like the CPU path.
         atomicMin(&err_cell, c);
     }

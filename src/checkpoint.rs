@@ -59,6 +59,11 @@ pub struct Meta {
     pub materials: usize,
     /// Bytes of `state.bin`.
     pub state_bytes: u64,
+    /// Whose array layout `state.bin` holds when it is not `backend`'s: "cpu" for GPU blocks
+    /// (`decomp`), whose checkpoint is the whole grid's in the CPU path's f32 layout, so
+    /// that it continues on GPU blocks of any count (empty: `backend`'s own).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub arrays: String,
 }
 
 /// Named byte arrays, in a fixed order.

@@ -43,12 +43,18 @@
 //! (`Transport::announce`), and they `serve` it: step, or send their part of a sum or a
 //! field. Every rank reads the deck (and a checkpoint) itself.
 //!
-//! Not yet here: GPU blocks, 3D, and the halo exchange overlapped with interior work.
+//! GPU blocks (`Decomposed::on_gpu`): each block steps on a GPU, its step cut at the dt
+//! reduction (`crate::gpu::block`), the halos read from and written to its buffers; the
+//! CPU backend of the block then only holds what the driver's reads assemble.
+//!
+//! Not yet here: 3D, and the halo exchange overlapped with interior work.
 
 use std::collections::BTreeMap;
 use std::ops::Range;
 
+use crate::gpu::GpuBackend;
 use crate::layout::{Layout, BC_TRANSMIT, GHOST, TILE};
+use crate::passes::Arr;
 use crate::real::Real;
 use crate::scene::Scene;
 use crate::schedule::Pass;
@@ -58,9 +64,14 @@ use crate::solver::{Backend, ControlHost, CpuBackend, HostFields};
 /// (< 12).
 pub const HALO_ROWS: usize = TILE;
 
-/// One block: its backend.
+/// One block: its backend, and where the block steps on a GPU, that GPU's backend (the
+/// CPU one then does not step: it holds the control block after every step and the
+/// arrays as the GPU's were last read, `Decomposed::download`, for what the driver reads).
 pub struct Block<R: Real> {
     pub backend: CpuBackend<R>,
+    pub gpu: Option<GpuBackend>,
+    /// The step whose GPU array `backend` holds, by array.
+    pub host_at: BTreeMap<&'static str, u32>,
 }
 
 /// Where a block lies, known to every rank: the whole grid's interior cells it owns and
@@ -510,6 +521,14 @@ fn book_slots(g: &Layout, p: &Part, nodes: bool) -> Vec<(usize, usize, bool)> {
     v
 }
 
+/// The array (a GPU buffer) of a field's name.
+fn gpu_array(name: &str) -> Arr {
+    Arr::ALL
+        .into_iter()
+        .find(|a| a.name() == name)
+        .expect("every field is an array of the table")
+}
+
 /// Whether an array of `len` entries is a field on a grid of `n` positions (not a
 /// one-entry placeholder).
 fn on_grid<T>(a: &[T], n: usize) -> bool {
@@ -597,20 +616,24 @@ impl<R: Real> Decomposed<R> {
         let first = *mine.first().ok_or("this rank holds no block")?;
         let scenes: Vec<Scene> = mine
             .iter()
-            .map(|&k| block_scene(scene, &parts[k].span))
-            .collect();
-        let blocks = mine
-            .iter()
-            .zip(&scenes)
-            .map(|(&k, bs)| {
+            .map(|&k| {
                 let p = &parts[k];
-                let mut backend = CpuBackend::new(bs);
+                let mut bs = block_scene(scene, &p.span);
                 // dt and the volume check from the owned cells only.
-                backend.dt_cells = Some([0, 1].map(|a| {
-                    let lo = p.own[a].start - p.span[a].start + GHOST;
-                    lo..lo + p.own[a].len()
-                }));
-                Block { backend }
+                let [i, j] = [0, 1].map(|a| {
+                    let lo = (p.own[a].start - p.span[a].start + GHOST) as u32;
+                    [lo, lo + p.own[a].len() as u32]
+                });
+                bs.params.own_cells = [i[0], i[1], j[0], j[1]];
+                bs
+            })
+            .collect();
+        let blocks = scenes
+            .iter()
+            .map(|bs| Block {
+                backend: CpuBackend::new(bs),
+                gpu: None,
+                host_at: BTreeMap::new(),
             })
             .collect::<Vec<Block<R>>>();
         let b0 = &blocks[0].backend;
@@ -699,6 +722,9 @@ impl<R: Real> Decomposed<R> {
             if c.error == 0 {
                 c.running = 1;
             }
+            if let Some(gpu) = &mut b.gpu {
+                gpu.start(t_stop);
+            }
         }
         // Every block's control block is the same after every step (dt and the errors come
         // from the reductions), so each rank stops where the others do.
@@ -713,6 +739,9 @@ impl<R: Real> Decomposed<R> {
     /// One step of every block, pass by pass, with dt and the volume check reduced over
     /// the owned cells, then the halo exchange.
     fn step(&mut self) {
+        if self.blocks[0].gpu.is_some() {
+            return self.step_gpu();
+        }
         let b0 = &self.blocks[0].backend;
         let passes = b0.schedule.steps[(b0.f.ctrl.step % 2) as usize].clone();
         for p in passes {
@@ -796,8 +825,12 @@ impl<R: Real> Decomposed<R> {
             put_u64(&mut mine, cs.to_bits());
             put_u64(&mut mine, q.to_bits());
             put_u64(&mut mine, vol as u64);
+            // The block's clock: every block steps from the same one (checked below).
+            put_u64(&mut mine, f.ctrl.step as u64);
+            put_u64(&mut mine, f.ctrl.t.f64().to_bits());
         }
         let all = self.transport.allgather(mine);
+        let mut clock: Option<(u64, u64)> = None;
         let mut best: Option<(R, u32, bool)> = None;
         let mut at_best = (f64::NAN, f64::NAN);
         let mut vol_err = u32::MAX;
@@ -809,6 +842,21 @@ impl<R: Real> Decomposed<R> {
                 let nan = get_u64(bytes, &mut at) != 0;
                 let (cs, q) = (get_f64(bytes, &mut at), get_f64(bytes, &mut at));
                 vol_err = vol_err.min(get_u64(bytes, &mut at) as u32);
+                let here = (get_u64(bytes, &mut at), get_u64(bytes, &mut at));
+                if *clock.get_or_insert(here) != here {
+                    // Blocks whose clocks part would go on out of lockstep (GPUs of
+                    // different arithmetic could): stop every rank here, saying so.
+                    let c = clock.unwrap_or(here);
+                    eprintln!(
+                        "error: the blocks' clocks parted: step {} at t = {:e} s against step {} at t = {:e} s (rank {})",
+                        c.0,
+                        f64::from_bits(c.1),
+                        here.0,
+                        f64::from_bits(here.1),
+                        self.transport.rank()
+                    );
+                    self.transport.abort(4);
+                }
                 let cand = (dt, c, nan);
                 if best.is_none_or(|x| crate::cpu::dt::better(cand, x)) {
                     best = Some(cand);
@@ -894,14 +942,27 @@ impl<R: Real> Decomposed<R> {
         let l = &b.backend.layout;
         let (cols, rows) = (p.local(0, &cells[0]), p.local(1, &cells[1]));
         let mut v: Vec<R> = Vec::new();
+        let mut runs = Vec::new();
         for (name, s) in b.backend.f.arrays() {
             let s: &[R] = s;
             if !self.inputs.contains(&name) || !on_grid(s, l.n) {
                 continue;
             }
+            let arr = gpu_array(name);
             pieces(l, l, s.len() / l.n, (&cols, &rows), [0, 0], |a, _, n| {
-                v.extend_from_slice(&s[a..a + n])
+                if b.gpu.is_some() {
+                    runs.push((arr, a, n));
+                } else {
+                    v.extend_from_slice(&s[a..a + n])
+                }
             });
+        }
+        if let Some(gpu) = &b.gpu {
+            // A failed read sends zeros of the message's size (recorded: the step's end
+            // stops the run on the failure).
+            let n: usize = runs.iter().map(|r| r.2).sum();
+            let got = gpu.read_runs(&runs).unwrap_or_else(|_| vec![0.0; n]);
+            v = got.iter().map(|x| R::of(*x as f64)).collect();
         }
         bytemuck::cast_slice(&v).to_vec()
     }
@@ -913,22 +974,39 @@ impl<R: Real> Decomposed<R> {
         let l = b.backend.layout.clone();
         let (cols, rows) = (p.local(0, &cells[0]), p.local(1, &cells[1]));
         let vals: Vec<R> = bytemuck::pod_collect_to_vec(bytes);
+        let on_gpu: Vec<f32> = match b.gpu {
+            Some(_) => vals.iter().map(|x| x.f64() as f32).collect(),
+            None => Vec::new(),
+        };
+        let mut runs = Vec::new();
         let mut k = 0;
         for (name, d) in b.backend.f.arrays_mut() {
             let d: &mut [R] = d;
             if !self.inputs.contains(&name) || !on_grid(d, l.n) {
                 continue;
             }
+            let arr = gpu_array(name);
             pieces(&l, &l, d.len() / l.n, (&cols, &rows), [0, 0], |a, _, n| {
-                d[a..a + n].copy_from_slice(&vals[k..k + n]);
+                if on_gpu.is_empty() {
+                    d[a..a + n].copy_from_slice(&vals[k..k + n]);
+                } else {
+                    runs.push((arr, a, &on_gpu[k..k + n]));
+                }
                 k += n;
             });
         }
         assert_eq!(k, vals.len(), "a halo message of another size");
+        if let Some(gpu) = &b.gpu {
+            gpu.write_runs(&runs);
+            b.host_at.clear();
+        }
+
         // Interior cells (0 the first) of the positions.
         let cells_of = |r: &Range<usize>, n: usize| {
             r.start.saturating_sub(GHOST).min(n)..r.end.saturating_sub(GHOST).min(n)
         };
+        // (A GPU block's flags need no marks: its occupancy pass reads every tile each
+        // step, and the halo's state at the step's start is exact; `on_gpu`.)
         b.backend
             .tiles
             .touch_cells(cells_of(&cols, l.nx), cells_of(&rows, l.ny));
@@ -977,6 +1055,7 @@ impl<R: Real> Decomposed<R> {
     }
 
     fn sums_all(&mut self) -> [f64; 5] {
+        self.download(Some(&["vf0", "rho0", "e0", "ux0", "uy0"]));
         self.tile_total(true, |b, i, j| {
             let f = &b.f;
             let state = (&f.vf[0], &f.rho[0], &f.e[0], &f.ux[0], &f.uy[0]);
@@ -985,6 +1064,7 @@ impl<R: Real> Decomposed<R> {
     }
 
     fn booked_all(&mut self) -> [f64; 3] {
+        self.download(Some(&["disc"]));
         self.tile_total(false, |b, i, j| {
             crate::cpu::sliver::booked_at(&b.layout, &b.f, b.layout.idx(i, j))
         })
@@ -993,6 +1073,7 @@ impl<R: Real> Decomposed<R> {
     /// The whole grid's boundary books (face, node) on rank 0, each slot from the block
     /// owning it, in R.
     fn books_r(&mut self) -> (Vec<R>, Vec<R>) {
+        self.download(Some(&["bflux", "bnode"]));
         let g = &self.layout;
         let (gp, gnp) = (g.perimeter(), g.node_perimeter());
         let mut mine: Vec<u8> = Vec::new();
@@ -1042,6 +1123,7 @@ impl<R: Real> Decomposed<R> {
     /// The whole grid's arrays `names` (`Fields::arrays` names) on rank 0, from the
     /// blocks' owned positions.
     fn assemble(&mut self, names: &[&str]) -> Vec<(String, Vec<R>)> {
+        self.download(Some(names));
         let g = self.layout.clone();
         let own_rect = |p: &Part| [0, 1].map(|a| p.owned_positions(&g, a));
         let mut mine: Vec<R> = Vec::new();
@@ -1100,6 +1182,7 @@ impl<R: Real> Decomposed<R> {
     /// ghosts, and the last node row or column, at the grid's edges from the edge blocks),
     /// by `Fields::arrays` name: what the undivided run holds there (rank 0).
     pub fn owned_arrays(&mut self) -> Vec<(String, Vec<R>)> {
+        self.download(None);
         let n0 = self.blocks[0].backend.layout.n;
         let names: Vec<&'static str> = self.blocks[0]
             .backend
@@ -1175,11 +1258,22 @@ impl<R: Real> Decomposed<R> {
         let mut mine = Vec::new();
         for (bi, b) in self.blocks.iter().enumerate() {
             let p = &self.parts[self.first + bi];
+            // A GPU computes every material of a live tile.
+            let (tiles, mats) = match &b.gpu {
+                Some(g) => {
+                    let t = g.live_tile_share().unwrap_or(1.0);
+                    (t, t)
+                }
+                None => (
+                    b.backend.tiles.live_share(),
+                    b.backend.tiles.live_material_share(),
+                ),
+            };
             let mut s = format!(
                 "{} {} {} {}",
                 p.own[0].len() * p.own[1].len(),
-                b.backend.tiles.live_share(),
-                b.backend.tiles.live_material_share(),
+                tiles,
+                mats,
                 self.comm_s[bi]
             );
             for (k, v) in &b.backend.pass_seconds {
@@ -1224,6 +1318,7 @@ impl<R: Real> Decomposed<R> {
         t: f64,
         dir: &std::path::Path,
     ) -> Result<Vec<std::path::PathBuf>, String> {
+        self.download(Some(&FIELD_ARRAYS));
         let mut mine = Vec::new();
         for (bi, b) in self.blocks.iter_mut().enumerate() {
             let k = self.first + bi;
@@ -1271,6 +1366,201 @@ impl<R: Real> Decomposed<R> {
     }
 }
 
+/// Which GPU a rank's blocks step on (`Decomposed::on_gpu`).
+#[derive(Clone, Copy, Debug)]
+pub enum GpuPick<'a> {
+    /// The adapter whose description contains this.
+    Adapter(&'a str),
+    /// The process's rank among those on its machine: its hardware GPU in turn (several
+    /// ranks per GPU where there are more ranks), else any adapter.
+    LocalRank(usize),
+}
+
+/// GPU blocks (`Decomposed::on_gpu`).
+impl<R: Real> Decomposed<R> {
+    /// Step every local block on a GPU (`pick`: the adapter whose description contains a
+    /// name, or the hardware GPU of a local rank, `GpuBackend::new_for_rank`). The GPU computes in f32 and skips
+    /// quiet tiles where the deck does. Its halo tiles need no marks after an exchange, as
+    /// the CPU path's do (`Tiles::touch_cells`): the GPU's occupancy pass reads every tile
+    /// every step (the CPU path's leaves a quiet one unread, and its halo copy and its
+    /// live materials trust the flags' history), and a halo's state at the start of a
+    /// step is exact, so a quiet tile there is one whose all-zero outputs are what the
+    /// owned cells within a step's reach read (tests/decomp.rs, with quiet halo tiles).
+    pub fn on_gpu(mut self, pick: GpuPick) -> Result<Self, String> {
+        if std::mem::size_of::<R>() != 4 {
+            return Err("GPU blocks compute in f32: use --backend gpu without cpu64".into());
+        }
+        for (bi, b) in self.blocks.iter_mut().enumerate() {
+            let scene = &self.scenes[bi];
+            let gpu = match pick {
+                GpuPick::Adapter(name) => GpuBackend::new(scene, Some(name)),
+                GpuPick::LocalRank(k) => GpuBackend::new_for_rank(scene, k),
+            }
+            .map_err(|e| format!("block {}: {e}", self.first + bi))?;
+            b.gpu = Some(gpu);
+            b.host_at.clear();
+        }
+        Ok(self)
+    }
+
+    /// The GPU blocks' first failure, with the block.
+    fn gpu_failure(&self) -> Option<String> {
+        self.blocks.iter().enumerate().find_map(|(bi, b)| {
+            let f = b.gpu.as_ref()?.failure()?;
+            Some(format!("block {}: {f}", self.first + bi))
+        })
+    }
+
+    /// Stop on a GPU block's failure: every local block stops; over several ranks, whose
+    /// steps go in lockstep, the job ends with the message (the other ranks cannot go on).
+    fn stop_on_gpu_failure(&mut self) -> bool {
+        let Some(e) = self.gpu_failure() else {
+            return false;
+        };
+        if self.transport.ranks() > 1 {
+            eprintln!("error: rank {}: {e}", self.transport.rank());
+            self.transport.abort(3);
+        }
+        for b in &mut self.blocks {
+            b.backend.f.ctrl.running = 0;
+        }
+        true
+    }
+
+    /// One step of every GPU block: its passes up to eos_q_dt, the blocks' candidates
+    /// reduced as `step` reduces them, the rest of its passes, then the halo exchange.
+    fn step_gpu(&mut self) {
+        let t0 = std::time::Instant::now();
+        for b in &mut self.blocks {
+            // Even a step that does not advance (the clock at t_stop) rewrites scratch.
+            b.host_at.clear();
+            let gpu = b.gpu.as_mut().expect("a GPU block");
+            let Ok(c) = gpu.step_to_dt() else { continue };
+            let f = &mut b.backend.f;
+            // reduce_dt reads the candidate, its cell's cs and q and the volume error here.
+            b.backend.pending_dt = Some((R::of(c.best.0 as f64), c.best.1, c.best.2));
+            if (c.best.1 as usize) < f.cs.len() {
+                let (cs, q): (&mut [R], &mut [R]) = (&mut f.cs, &mut f.q);
+                cs[c.best.1 as usize] = R::of(c.cs_q.0 as f64);
+                q[c.best.1 as usize] = R::of(c.cs_q.1 as f64);
+            }
+            f.ctrl.vol_err = c.vol_err;
+        }
+        if self.stop_on_gpu_failure() {
+            return;
+        }
+        let (vol_err, nan, cs, q) = self.reduce_dt();
+        for b in &mut self.blocks {
+            let own_vol_err = b.backend.f.ctrl.vol_err;
+            let best = b.backend.pending_dt.take().expect("reduce_dt's winner");
+            let best = (best.0.f64() as f32, best.1, best.2);
+            // As `step`: the winning cell's cs and q where it set dt without an error.
+            let cs_q = (vol_err == u32::MAX && !nan)
+                .then(|| cs.zip(q).map(|(c, q)| (c as f32, q as f32)))
+                .flatten();
+            let gpu = b.gpu.as_mut().expect("a GPU block");
+            if gpu.finish_step(best, vol_err, cs_q).is_err() {
+                continue;
+            }
+            b.backend.f.ctrl = cpu_control(&gpu.control_block(), own_vol_err);
+        }
+        if self.stop_on_gpu_failure() {
+            return;
+        }
+        let per_block = t0.elapsed().as_secs_f64() / self.blocks.len() as f64;
+        for b in &mut self.blocks {
+            *b.backend.pass_seconds.entry("gpu_step").or_default() += per_block;
+        }
+        self.exchange_halos();
+        self.stop_on_gpu_failure();
+    }
+
+    /// Read GPU blocks' arrays `names` (None: all) into their CPU backends, where they are
+    /// not from this step already (what the driver reads is assembled from those).
+    fn download(&mut self, names: Option<&[&str]>) {
+        for b in &mut self.blocks {
+            let Some(gpu) = b.gpu.as_ref() else { continue };
+            let step = gpu.control_block().step;
+            for (name, d) in b.backend.f.arrays_mut() {
+                let d: &mut [R] = d;
+                let wanted = names.is_none_or(|n| n.contains(&name));
+                if !wanted || d.is_empty() || b.host_at.get(name) == Some(&step) {
+                    continue;
+                }
+                let v = gpu.read_f32(gpu_array(name), d.len());
+                for (x, y) in d.iter_mut().zip(&v) {
+                    *x = R::of(*y as f64);
+                }
+                b.host_at.insert(name, step);
+            }
+        }
+        // Over several ranks a failed read here would reach rank 0 as zeros.
+        self.stop_on_gpu_failure();
+    }
+
+    /// Put every GPU block's CPU arrays and control block on its GPU (after a load).
+    fn upload(&mut self) {
+        for b in &mut self.blocks {
+            let Some(gpu) = b.gpu.as_mut() else { continue };
+            for (name, s) in b.backend.f.arrays() {
+                let s: &[R] = s;
+                let arr = Arr::ALL.into_iter().find(|a| a.name() == name);
+                if let (Some(a), false) = (arr, s.is_empty()) {
+                    let v: Vec<f32> = s.iter().map(|x| x.f64() as f32).collect();
+                    gpu.write_array(a, bytemuck::cast_slice(&v));
+                }
+            }
+            let c = &b.backend.f.ctrl;
+            gpu.write_array(Arr::Err, &c.vol_err.to_le_bytes());
+            gpu.set_control(gpu_control(c));
+            b.host_at.clear();
+        }
+    }
+}
+
+/// The CPU path's control block from a GPU's (the volume error is the CPU path's own word:
+/// the GPU keeps it in a buffer of its own).
+fn cpu_control<R: Real>(c: &crate::layout::Control, vol_err: u32) -> crate::cpu::CpuControl<R> {
+    let r = |x: f32| R::of(x as f64);
+    crate::cpu::CpuControl {
+        t: r(c.t),
+        t_comp: r(c.t_comp),
+        dt: r(c.dt),
+        dt_prev: r(c.dt_prev),
+        dt_full: r(c.dt_full),
+        t_stop: r(c.t_stop),
+        dt_cs: r(c.dt_cs),
+        dt_q: r(c.dt_q),
+        step: c.step,
+        running: c.running,
+        error: c.error,
+        error_cell: c.error_cell,
+        dt_cell: c.dt_cell,
+        vol_err,
+    }
+}
+
+/// `cpu_control`'s inverse.
+fn gpu_control<R: Real>(c: &crate::cpu::CpuControl<R>) -> crate::layout::Control {
+    let f = |x: R| x.f64() as f32;
+    crate::layout::Control {
+        t: f(c.t),
+        t_comp: f(c.t_comp),
+        dt: f(c.dt),
+        dt_prev: f(c.dt_prev),
+        step: c.step,
+        running: c.running,
+        t_stop: f(c.t_stop),
+        error: c.error,
+        error_cell: c.error_cell,
+        dt_cell: c.dt_cell,
+        dt_full: f(c.dt_full),
+        dt_cs: f(c.dt_cs),
+        dt_q: f(c.dt_q),
+        _pad: [0; 3],
+    }
+}
+
 impl<R: Real> Drop for Decomposed<R> {
     fn drop(&mut self) {
         self.announce(&[CMD_QUIT]);
@@ -1279,12 +1569,28 @@ impl<R: Real> Drop for Decomposed<R> {
 
 impl<R: Real> Backend for Decomposed<R> {
     fn kind(&self) -> &'static str {
-        "cpu"
+        match self.blocks[0].gpu {
+            Some(_) => "gpu",
+            None => "cpu",
+        }
+    }
+    fn failure(&self) -> Option<String> {
+        self.gpu_failure()
+    }
+    fn checkpoint_arrays(&self) -> &'static str {
+        match self.blocks[0].gpu {
+            Some(_) => "cpu",
+            None => "",
+        }
     }
     fn adapter(&self) -> String {
+        let first = match &self.blocks[0].gpu {
+            Some(g) => g.adapter(),
+            None => self.blocks[0].backend.adapter(),
+        };
         format!(
             "{}; {}, {}",
-            self.blocks[0].backend.adapter(),
+            first,
             self.describe_grid(),
             self.transport.describe()
         )
@@ -1502,6 +1808,7 @@ impl<R: Real> Backend for Decomposed<R> {
             }
             b.backend.load_state_arrays(&mine)?;
         }
+        self.upload();
         Ok(())
     }
 }

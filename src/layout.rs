@@ -418,6 +418,10 @@ crate::wgsl_struct! {
         pub bc_t_stop: [f32; 4] = "vec4<f32>",
         /// Reference (far-field) pressure of an open side [Pa].
         pub bc_pressure: [f32; 4] = "vec4<f32>",
+        /// Array columns [.x, .y) and rows [.z, .w) of the cells that may set dt and whose
+        /// volume check counts: every interior cell, or a block's own (`decomp`: a halo
+        /// cell near a cut is not exact, so it may neither set dt nor hide an owned error).
+        pub own_cells: [u32; 4] = "vec4<u32>",
     }
 }
 
@@ -496,7 +500,14 @@ impl Params {
             p.bc_t_start[k] = t0;
             p.bc_t_stop[k] = t1;
         }
+        let (g, nx, ny) = (GHOST as u32, layout.nx as u32, layout.ny as u32);
+        p.own_cells = [g, g + nx, g, g + ny];
         p
+    }
+    /// `own_cells` as the array columns and rows they are.
+    pub fn owned_ranges(&self) -> [std::ops::Range<usize>; 2] {
+        let o = self.own_cells.map(|x| x as usize);
+        [o[0]..o[1], o[2]..o[3]]
     }
 
     /// Prescribed normal velocity of boundary k at time t (walls: 0; outside the window of a

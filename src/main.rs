@@ -160,9 +160,11 @@ struct RunArgs {
     #[arg(long, default_value_t = ballista::progress::LOG_EVERY_S)]
     progress_every: f64,
     /// Cut the grid into blocks with halos: N (across the longer axis), Nx1 (N blocks
-    /// along x), 1xN (along y) or AxB (A along x times B along y). Under mpirun (the `mpi` feature) one block per rank, N
-    /// the rank count by default; without it the blocks step in this process. The results
-    /// are the undivided run's, bit for bit. CPU path only.
+    /// along x), 1xN (along y) or AxB (A along x times B along y). Under mpirun (the `mpi`
+    /// feature) one block per rank, N the rank count by default; without it the blocks
+    /// step in this process. The results are the undivided run's, bit for bit (on the GPU
+    /// the fields; the sums are added on the host). Blocks run on the CPU path unless
+    /// --backend gpu puts each on a GPU (a rank's first hardware GPU, else any adapter).
     #[arg(long)]
     decomp: Option<String>,
     /// With --decomp: cut where each block gets about the same load (`load`: the tiles
@@ -262,18 +264,29 @@ fn run_main(a: RunArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    // A GPU checkpoint continues on its GPU only, not on blocks.
-    let gpu_checkpoint = restart.as_ref().filter(|c| {
-        split.is_some()
-            && ballista::checkpoint::read_meta(c, true).is_ok_and(|(m, _)| m.backend != "cpu")
-    });
+    // A GPU checkpoint continues on its GPU only, not on blocks; one of GPU blocks (the
+    // whole grid in the CPU path's layout) on GPU blocks only.
+    let meta = restart
+        .as_ref()
+        .and_then(|c| ballista::checkpoint::read_meta(c, true).ok())
+        .map(|(m, _)| m);
+    let gpu_checkpoint = meta
+        .as_ref()
+        .is_some_and(|m| split.is_some() && m.backend != "cpu" && m.arrays.is_empty());
+    let blocks_checkpoint = meta
+        .as_ref()
+        .is_some_and(|m| split.is_none() && m.backend == "gpu" && !m.arrays.is_empty());
     let mut make = |s: &ballista::scene::Scene, c: BackendChoice| match split.take() {
         Some((spec, t)) => run::make_decomposed(s, c, spec, t),
         None => run::make_backend(s, c),
     };
     let loaded = match &restart {
-        Some(ckpt) if gpu_checkpoint.is_some() => Err(run::RunError::Restart(format!(
-            "{}: written on the GPU backend; a decomposed run (--decomp, or several MPI ranks) continues CPU checkpoints only",
+        Some(ckpt) if gpu_checkpoint => Err(run::RunError::Restart(format!(
+            "{}: written on the GPU backend in one piece; it continues there only, not on blocks (drop --decomp)",
+            ckpt.display()
+        ))),
+        Some(ckpt) if blocks_checkpoint => Err(run::RunError::Restart(format!(
+            "{}: written by GPU blocks; it continues on GPU blocks (add --decomp, any block count)",
             ckpt.display()
         ))),
         Some(ckpt) => {

@@ -188,8 +188,9 @@ pub fn make_backend(scene: &Scene, choice: BackendChoice) -> Result<Box<dyn Back
     }
 }
 
-/// The scene cut into blocks (`decomp`) on the CPU path, this rank's blocks on
-/// `transport` (all of them with `decomp::Local`).
+/// The scene cut into blocks (`decomp`), on the CPU path or each on a GPU (`--backend
+/// gpu`; `auto` stays on the CPU), this rank's blocks on `transport` (all of them with
+/// `decomp::Local`).
 pub fn make_decomposed(
     scene: &Scene,
     choice: BackendChoice,
@@ -205,9 +206,22 @@ pub fn make_decomposed(
     };
     let e = |e: String| RunError::Backend(format!("--decomp: {e}"));
     match choice {
-        BackendChoice::Gpu => Err(RunError::Backend(
-            "a decomposed run (--decomp, or several MPI ranks) runs on the CPU path for now: use --backend cpu or cpu64".into(),
-        )),
+        BackendChoice::Gpu => {
+            // A rank's GPU: the launcher says which rank it is on its machine.
+            let local = [
+                "OMPI_COMM_WORLD_LOCAL_RANK",
+                "MPI_LOCALRANKID",
+                "SLURM_LOCALID",
+            ]
+            .iter()
+            .find_map(|k| std::env::var(k).ok()?.parse().ok())
+            .unwrap_or(0);
+            let pick = crate::decomp::GpuPick::LocalRank(local);
+            let b = Decomposed::<f32>::with_transport(scene, grid, split, transport)
+                .and_then(|d| d.on_gpu(pick))
+                .map_err(e)?;
+            Ok(Box::new(b))
+        }
         BackendChoice::Cpu64 => {
             let b = Decomposed::<f64>::with_transport(scene, grid, split, transport).map_err(e)?;
             Ok(Box::new(b))
@@ -933,6 +947,7 @@ fn checkpoint(
         dims: [l.nx, l.ny],
         materials: l.nmat,
         state_bytes: 0,
+        arrays: backend.checkpoint_arrays().into(),
     };
     let name = format!("checkpoint_{:08}", ctrl.step);
     if !st.checkpoints.contains(&name) {
@@ -990,6 +1005,15 @@ pub fn restart(
     backend: Option<BackendChoice>,
     any_build: bool,
 ) -> Result<(Scene, Box<dyn Backend>, Resume), RunError> {
+    // GPU blocks' checkpoints (the CPU path's layout) continue on GPU blocks only.
+    if let Ok((m, _)) = crate::checkpoint::read_meta(ckpt, true) {
+        if m.backend == "gpu" && !m.arrays.is_empty() {
+            return Err(RunError::Restart(format!(
+                "{}: written by GPU blocks; it continues on GPU blocks (`restart_with` and `make_decomposed`; --decomp on the command line)",
+                ckpt.display()
+            )));
+        }
+    }
     restart_with(ckpt, deck, sets, backend, any_build, make_backend)
 }
 
@@ -1053,17 +1077,20 @@ pub fn restart_with(
             b
         )));
     }
-    // The GPU it ran on: another adapter's compiler may round differently.
+    // The GPU it ran on: another adapter's compiler may round differently. (GPU blocks'
+    // checkpoints, in the CPU path's layout, continue on GPU blocks: `make`.)
     let mut b = match written {
-        BackendChoice::Gpu => crate::gpu::GpuBackend::new(&scene, Some(&meta.adapter))
-            .map(|g| Box::new(g) as Box<dyn Backend>)
-            .map_err(|e| {
-                RunError::Restart(format!(
-                    "{}: written on the GPU adapter {}: {e}",
-                    ckpt.display(),
-                    meta.adapter
-                ))
-            })?,
+        BackendChoice::Gpu if meta.arrays.is_empty() => {
+            crate::gpu::GpuBackend::new(&scene, Some(&meta.adapter))
+                .map(|g| Box::new(g) as Box<dyn Backend>)
+                .map_err(|e| {
+                    RunError::Restart(format!(
+                        "{}: written on the GPU adapter {}: {e}",
+                        ckpt.display(),
+                        meta.adapter
+                    ))
+                })?
+        }
         _ => make(&scene, written)?,
     };
     let arrays = checkpoint::read_arrays(ckpt, &meta).map_err(RunError::Restart)?;

@@ -72,6 +72,11 @@ pub trait Backend {
     fn live_material_share(&self) -> Option<f64> {
         None
     }
+    /// Whose array layout a checkpoint of this backend holds, where not its own `kind`
+    /// ("cpu" for GPU blocks, `decomp`; empty: its own).
+    fn checkpoint_arrays(&self) -> &'static str {
+        ""
+    }
     /// A failure of the device the backend runs on (lost, a refused command, a failed
     /// readback), after which its results are not the state: the run stops and says so.
     fn failure(&self) -> Option<String> {
@@ -149,9 +154,6 @@ pub struct CpuBackend<R: Real> {
     pub f: Fields<R>,
     /// eos_q_dt's reduction handed to dt_finalize (the GPU keeps it in a buffer).
     pub(crate) pending_dt: Option<(R, u32, bool)>,
-    /// The array columns and rows whose cells may set dt (None: every interior cell); a
-    /// block of a decomposed grid (`decomp`) gives its owned ones.
-    pub dt_cells: Option<[std::ops::Range<usize>; 2]>,
     /// Seconds spent per pass name (`ballista bench` prints them).
     pub pass_seconds: std::collections::BTreeMap<&'static str, f64>,
     /// Arithmetic done per pass name, where R counts it (`crate::flops::Counted`) and the
@@ -222,7 +224,6 @@ impl<R: Real> CpuBackend<R> {
             rows,
             f,
             pending_dt: None,
-            dt_cells: None,
             pass_seconds: Default::default(),
             pass_ops: Default::default(),
         };
@@ -272,7 +273,8 @@ impl<R: Real> CpuBackend<R> {
         let vf_min = R::of(prm.vf_min as f64);
         match pass {
             Pass::EosQDt { q } => {
-                let cells = self.dt_cells.clone();
+                // The cells that may set dt: every interior one, or a block's own.
+                let cells = Some(prm.owned_ranges());
                 let fv = v::EosQDt::take(row, s);
                 let r = cpu::dt::eos_q_dt(l, tl, prm, mats, q, cells, fv);
                 self.pending_dt = Some(r);
@@ -292,7 +294,7 @@ impl<R: Real> CpuBackend<R> {
             Pass::FluxCalc => cpu::flux_calc::flux_calc(l, tl, dt, v::FluxCalc::take(row, s)),
             Pass::PdvCorrect => {
                 let fv = v::PdvCorrect::take(row, s);
-                let counted = self.dt_cells.clone();
+                let counted = Some(prm.owned_ranges());
                 if let Some(b) = cpu::pdv::pdv_correct(l, tl, prm, mats, self.has_void, counted, fv)
                 {
                     ctrl.vol_err = ctrl.vol_err.min(b);

@@ -5,7 +5,7 @@
 //! quiet-tile skipping on, for 2 to 6 blocks (some ending in a partial tile).
 
 mod common;
-use ballista::decomp::{Decomposed, Local, Split};
+use ballista::decomp::{Decomposed, GpuPick, Local, Split};
 use ballista::real::Real;
 use ballista::solver::{Backend, CpuBackend};
 use common::*;
@@ -498,4 +498,116 @@ fn a_step_too_large_stops_at_the_same_cell_on_blocks() {
         );
         want.same(&Assembled::of(&mut d), &what);
     }
+}
+
+/// GPU blocks (`Decomposed::on_gpu`): each block runs the GPU kernels on its own cells
+/// (compiled for its own size, skipping quiet tiles as the deck says) and the blocks' dt candidates and volume errors are reduced on the
+/// host as on the CPU path, so on the GPU adapter the fields and the boundary books end
+/// bitwise as the undivided GPU run's, for 1 × 1, 2 × 2 and 1 × 3 or 3 × 1 blocks; the sums
+/// (added on the host in f64 per tile from the f32 state, as for CPU blocks) are the same
+/// bits for every block count, and a checkpoint of 2 × 2 GPU blocks continues on another
+/// split to the same state. SS109 at 0.4 mm through the contact (at step ~25), and a block
+/// carried through void with a velocity side (quiet tiles in the halos).
+#[test]
+fn gpu_blocks_end_bitwise_as_the_whole_grid_on_the_gpu() {
+    let adapters = ballista::gpu::adapters();
+    assert!(
+        !adapters.is_empty(),
+        "no GPU adapter (CI has lavapipe and llvmpipe)"
+    );
+    // One adapter: lavapipe where it is (the blocks' kernels are the whole grid's; the
+    // undivided run on every adapter is tests/cross_check.rs's).
+    let adapter = adapters
+        .iter()
+        .find(|a| a.contains("Vulkan"))
+        .unwrap_or(&adapters[0]);
+    let ss = ["grid.cells=[30, 120]"];
+    check_gpu(adapter, "ballistic/ss109_on_5.0mm.toml", &ss, 36, [1, 3]);
+    let vb = ["grid.cells=[81, 41]"];
+    check_gpu(adapter, "void_block.toml", &vb, 120, [3, 1]);
+}
+
+fn check_gpu(adapter: &str, deck: &str, sets: &[&str], steps: u64, other: [usize; 2]) {
+    use ballista::gpu::GpuBackend;
+    let s = scene(deck, sets);
+    let t_end = s.deck.time.t_end_s;
+    let mut whole = GpuBackend::new(&s, Some(adapter)).unwrap();
+    whole.advance_to(t_end, steps);
+    let (want, want_ctl) = (whole.fields(), whole.control());
+    let want_inflow = whole.inflow();
+    let want_sums = whole.sums();
+    let on_gpu = |g: [usize; 2]| {
+        Decomposed::<f32>::with_transport(&s, g, Split::Even, Box::new(Local))
+            .and_then(|d| d.on_gpu(GpuPick::Adapter(adapter)))
+            .unwrap_or_else(|e| panic!("{deck} {g:?}: {e}"))
+    };
+    let same_fields = |d: &mut Decomposed<f32>, what: &str| {
+        assert_eq!(d.failure(), None, "{what}");
+        let ctl = d.control();
+        assert_eq!(
+            (ctl.step, ctl.t.to_bits()),
+            (want_ctl.step, want_ctl.t.to_bits()),
+            "{what}: step and time"
+        );
+        let f = d.fields();
+        for (k, (a, b)) in [
+            (&f.vf, &want.vf),
+            (&f.rho, &want.rho),
+            (&f.e, &want.e),
+            (&f.ux, &want.ux),
+            (&f.uy, &want.uy),
+            (&f.sv, &want.sv),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let bad = a
+                .iter()
+                .zip(b)
+                .position(|(x, y)| x.to_bits() != y.to_bits());
+            assert!(bad.is_none(), "{what}: field {k} differs at {bad:?}");
+        }
+        assert_eq!(d.inflow(), want_inflow, "{what}: boundary books");
+    };
+    let mut sums_bits: Option<Vec<u64>> = None;
+    for g in [[1, 1], [2, 2], other] {
+        let what = format!("{deck}: {} x {} GPU blocks, {steps} steps", g[0], g[1]);
+        let mut d = on_gpu(g);
+        d.advance_to(t_end, steps);
+        same_fields(&mut d, &what);
+        let mut bits: Vec<u64> = d.sums().iter().map(|x| x.to_bits()).collect();
+        bits.extend(d.booked().iter().map(|x| x.to_bits()));
+        match &sums_bits {
+            None => sums_bits = Some(bits),
+            Some(b) => assert_eq!(&bits, b, "{what}: sums differ from 1 x 1's"),
+        }
+        // The undivided GPU adds f32 partials of 256 cells on the device: log2(256)
+        // roundings of 2^-24 each bound its relative error by ~5e-7 (measured: 1.7e-8 in
+        // SS109's mass at step 36).
+        let sums = d.sums();
+        for k in [0, 1, 2] {
+            let rel = (sums[k] - want_sums[k]).abs() / want_sums[k].abs().max(1e-30);
+            assert!(
+                rel < 5e-7,
+                "{what}: sum {k} {} against {}",
+                sums[k],
+                want_sums[k]
+            );
+        }
+        println!(
+            "{what}: fields and books bitwise the whole GPU run's ({:.1} % of the tiles live)",
+            100.0 * d.live_tile_share().unwrap_or(1.0)
+        );
+    }
+    let mut first = on_gpu([2, 2]);
+    first.advance_to(t_end, steps / 2);
+    let ckpt: std::collections::BTreeMap<String, Vec<u8>> =
+        first.state_arrays().into_iter().collect();
+    let mut next = on_gpu(other);
+    next.load_state_arrays(&ckpt).unwrap();
+    next.advance_to(t_end, steps - steps / 2);
+    same_fields(
+        &mut next,
+        &format!("{deck}: 2 x 2 GPU blocks, then {other:?}"),
+    );
 }

@@ -304,3 +304,20 @@ fn vtk_pieces_over_ranks_are_those_of_one_process() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+#[test]
+fn gpu_ranks_give_the_gpu_blocks_of_one_process() {
+    // Each rank steps its block on a GPU (here the software adapter): the same state,
+    // history and summary as the two GPU blocks stepping in one process (which end with
+    // the undivided GPU run's fields bit for bit: tests/decomp.rs).
+    let ss = ["grid.cells=[30, 120]", "time.max_steps=30"];
+    let keep = continued_from(SS109, &ss);
+    let extra = ["--backend", "gpu", "--decomp", "1x2"];
+    let (one, two) = (out("gpu_one"), out("gpu_two"));
+    run_ok(None, &args(SS109, &ss, &one, &extra));
+    run_ok(Some(2), &args(SS109, &ss, &two, &extra));
+    same(&one, &two, "SS109 on GPU blocks, 2 ranks along y", &keep);
+    for d in [one, two] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

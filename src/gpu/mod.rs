@@ -5,6 +5,7 @@
 //! carries a batch of steps; dt and t stay on the GPU and the host reads the control block
 //! back once per batch.
 
+mod block;
 mod shaders;
 
 use std::cell::RefCell;
@@ -171,6 +172,31 @@ impl GpuBackend {
             Some(n) => format!("no GPU adapter matching \"{n}\""),
             None => "no GPU adapter found (install mesa-vulkan-drivers for lavapipe, or use --backend cpu)".into(),
         })?;
+        Self::open(scene, chosen)
+    }
+
+    /// Build the backend on the GPU of the process with local rank `local` on its machine
+    /// (a decomposed run's block, `decomp`): the hardware adapters of the first one's
+    /// backend (one entry per device), taken in turn; where there is none, any adapter.
+    pub fn new_for_rank(scene: &Scene, local: usize) -> Result<GpuBackend, String> {
+        let inst = instance();
+        let list = pollster::block_on(inst.enumerate_adapters(wgpu::Backends::all()));
+        let hw: Vec<wgpu::Adapter> = list
+            .into_iter()
+            .filter(|a| a.get_info().device_type != wgpu::DeviceType::Cpu)
+            .collect();
+        let Some(first) = hw.first().map(|a| a.get_info().backend) else {
+            return Self::new(scene, None);
+        };
+        let mut same: Vec<wgpu::Adapter> = hw
+            .into_iter()
+            .filter(|a| a.get_info().backend == first)
+            .collect();
+        let k = local % same.len();
+        Self::open(scene, same.swap_remove(k))
+    }
+
+    fn open(scene: &Scene, chosen: wgpu::Adapter) -> Result<GpuBackend, String> {
         let info = chosen.get_info();
         let l = scene.layout.clone();
         let schedule = Schedule::build(scene);
