@@ -9,8 +9,8 @@
 #   cargo build --release && mkdir -p .devbin && strip -o .devbin/ballista target/release/ballista
 #   echo /.devbin/ >> .git/info/exclude
 #   and the Vulkan/EGL loaders in .gl (the device tool's README, "Headless rendering").
-# Run there with carry [".devbin", ".gl"] and timeout_s 480 (the steps' timeouts add up to
-# 460 s; most end well before theirs), leaving time in the 15-minute lease for the start;
+# Run there with carry [".devbin", ".gl"] and timeout_s 580 (the steps' timeouts add up to
+# 560 s; most end well before theirs), leaving time in the 15-minute lease for the start;
 # the logs come back under $OUT.
 set -uo pipefail
 for f in .gl/*.deb; do dpkg -x "$f" /; done
@@ -39,4 +39,11 @@ for skip in true false; do
         --set "grid.cells=[240, 960]" --set time.max_steps=500 --set "output.png_times=[]" \
         --set hydro.skip_quiet_tiles=$skip > "$O/tiles_$skip.log" 2>&1
     grep -E '"(wall_s|steps|live_tile_share|adapter)"' "/tmp/tiles_$skip/summary.json" | tee -a "$O/tiles.txt"
+done
+# One GPU rank (docs/scaling.md, "GPU blocks"): the same 500 steps as one GPU block and as
+# two blocks stepping in turn, against the undivided run above (tiles_true).
+for split in 1x1 1x2; do
+    timeout 50 $B run decks/ballistic/ss109_on_5.0mm.toml --backend gpu --decomp $split --out "/tmp/blocks_$split" --force \
+        --set "grid.cells=[240, 960]" --set time.max_steps=500 --set "output.png_times=[]" > "$O/blocks_$split.log" 2>&1
+    grep -E '"(wall_s|steps|live_tile_share|adapter)"' "/tmp/blocks_$split/summary.json" | tee -a "$O/blocks.txt"
 done
