@@ -47,6 +47,10 @@
 //! reduction (`crate::gpu::block`), the halos read from and written to its buffers; the
 //! CPU backend of the block then only holds what the driver's reads assemble.
 //!
+//! Rebalancing (`Rebalance`): every so many steps the blocks' measured stepping seconds
+//! are compared, and where they parted the grid is recut and the whole state moved to the
+//! new blocks as a restart would move it.
+//!
 //! Not yet here: 3D, and the halo exchange overlapped with interior work.
 
 use std::collections::BTreeMap;
@@ -224,14 +228,28 @@ pub const QUIET_TILE_COST: f64 = 0.3;
 
 /// How to cut: a number of blocks and, optionally, how many along x and y (`--decomp N`,
 /// `NxM`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Spec {
     pub blocks: usize,
     /// Blocks along x and y; None: all `blocks` across the longer axis.
     pub grid: Option<[usize; 2]>,
     /// Cut evenly by tiles (`Split::Even`), not by load (`Split::ByLoad`, the default).
     pub even: bool,
+    /// Look at the balance every this many steps and recut where it parted (`Rebalance`;
+    /// 0: never); None: every `REBALANCE_EVERY_STEPS` over several ranks, never in one
+    /// process (whose blocks step in turn, so that their balance costs no time).
+    pub rebalance_every: Option<u64>,
+    /// `Rebalance::threshold` (None: `REBALANCE_THRESHOLD`).
+    pub rebalance_threshold: Option<f64>,
 }
+
+/// Steps between looks at the balance over several ranks (`Spec::rebalance_every`).
+pub const REBALANCE_EVERY_STEPS: u64 = 500;
+/// The default `Rebalance::threshold`: a recut is made where the slowest block took more
+/// than this times the blocks' mean since the last look (docs/scaling.md, "Rebalancing":
+/// a recut of SS109 at 0.1 mm on 2 ranks cost 0.1 s, under 2 % of the ~6 s of the 500
+/// steps between looks, and a 10 % excess costs the run up to 10 % of those steps).
+pub const REBALANCE_THRESHOLD: f64 = 1.1;
 
 impl Spec {
     /// "4" (across the longer axis), "4x1" (4 blocks along x), "1x4" (along y), "2x3"
@@ -248,11 +266,15 @@ impl Spec {
                 blocks: n,
                 grid: None,
                 even: false,
+                rebalance_every: None,
+                rebalance_threshold: None,
             }),
             Some((a, b)) => num(a).zip(num(b)).map(|(a, b)| Spec {
                 blocks: a * b,
                 grid: Some([a, b]),
                 even: false,
+                rebalance_every: None,
+                rebalance_threshold: None,
             }),
         }
         .ok_or_else(bad)
@@ -289,6 +311,24 @@ pub struct Decomposed<R: Real> {
     comm_s: Vec<f64>,
     /// The blocks' load as of the last `advance_to` (rank 0; `decomposition`).
     loads: Vec<Load>,
+    /// When to recut the grid by the measured load (`Decomposed::rebalancing`).
+    rebalance: Option<Rebalance>,
+    /// Steps since the last look at the balance, each local block's stepping seconds
+    /// then, and the recuts made.
+    since_check: u64,
+    times_at_check: Vec<f64>,
+    recuts: u32,
+    recut_s: f64,
+}
+
+/// When a decomposed run recuts its grid: every `every_steps` steps it compares the
+/// blocks' stepping seconds since the last look, and where the slowest block took more
+/// than `threshold` times the mean it recuts (`Decomposed::rebalance_if_due`; 0: at every
+/// look, even to the same cuts).
+#[derive(Clone, Copy, Debug)]
+pub struct Rebalance {
+    pub every_steps: u64,
+    pub threshold: f64,
 }
 
 /// One block's load, for the summary.
@@ -301,14 +341,12 @@ struct Load {
     pass_s: BTreeMap<String, f64>,
 }
 
-/// The load of each slab of tiles along `axis` (`Split::ByLoad`): per tile, the
-/// materials live in it at the start (held in it or a neighbour, as `cpu::tiles` counts
-/// them: the stepping cost of a cell grows with the materials it carries), plus
-/// `QUIET_TILE_COST` for every tile.
-fn slab_loads(scene: &Scene, axis: usize) -> Vec<f64> {
+/// The load of each tile (`Split::ByLoad`), in tile order: the materials live in it (held
+/// in it or a neighbour, as `cpu::tiles` counts them: the stepping cost of a cell grows
+/// with the materials it carries), plus `QUIET_TILE_COST`.
+fn tile_loads(scene: &Scene) -> Vec<f64> {
     let l = &scene.layout;
     let (tx, ty) = l.tiles_xy();
-    let slabs = if axis == 0 { tx } else { ty };
     let mut held = vec![0u32; tx * ty];
     for m in 0..l.nmat {
         for j in 0..l.ny {
@@ -320,7 +358,7 @@ fn slab_loads(scene: &Scene, axis: usize) -> Vec<f64> {
         }
     }
     let skips = scene.skips_quiet_tiles();
-    let mut loads = vec![0.0; slabs];
+    let mut loads = vec![0.0; tx * ty];
     for b in 0..ty {
         for a in 0..tx {
             let mut live = 0u32;
@@ -335,10 +373,50 @@ fn slab_loads(scene: &Scene, axis: usize) -> Vec<f64> {
             } else {
                 l.nmat as u32
             };
-            loads[if axis == 0 { a } else { b }] += mats as f64 + QUIET_TILE_COST;
+            loads[a + tx * b] = mats as f64 + QUIET_TILE_COST;
         }
     }
     loads
+}
+
+/// `tiles` loads summed over the slabs of tiles along `axis`.
+fn slab_loads(l: &Layout, tiles: &[f64], axis: usize) -> Vec<f64> {
+    let (tx, ty) = l.tiles_xy();
+    let mut loads = vec![0.0; if axis == 0 { tx } else { ty }];
+    for b in 0..ty {
+        for a in 0..tx {
+            loads[if axis == 0 { a } else { b }] += tiles[a + tx * b];
+        }
+    }
+    loads
+}
+
+/// The cells each column and row of `grid` blocks owns along x and y: cut where the
+/// slabs carry about the same of the per-tile `loads` (None: the same number of tiles).
+fn cut_grid(
+    g: &Layout,
+    grid: [usize; 2],
+    loads: Option<&[f64]>,
+) -> Result<[Vec<Range<usize>>; 2], String> {
+    let mut owns: [Vec<Range<usize>>; 2] = [Vec::new(), Vec::new()];
+    for a in 0..2 {
+        let cells = if a == 0 { g.nx } else { g.ny };
+        let tiles = cells.div_ceil(TILE);
+        let n = grid[a];
+        if n == 0 || n > tiles {
+            return Err(format!(
+                "{n} blocks along {}: the grid has {tiles} tiles of {TILE} cells along {} to share",
+                ["x", "y"][a],
+                ["x", "y"][a]
+            ));
+        }
+        let slabs = loads.filter(|_| n > 1).map(|t| slab_loads(g, t, a));
+        let cuts = cut_tiles(slabs.as_deref(), tiles, n);
+        owns[a] = (0..n)
+            .map(|k| cuts[k] * TILE..(cuts[k + 1] * TILE).min(cells))
+            .collect();
+    }
+    Ok(owns)
 }
 
 /// The first tile of each of `n` blocks along `tiles` tiles, and the end: even, or where
@@ -548,6 +626,31 @@ fn get_f64(b: &[u8], at: &mut usize) -> f64 {
     f64::from_bits(get_u64(b, at))
 }
 
+/// Named arrays as bytes (name length, name, data length, data), and back.
+fn encode_arrays(a: &crate::checkpoint::Arrays) -> Vec<u8> {
+    let mut v = Vec::new();
+    for (k, d) in a {
+        put_u64(&mut v, k.len() as u64);
+        v.extend_from_slice(k.as_bytes());
+        put_u64(&mut v, d.len() as u64);
+        v.extend_from_slice(d);
+    }
+    v
+}
+fn decode_arrays(b: &[u8]) -> crate::checkpoint::Arrays {
+    let mut out = Vec::new();
+    let mut at = 0;
+    while at < b.len() {
+        let n = get_u64(b, &mut at) as usize;
+        let k = String::from_utf8_lossy(&b[at..at + n]).into_owned();
+        at += n;
+        let n = get_u64(b, &mut at) as usize;
+        out.push((k, b[at..at + n].to_vec()));
+        at += n;
+    }
+    out
+}
+
 /// The commands rank 0 announces (`Transport::announce`).
 const CMD_QUIT: u8 = 0;
 const CMD_ADVANCE: u8 = 1;
@@ -581,24 +684,20 @@ impl<R: Real> Decomposed<R> {
         if grid[1] > 1 && g.dim < 2 {
             return Err(format!("{} blocks along y need a 2D grid", grid[1]));
         }
-        let mut owns: [Vec<Range<usize>>; 2] = [Vec::new(), Vec::new()];
-        for a in 0..2 {
-            let cells = if a == 0 { g.nx } else { g.ny };
-            let tiles = cells.div_ceil(TILE);
-            let n = grid[a];
-            if n == 0 || n > tiles {
-                return Err(format!(
-                    "{n} blocks along {}: the grid has {tiles} tiles of {TILE} cells along {} to share",
-                    ["x", "y"][a],
-                    ["x", "y"][a]
-                ));
-            }
-            let loads = (split == Split::ByLoad && n > 1).then(|| slab_loads(scene, a));
-            let cuts = cut_tiles(loads.as_deref(), tiles, n);
-            owns[a] = (0..n)
-                .map(|k| cuts[k] * TILE..(cuts[k + 1] * TILE).min(cells))
-                .collect();
-        }
+        let loads = (split == Split::ByLoad).then(|| tile_loads(scene));
+        let owns = cut_grid(g, grid, loads.as_deref())?;
+        Self::from_owns(scene, grid, owns, transport)
+    }
+
+    /// The blocks owning `owns` (the cells along x and along y of each column and row of
+    /// blocks) of `scene`, this rank's on `transport`.
+    fn from_owns(
+        scene: &Scene,
+        grid: [usize; 2],
+        owns: [Vec<Range<usize>>; 2],
+        transport: Box<dyn Transport>,
+    ) -> Result<Self, String> {
+        let g = &scene.layout;
         let n = grid[0] * grid[1];
         let parts: Vec<Part> = (0..n)
             .map(|k| {
@@ -639,6 +738,7 @@ impl<R: Real> Decomposed<R> {
         let b0 = &blocks[0].backend;
         let inputs = step_inputs(&b0.schedule, &b0.layout);
         let comm_s = vec![0.0; blocks.len()];
+        let n_local = blocks.len();
         let whole = Scene {
             deck: scene.deck.clone(),
             layout: g.clone(),
@@ -666,7 +766,148 @@ impl<R: Real> Decomposed<R> {
             transport,
             comm_s,
             loads: Vec::new(),
+            rebalance: None,
+            since_check: 0,
+            times_at_check: vec![0.0; n_local],
+            recuts: 0,
+            recut_s: 0.0,
         })
+    }
+
+    /// Recut the grid during the run where the blocks' load parts (`Rebalance`); CPU
+    /// blocks only (GPU blocks keep their cut).
+    pub fn rebalancing(mut self, r: Option<Rebalance>) -> Self {
+        self.rebalance = r.filter(|_| self.blocks[0].gpu.is_none());
+        self
+    }
+
+    /// `Rebalance`: after `every_steps` steps, the blocks' stepping seconds since the last
+    /// look (every rank has them all); where the slowest block took more than `threshold`
+    /// times the mean, new cuts where the slabs carry the same load, each tile's load the
+    /// model of `Split::ByLoad` on the present state scaled so that each block's tiles add
+    /// up to its measured seconds; then every rank takes the whole grid's state (as a
+    /// checkpoint holds it) and continues on blocks of the new cuts, as a restart would:
+    /// bitwise the run it was.
+    fn rebalance_if_due(&mut self) {
+        let Some(r) = self.rebalance else { return };
+        self.since_check += 1;
+        if self.since_check < r.every_steps {
+            return;
+        }
+        self.since_check = 0;
+        let mut mine = Vec::new();
+        for (bi, b) in self.blocks.iter().enumerate() {
+            let total: f64 = b.backend.pass_seconds.values().sum();
+            put_u64(&mut mine, (self.first + bi) as u64);
+            put_u64(&mut mine, (total - self.times_at_check[bi]).to_bits());
+            self.times_at_check[bi] = total;
+        }
+        let n = self.parts.len();
+        let mut secs = vec![0.0; n];
+        for bytes in self.transport.allgather(mine) {
+            let mut at = 0;
+            while at < bytes.len() {
+                let k = get_u64(&bytes, &mut at) as usize;
+                secs[k] = get_f64(&bytes, &mut at);
+            }
+        }
+        let mean = secs.iter().sum::<f64>() / n as f64;
+        let slowest = secs.iter().copied().fold(0.0, f64::max);
+        if n < 2 || mean <= 0.0 || slowest < r.threshold * mean {
+            return;
+        }
+        // The whole grid's state on every rank.
+        let t0 = std::time::Instant::now();
+        let state = self.state_all();
+        let bytes = if self.transport.rank() == 0 {
+            encode_arrays(&state)
+        } else {
+            Vec::new()
+        };
+        let state = decode_arrays(&self.transport.allgather(bytes)[0]);
+        let scene = self.scene_of(&state);
+        let g = &self.layout;
+        let (tx, _) = g.tiles_xy();
+        let mut loads = tile_loads(&scene);
+        let owner = |t: usize| {
+            let (i, j) = ((t % tx) * TILE, (t / tx) * TILE);
+            self.parts
+                .iter()
+                .position(|p| p.own[0].contains(&i) && p.own[1].contains(&j))
+                .expect("every tile has an owner")
+        };
+        let mut model = vec![0.0; n];
+        for (t, x) in loads.iter().enumerate() {
+            model[owner(t)] += x;
+        }
+        for (t, x) in loads.iter_mut().enumerate() {
+            let k = owner(t);
+            *x *= secs[k] / model[k].max(f64::MIN_POSITIVE);
+        }
+        let owns = match cut_grid(g, self.grid, Some(&loads)) {
+            Ok(o) => o,
+            Err(_) => return,
+        };
+        let same = (0..n).all(|k| {
+            let p = &self.parts[k];
+            p.own[0] == owns[0][k % self.grid[0]] && p.own[1] == owns[1][k / self.grid[0]]
+        });
+        // (A threshold of 0 recuts at every look, the same cuts too: tests/decomp.rs.)
+        if same && r.threshold > 0.0 {
+            return;
+        }
+        let transport = std::mem::replace(&mut self.transport, Box::new(Local));
+        let map: BTreeMap<String, Vec<u8>> = state.into_iter().collect();
+        let next = Self::from_owns(&scene, self.grid, owns, transport).and_then(|mut d| {
+            d.load_state_arrays(&map)?;
+            Ok(d)
+        });
+        let mut next = match next {
+            Ok(d) => d,
+            Err(e) => {
+                eprintln!("error: recutting the blocks: {e}");
+                self.transport.abort(5)
+            }
+        };
+        for (nb, b) in next.blocks.iter_mut().zip(&mut self.blocks) {
+            nb.backend.pass_seconds = std::mem::take(&mut b.backend.pass_seconds);
+        }
+        next.comm_s = std::mem::take(&mut self.comm_s);
+        next.rebalance = self.rebalance;
+        next.times_at_check = std::mem::take(&mut self.times_at_check);
+        next.recuts = self.recuts + 1;
+        next.recut_s = self.recut_s + t0.elapsed().as_secs_f64();
+        // The old blocks go with a transport that announces nothing.
+        std::mem::swap(self, &mut next);
+    }
+
+    /// The whole grid's scene holding `state` (a checkpoint's arrays) as its fields.
+    fn scene_of(&self, state: &crate::checkpoint::Arrays) -> Scene {
+        let w = &self.whole;
+        let field = |name: &str| -> Vec<f32> {
+            let b = &state
+                .iter()
+                .find(|(k, _)| k == name)
+                .expect("a state array")
+                .1;
+            let v: Vec<R> = bytemuck::pod_collect_to_vec(b);
+            v.iter().map(|x| x.f64() as f32).collect()
+        };
+        Scene {
+            deck: w.deck.clone(),
+            layout: w.layout.clone(),
+            params: w.params,
+            mats: w.mats.clone(),
+            vf: field("vf0"),
+            rho: field("rho0"),
+            e: field("e0"),
+            ux: field("ux0"),
+            uy: field("uy0"),
+            has_void: w.has_void,
+            warnings: Vec::new(),
+            deck_text: String::new(),
+            deck_dir: w.deck_dir.clone(),
+        }
     }
 
     /// Rank 0 of several: tell the others what to do next.
@@ -732,6 +973,7 @@ impl<R: Real> Decomposed<R> {
         while k < max_steps && self.blocks[0].backend.f.ctrl.running != 0 {
             self.step();
             k += 1;
+            self.rebalance_if_due();
         }
         self.gather_loads();
     }
@@ -1733,6 +1975,9 @@ impl<R: Real> Backend for Decomposed<R> {
             "ranks": self.transport.ranks(),
             "halo_cells": HALO_ROWS,
             "halo_messages_per_step": messages,
+            "rebalance_every_steps": self.rebalance.map(|r| r.every_steps),
+            "recuts": self.recuts,
+            "recut_s": self.recut_s,
             "per_block": blocks,
         }))
     }

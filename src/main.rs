@@ -172,6 +172,15 @@ struct RunArgs {
     /// of tiles (`even`).
     #[arg(long, default_value = "load", value_parser = ["load", "even"])]
     split: String,
+    /// With --decomp: every this many steps, recut where the slowest block took over 1.1
+    /// times the mean since the last look (0: never). Default: 500 over several MPI ranks,
+    /// never in one process (its blocks step in turn). Bitwise the same run.
+    #[arg(long)]
+    rebalance_every: Option<u64>,
+    /// With --rebalance-every: recut where the slowest block took over this times the
+    /// mean (default 1.1; 0: at every look).
+    #[arg(long)]
+    rebalance_threshold: Option<f64>,
 }
 
 /// How many ranks an MPI launcher started, where one did (its environment).
@@ -186,6 +195,7 @@ fn launcher_ranks() -> Option<usize> {
 fn decomposition(
     decomp: Option<&str>,
     even: bool,
+    rebalance: (Option<u64>, Option<f64>),
 ) -> Result<
     (
         usize,
@@ -194,10 +204,12 @@ fn decomposition(
     String,
 > {
     use ballista::decomp::{Local, Spec};
-    let spec = decomp
-        .map(Spec::parse)
-        .transpose()?
-        .map(|s| Spec { even, ..s });
+    let spec = decomp.map(Spec::parse).transpose()?.map(|s| Spec {
+        even,
+        rebalance_every: rebalance.0,
+        rebalance_threshold: rebalance.1,
+        ..s
+    });
     #[cfg(feature = "mpi")]
     if ballista::mpi_transport::launched() {
         use ballista::decomp::Transport;
@@ -216,6 +228,8 @@ fn decomposition(
                 blocks: n,
                 grid,
                 even,
+                rebalance_every: rebalance.0,
+                rebalance_threshold: rebalance.1,
             };
             return Ok((rank, Some((spec, Box::new(m)))));
         }
@@ -256,8 +270,15 @@ fn run_main(a: RunArgs) -> ExitCode {
         progress_every,
         decomp,
         split,
+        rebalance_every,
+        rebalance_threshold,
     } = a;
-    let (rank, mut split) = match decomposition(decomp.as_deref(), split == "even") {
+    if let Some(x) = rebalance_threshold.filter(|x| !x.is_finite() || *x < 0.0) {
+        eprintln!("error: --rebalance-threshold {x}: give a ratio ≥ 0 (1.1: 10 % over the mean)");
+        return ExitCode::from(2);
+    }
+    let rebalance = (rebalance_every, rebalance_threshold);
+    let (rank, mut split) = match decomposition(decomp.as_deref(), split == "even", rebalance) {
         Ok(x) => x,
         Err(e) => {
             eprintln!("error: {e}");

@@ -197,8 +197,19 @@ pub fn make_decomposed(
     spec: crate::decomp::Spec,
     transport: Box<dyn crate::decomp::Transport>,
 ) -> Result<Box<dyn Backend>, RunError> {
-    use crate::decomp::{Decomposed, Split};
+    use crate::decomp::{Decomposed, Rebalance, Split};
     let grid = spec.grid_for(&scene.layout);
+    let every = spec.rebalance_every.unwrap_or(if transport.ranks() > 1 {
+        crate::decomp::REBALANCE_EVERY_STEPS
+    } else {
+        0
+    });
+    let rebalance = (every > 0).then_some(Rebalance {
+        every_steps: every,
+        threshold: spec
+            .rebalance_threshold
+            .unwrap_or(crate::decomp::REBALANCE_THRESHOLD),
+    });
     let split = if spec.even {
         Split::Even
     } else {
@@ -224,11 +235,11 @@ pub fn make_decomposed(
         }
         BackendChoice::Cpu64 => {
             let b = Decomposed::<f64>::with_transport(scene, grid, split, transport).map_err(e)?;
-            Ok(Box::new(b))
+            Ok(Box::new(b.rebalancing(rebalance)))
         }
         BackendChoice::Cpu | BackendChoice::Auto => {
             let b = Decomposed::<f32>::with_transport(scene, grid, split, transport).map_err(e)?;
-            Ok(Box::new(b))
+            Ok(Box::new(b.rebalancing(rebalance)))
         }
     }
 }

@@ -611,3 +611,33 @@ fn check_gpu(adapter: &str, deck: &str, sets: &[&str], steps: u64, other: [usize
         &format!("{deck}: 2 x 2 GPU blocks, then {other:?}"),
     );
 }
+
+/// Recutting during a run (`Rebalance`) moves the whole grid's state to blocks of other
+/// cuts as a restart would: with a recut at every look (threshold 0), every 60 steps, SS109
+/// on 3 blocks along y and on 2 × 2 ends 300 steps bitwise as the undivided run, every
+/// array included, and the cuts moved (the measured times weigh the tiles).
+#[test]
+fn recutting_during_a_run_changes_no_bit() {
+    use ballista::decomp::Rebalance;
+    let s = scene("ballistic/ss109_on_5.0mm.toml", &["grid.cells=[48, 192]"]);
+    let t_end = s.deck.time.t_end_s;
+    let mut whole = CpuBackend::<f32>::new(&s);
+    whole.advance_to(t_end, 300);
+    let want = Assembled::of(&mut whole);
+    let every = Rebalance {
+        every_steps: 60,
+        threshold: 0.0,
+    };
+    for g in [[1, 3], [2, 2]] {
+        let d = Decomposed::<f32>::with_transport(&s, g, Split::ByLoad, Box::new(Local)).unwrap();
+        let before: Vec<_> = d.parts.iter().map(|p| p.own.clone()).collect();
+        let mut d = d.rebalancing(Some(every));
+        d.advance_to(t_end, 300);
+        let what = format!("{} x {} blocks recut every 60 steps", g[0], g[1]);
+        want.same(&Assembled::of(&mut d), &what);
+        let dec = d.decomposition().unwrap();
+        assert_eq!(dec["recuts"], 5, "{what}: {dec}");
+        let after: Vec<_> = d.parts.iter().map(|p| p.own.clone()).collect();
+        println!("{what}: bitwise the undivided run; cuts {before:?} -> {after:?}");
+    }
+}

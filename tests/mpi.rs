@@ -321,3 +321,29 @@ fn gpu_ranks_give_the_gpu_blocks_of_one_process() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+#[test]
+fn recuts_over_ranks_change_no_bit() {
+    // SS109 on 3 ranks along y, recut at every look (threshold 0) every 50 steps: the
+    // whole grid's state gathered, shared and continued on the new cuts by every rank.
+    let ss = ["grid.cells=[48, 192]", "time.max_steps=300"];
+    let keep = continued_from(SS109, &ss);
+    let (whole, cut) = (out("recut_whole"), out("recut"));
+    run_ok(None, &args(SS109, &ss, &whole, &["--backend", "cpu"]));
+    let extra = [
+        "--backend",
+        "cpu",
+        "--decomp",
+        "1x3",
+        "--rebalance-every",
+        "50",
+        "--rebalance-threshold",
+        "0",
+    ];
+    run_ok(Some(3), &args(SS109, &ss, &cut, &extra));
+    same(&whole, &cut, "SS109, 3 ranks recut every 50 steps", &keep);
+    assert_eq!(summary(&cut)["decomposition"]["recuts"], 6);
+    for d in [whole, cut] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
