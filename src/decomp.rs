@@ -250,6 +250,9 @@ pub const REBALANCE_EVERY_STEPS: u64 = 500;
 /// a recut of SS109 at 0.1 mm on 2 ranks cost 0.1 s, under 2 % of the ~6 s of the 500
 /// steps between looks, and a 10 % excess costs the run up to 10 % of those steps).
 pub const REBALANCE_THRESHOLD: f64 = 1.1;
+/// The largest whole state a recut shares with every rank (1 GiB: under MPI's 2³¹-byte
+/// count for one gather, and memory every rank can spare beside its block).
+pub const REBALANCE_STATE_MAX: usize = 1 << 30;
 
 impl Spec {
     /// "4" (across the longer axis), "4x1" (4 blocks along x), "1x4" (along y), "2x3"
@@ -686,7 +689,7 @@ impl<R: Real> Decomposed<R> {
         }
         let loads = (split == Split::ByLoad).then(|| tile_loads(scene));
         let owns = cut_grid(g, grid, loads.as_deref())?;
-        Self::from_owns(scene, grid, owns, transport)
+        Self::from_owns(scene, grid, owns, transport).map_err(|e| e.0)
     }
 
     /// The blocks owning `owns` (the cells along x and along y of each column and row of
@@ -696,7 +699,7 @@ impl<R: Real> Decomposed<R> {
         grid: [usize; 2],
         owns: [Vec<Range<usize>>; 2],
         transport: Box<dyn Transport>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, (String, Box<dyn Transport>)> {
         let g = &scene.layout;
         let n = grid[0] * grid[1];
         let parts: Vec<Part> = (0..n)
@@ -712,7 +715,9 @@ impl<R: Real> Decomposed<R> {
             .collect();
         let me = transport.rank();
         let mine: Vec<usize> = (0..n).filter(|&k| transport.holder(k, n) == me).collect();
-        let first = *mine.first().ok_or("this rank holds no block")?;
+        let Some(&first) = mine.first() else {
+            return Err(("this rank holds no block".into(), transport));
+        };
         let scenes: Vec<Scene> = mine
             .iter()
             .map(|&k| {
@@ -777,7 +782,18 @@ impl<R: Real> Decomposed<R> {
     /// Recut the grid during the run where the blocks' load parts (`Rebalance`); CPU
     /// blocks only (GPU blocks keep their cut).
     pub fn rebalancing(mut self, r: Option<Rebalance>) -> Self {
-        self.rebalance = r.filter(|_| self.blocks[0].gpu.is_none());
+        // A recut shares the whole state with every rank: not past REBALANCE_STATE_MAX.
+        let b = &self.blocks[0].backend;
+        let words: usize = b.f.arrays().iter().map(|(_, a)| a.len() / b.layout.n).sum();
+        let bytes = words * self.layout.n * std::mem::size_of::<R>();
+        if r.is_some() && bytes > REBALANCE_STATE_MAX && self.transport.rank() == 0 {
+            eprintln!(
+                "note: no rebalancing: a recut shares the whole state ({}) with every rank, over the {} it may",
+                crate::memory::human(bytes as u64),
+                crate::memory::human(REBALANCE_STATE_MAX as u64)
+            );
+        }
+        self.rebalance = r.filter(|_| self.blocks[0].gpu.is_none() && bytes <= REBALANCE_STATE_MAX);
         self
     }
 
@@ -813,7 +829,9 @@ impl<R: Real> Decomposed<R> {
         }
         let mean = secs.iter().sum::<f64>() / n as f64;
         let slowest = secs.iter().copied().fold(0.0, f64::max);
-        if n < 2 || mean <= 0.0 || slowest < r.threshold * mean {
+        // (A block that measured no time gives its tiles no weight: no recut then.)
+        let timed = secs.iter().all(|&x| x > 0.0);
+        if n < 2 || !timed || slowest <= r.threshold * mean {
             return;
         }
         // The whole grid's state on every rank.
@@ -858,18 +876,25 @@ impl<R: Real> Decomposed<R> {
         }
         let transport = std::mem::replace(&mut self.transport, Box::new(Local));
         let map: BTreeMap<String, Vec<u8>> = state.into_iter().collect();
-        let next = Self::from_owns(&scene, self.grid, owns, transport).and_then(|mut d| {
-            d.load_state_arrays(&map)?;
-            Ok(d)
-        });
-        let mut next = match next {
-            Ok(d) => d,
-            Err(e) => {
-                eprintln!("error: recutting the blocks: {e}");
-                self.transport.abort(5)
-            }
+        // A rank that cannot go on ends the job, through the transport it was handed.
+        let fail = |e: String, t: Box<dyn Transport>| -> ! {
+            eprintln!("error: rank {}: recutting the blocks: {e}", t.rank());
+            t.abort(5)
         };
+        let mut next = match Self::from_owns(&scene, self.grid, owns, transport) {
+            Ok(d) => d,
+            Err((e, t)) => fail(e, t),
+        };
+        if let Err(e) = next.load_state_arrays(&map) {
+            let t = std::mem::replace(&mut next.transport, Box::new(Local));
+            fail(e, t);
+        }
         for (nb, b) in next.blocks.iter_mut().zip(&mut self.blocks) {
+            let (nt, t) = (&mut nb.backend.tiles, &b.backend.tiles);
+            // The run's counts, not the new cut's alone.
+            nt.live_tile_steps += t.live_tile_steps;
+            nt.tile_steps += t.tile_steps;
+            nt.live_material_tile_steps += t.live_material_tile_steps;
             nb.backend.pass_seconds = std::mem::take(&mut b.backend.pass_seconds);
         }
         next.comm_s = std::mem::take(&mut self.comm_s);

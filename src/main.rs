@@ -174,7 +174,8 @@ struct RunArgs {
     split: String,
     /// With --decomp: every this many steps, recut where the slowest block took over 1.1
     /// times the mean since the last look (0: never). Default: 500 over several MPI ranks,
-    /// never in one process (its blocks step in turn). Bitwise the same run.
+    /// never in one process (its blocks step in turn). Bitwise the same run. CPU blocks
+    /// whose whole state is at most 1 GiB (a recut shares it with every rank).
     #[arg(long)]
     rebalance_every: Option<u64>,
     /// With --rebalance-every: recut where the slowest block took over this times the
@@ -278,6 +279,13 @@ fn run_main(a: RunArgs) -> ExitCode {
         return ExitCode::from(2);
     }
     let rebalance = (rebalance_every, rebalance_threshold);
+    if (rebalance.0.is_some() || rebalance.1.is_some())
+        && decomp.is_none()
+        && launcher_ranks().unwrap_or(1) < 2
+    {
+        eprintln!("error: --rebalance-every and --rebalance-threshold recut blocks: give --decomp (or run on several MPI ranks)");
+        return ExitCode::from(2);
+    }
     let (rank, mut split) = match decomposition(decomp.as_deref(), split == "even", rebalance) {
         Ok(x) => x,
         Err(e) => {
