@@ -322,6 +322,8 @@ pub struct Decomposed<R: Real> {
     times_at_check: Vec<f64>,
     recuts: u32,
     recut_s: f64,
+    /// The GPUs the blocks step on (`on_gpu`; None: the CPU path).
+    gpu_pick: Option<GpuPick>,
 }
 
 /// When a decomposed run recuts its grid: every `every_steps` steps it compares the
@@ -776,11 +778,11 @@ impl<R: Real> Decomposed<R> {
             times_at_check: vec![0.0; n_local],
             recuts: 0,
             recut_s: 0.0,
+            gpu_pick: None,
         })
     }
 
-    /// Recut the grid during the run where the blocks' load parts (`Rebalance`); CPU
-    /// blocks only (GPU blocks keep their cut).
+    /// Recut the grid during the run where the blocks' load parts (`Rebalance`).
     pub fn rebalancing(mut self, r: Option<Rebalance>) -> Self {
         // A recut shares the whole state with every rank: not past REBALANCE_STATE_MAX.
         let b = &self.blocks[0].backend;
@@ -793,7 +795,7 @@ impl<R: Real> Decomposed<R> {
                 crate::memory::human(REBALANCE_STATE_MAX as u64)
             );
         }
-        self.rebalance = r.filter(|_| self.blocks[0].gpu.is_none() && bytes <= REBALANCE_STATE_MAX);
+        self.rebalance = r.filter(|_| bytes <= REBALANCE_STATE_MAX);
         self
     }
 
@@ -874,6 +876,13 @@ impl<R: Real> Decomposed<R> {
         if same && r.threshold > 0.0 {
             return;
         }
+        // GPU blocks give their devices up first (a block may fill one), keeping their
+        // tile counts.
+        let gpu_counts: Vec<Option<(u64, u64)>> = self
+            .blocks
+            .iter_mut()
+            .map(|b| b.gpu.take().map(|g| g.tile_counts()))
+            .collect();
         let transport = std::mem::replace(&mut self.transport, Box::new(Local));
         let map: BTreeMap<String, Vec<u8>> = state.into_iter().collect();
         // A rank that cannot go on ends the job, through the transport it was handed.
@@ -885,9 +894,21 @@ impl<R: Real> Decomposed<R> {
             Ok(d) => d,
             Err((e, t)) => fail(e, t),
         };
+        if let Some(pick) = &self.gpu_pick {
+            if let Err(e) = next.put_on_gpu(pick) {
+                let t = std::mem::replace(&mut next.transport, Box::new(Local));
+                fail(e, t);
+            }
+        }
         if let Err(e) = next.load_state_arrays(&map) {
             let t = std::mem::replace(&mut next.transport, Box::new(Local));
             fail(e, t);
+        }
+        // (After the load, which starts a GPU's counts again.)
+        for (b, c) in next.blocks.iter_mut().zip(&gpu_counts) {
+            if let (Some(g), Some(c)) = (b.gpu.as_mut(), c) {
+                g.add_tile_counts(*c);
+            }
         }
         for (nb, b) in next.blocks.iter_mut().zip(&mut self.blocks) {
             let (nt, t) = (&mut nb.backend.tiles, &b.backend.tiles);
@@ -1634,10 +1655,10 @@ impl<R: Real> Decomposed<R> {
 }
 
 /// Which GPU a rank's blocks step on (`Decomposed::on_gpu`).
-#[derive(Clone, Copy, Debug)]
-pub enum GpuPick<'a> {
+#[derive(Clone, Debug)]
+pub enum GpuPick {
     /// The adapter whose description contains this.
-    Adapter(&'a str),
+    Adapter(String),
     /// The process's rank among those on its machine: its hardware GPU in turn (several
     /// ranks per GPU where there are more ranks), else any adapter.
     LocalRank(usize),
@@ -1654,20 +1675,27 @@ impl<R: Real> Decomposed<R> {
     /// step is exact, so a quiet tile there is one whose all-zero outputs are what the
     /// owned cells within a step's reach read (tests/decomp.rs, with quiet halo tiles).
     pub fn on_gpu(mut self, pick: GpuPick) -> Result<Self, String> {
+        self.put_on_gpu(&pick)?;
+        Ok(self)
+    }
+
+    /// `on_gpu` in place (a recut puts its new blocks on the GPUs the old ones left).
+    fn put_on_gpu(&mut self, pick: &GpuPick) -> Result<(), String> {
         if std::mem::size_of::<R>() != 4 {
             return Err("GPU blocks compute in f32: use --backend gpu without cpu64".into());
         }
         for (bi, b) in self.blocks.iter_mut().enumerate() {
             let scene = &self.scenes[bi];
             let gpu = match pick {
-                GpuPick::Adapter(name) => GpuBackend::new(scene, Some(name)),
-                GpuPick::LocalRank(k) => GpuBackend::new_for_rank(scene, k),
+                GpuPick::Adapter(name) => GpuBackend::new(scene, Some(name.as_str())),
+                GpuPick::LocalRank(k) => GpuBackend::new_for_rank(scene, *k),
             }
             .map_err(|e| format!("block {}: {e}", self.first + bi))?;
             b.gpu = Some(gpu);
             b.host_at.clear();
         }
-        Ok(self)
+        self.gpu_pick = Some(pick.clone());
+        Ok(())
     }
 
     /// The GPU blocks' first failure, with the block.

@@ -174,8 +174,8 @@ struct RunArgs {
     split: String,
     /// With --decomp: every this many steps, recut where the slowest block took over 1.1
     /// times the mean since the last look (0: never). Default: 500 over several MPI ranks,
-    /// never in one process (its blocks step in turn). Bitwise the same run. CPU blocks
-    /// whose whole state is at most 1 GiB (a recut shares it with every rank).
+    /// never in one process (its blocks step in turn). Bitwise the same run. Runs whose
+    /// whole state is at most 1 GiB (a recut shares it with every rank).
     #[arg(long)]
     rebalance_every: Option<u64>,
     /// With --rebalance-every: recut where the slowest block took over this times the

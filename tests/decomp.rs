@@ -501,12 +501,13 @@ fn a_step_too_large_stops_at_the_same_cell_on_blocks() {
 }
 
 /// GPU blocks (`Decomposed::on_gpu`): each block runs the GPU kernels on its own cells
-/// (compiled for its own size, skipping quiet tiles as the deck says) and the blocks' dt candidates and volume errors are reduced on the
-/// host as on the CPU path, so on the GPU adapter the fields and the boundary books end
-/// bitwise as the undivided GPU run's, for 1 × 1, 2 × 2 and 1 × 3 or 3 × 1 blocks; the sums
-/// (added on the host in f64 per tile from the f32 state, as for CPU blocks) are the same
-/// bits for every block count, and a checkpoint of 2 × 2 GPU blocks continues on another
-/// split to the same state. SS109 at 0.4 mm through the contact (at step ~25), and a block
+/// (compiled for its own size, skipping quiet tiles as the deck says) and the blocks' dt
+/// candidates and volume errors are reduced on the host as on the CPU path, so on the GPU
+/// adapter the fields and the boundary books end bitwise as the undivided GPU run's, for
+/// 1 × 1, 2 × 2 and 1 × 3 or 3 × 1 blocks; the sums (added on the host in f64 per tile
+/// from the f32 state, as for CPU blocks) are the same bits for every block count, a run
+/// recut three times on the way (SS109) ends the same, and a checkpoint of 2 × 2 GPU
+/// blocks continues on another split to the same state. SS109 at 0.4 mm through the contact (at step ~25), and a block
 /// carried through void with a velocity side (quiet tiles in the halos).
 #[test]
 fn gpu_blocks_end_bitwise_as_the_whole_grid_on_the_gpu() {
@@ -522,12 +523,21 @@ fn gpu_blocks_end_bitwise_as_the_whole_grid_on_the_gpu() {
         .find(|a| a.contains("Vulkan"))
         .unwrap_or(&adapters[0]);
     let ss = ["grid.cells=[30, 120]"];
-    check_gpu(adapter, "ballistic/ss109_on_5.0mm.toml", &ss, 36, [1, 3]);
+    check_gpu(
+        adapter,
+        "ballistic/ss109_on_5.0mm.toml",
+        &ss,
+        36,
+        [1, 3],
+        true,
+    );
     let vb = ["grid.cells=[81, 41]"];
-    check_gpu(adapter, "void_block.toml", &vb, 120, [3, 1]);
+    check_gpu(adapter, "void_block.toml", &vb, 120, [3, 1], false);
 }
 
-fn check_gpu(adapter: &str, deck: &str, sets: &[&str], steps: u64, other: [usize; 2]) {
+/// `recut`: also a run recut three times on the way (each recut builds the blocks' GPU
+/// backends again: seconds on a software adapter).
+fn check_gpu(adapter: &str, deck: &str, sets: &[&str], steps: u64, other: [usize; 2], recut: bool) {
     use ballista::gpu::GpuBackend;
     let s = scene(deck, sets);
     let t_end = s.deck.time.t_end_s;
@@ -538,7 +548,7 @@ fn check_gpu(adapter: &str, deck: &str, sets: &[&str], steps: u64, other: [usize
     let want_sums = whole.sums();
     let on_gpu = |g: [usize; 2]| {
         Decomposed::<f32>::with_transport(&s, g, Split::Even, Box::new(Local))
-            .and_then(|d| d.on_gpu(GpuPick::Adapter(adapter)))
+            .and_then(|d| d.on_gpu(GpuPick::Adapter(adapter.into())))
             .unwrap_or_else(|e| panic!("{deck} {g:?}: {e}"))
     };
     let same_fields = |d: &mut Decomposed<f32>, what: &str| {
@@ -598,6 +608,17 @@ fn check_gpu(adapter: &str, deck: &str, sets: &[&str], steps: u64, other: [usize
             "{what}: fields and books bitwise the whole GPU run's ({:.1} % of the tiles live)",
             100.0 * d.live_tile_share().unwrap_or(1.0)
         );
+    }
+    if recut {
+        // Recut at every look, three times: the GPUs given up and taken again.
+        let mut d = on_gpu([1, 2]).rebalancing(Some(ballista::decomp::Rebalance {
+            every_steps: steps / 3,
+            threshold: 0.0,
+        }));
+        d.advance_to(t_end, steps);
+        let what = format!("{deck}: 1 x 2 GPU blocks recut every {} steps", steps / 3);
+        same_fields(&mut d, &what);
+        assert_eq!(d.decomposition().unwrap()["recuts"], 3, "{what}");
     }
     let mut first = on_gpu([2, 2]);
     first.advance_to(t_end, steps / 2);

@@ -197,6 +197,16 @@ impl GpuBackend {
         self.queue.write_buffer(self.buf(a), 0, bytes);
     }
 
+    /// The live tile-steps and steps counted (`live_tile_share`'s).
+    pub(crate) fn tile_counts(&self) -> (u64, u64) {
+        self.tile_counts
+    }
+
+    /// Go on from another backend's tile counts (a recut block's, `decomp`).
+    pub(crate) fn add_tile_counts(&mut self, c: (u64, u64)) {
+        self.tile_counts = (self.tile_counts.0 + c.0, self.tile_counts.1 + c.1);
+    }
+
     /// Replace the control block (a loaded state's): its fixed members, and the tile
     /// words as a run starts, so that every tile is live in the next step and the counts
     /// start again (as `load_state_arrays` does); the cached sums are forgotten.
@@ -231,7 +241,7 @@ mod tests {
         for name in adapters {
             let mut b =
                 Decomposed::<f32>::with_transport(&scene, [1, 2], Split::Even, Box::new(Local))
-                    .and_then(|d| d.on_gpu(GpuPick::Adapter(&name)))
+                    .and_then(|d| d.on_gpu(GpuPick::Adapter(name.clone())))
                     .expect("GPU blocks");
             let c = b.advance_to(1.0e3, 3);
             assert_eq!(c.step, 3);
