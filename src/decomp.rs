@@ -1799,10 +1799,9 @@ impl<R: Real> Decomposed<R> {
             let Some(gpu) = b.gpu.as_mut() else { continue };
             for (name, s) in b.backend.f.arrays() {
                 let s: &[R] = s;
-                let arr = Arr::ALL.into_iter().find(|a| a.name() == name);
-                if let (Some(a), false) = (arr, s.is_empty()) {
+                if !s.is_empty() {
                     let v: Vec<f32> = s.iter().map(|x| x.f64() as f32).collect();
-                    gpu.write_array(a, bytemuck::cast_slice(&v));
+                    gpu.write_array(gpu_array(name), bytemuck::cast_slice(&v));
                 }
             }
             let c = &b.backend.f.ctrl;
